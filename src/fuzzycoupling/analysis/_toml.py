@@ -57,4 +57,8 @@ def scenario_to_toml(s: Scenario) -> str:
     out += ["[coupling]", f"type = {_value(c.type)}"]
     out += [f"{k} = {_value(getattr(c, k))}" for k in _COUPLING_KEYS[c.type]] + [""]
     out += _section("delay", s.delay)
+    if s.safety is not None:
+        lim = s.safety
+        out += ["", "[safety]"]
+        out += [f"{k} = {_value(v)}" for k, v in lim.as_dict().items() if v is not None]
     return "\n".join(out) + "\n"

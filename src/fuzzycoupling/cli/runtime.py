@@ -33,18 +33,6 @@ def _on_signals(stop: threading.Event, seen: list[int]) -> None:
         signal.signal(sig, handler)
 
 
-def _on_reset_signal(reset: threading.Event) -> None:
-    """SIGUSR1 -> ``reset.set()`` (where the platform has SIGUSR1)."""
-    usr1 = getattr(signal, "SIGUSR1", None)
-    if usr1 is None:
-        return
-
-    def handler(signum: int, frame: FrameType | None) -> None:
-        reset.set()
-
-    signal.signal(usr1, handler)
-
-
 _REALTIME_HELP = ("Run the loop SCHED_FIFO (needs root or CAP_SYS_NICE; falls back to "
                   "normal scheduling with a note).")
 _CPU_HELP = "Pin the loop to this CPU (e.g. server on 0, servo on 1)."
@@ -74,6 +62,12 @@ def serve(
     spike_duration: Annotated[float, typer.Option("--spike-duration", help="s.")] = 0.05,
     nan_at: Annotated[float | None, typer.Option("--nan-at", help="Send one NaN force "
                                                  "sample at this time (s).")] = None,
+    spike_at_command: Annotated[int | None, typer.Option(
+        "--spike-at-command", help="Delay spike from the n-th command received (the "
+        "hello is 1).")] = None,
+    nan_at_command: Annotated[int | None, typer.Option(
+        "--nan-at-command", help="Send one NaN force sample after the n-th command "
+        "received (the hello is 1).")] = None,
     garbage_rate: Annotated[float, typer.Option("--garbage-rate", help="Garbage "
                                                 "packets per second.")] = 0.0,
     seed: Annotated[int, typer.Option("--seed")] = 0,
@@ -99,7 +93,8 @@ def serve(
         sc = load_servo_scenario(scenario).scenario
         imp = Impairments(delay=delay, jitter=jitter, loss=loss, spike_at=spike_at,
                           spike_duration=spike_duration, nan_at=nan_at,
-                          garbage_rate=garbage_rate, seed=seed)
+                          garbage_rate=garbage_rate, seed=seed,
+                          spike_at_command=spike_at_command, nan_at_command=nan_at_command)
         kw: dict[str, Any] = {"physics_rate": physics_rate, "sample_rate": sample_rate,
                               "impairments": imp, "command_timeout": command_timeout}
         if serial is not None:
@@ -124,10 +119,11 @@ def serve(
 
 
 def servo(
-    scenario: Annotated[str, typer.Argument(help="Scenario TOML (with optional "
-                                            "[safety]) or shipped name.")],
+    scenario: Annotated[str, typer.Argument(help="Scenario TOML (with an optional "
+                                            "\\[safety] table) or shipped name.")],
     device: Annotated[str, typer.Option("--device", help="udp://127.0.0.1:PORT, "
-                                        "serial:///dev/ttyX or sim://")],
+                                        "serial:///dev/ttyX, sim:// (real time) or "
+                                        "sim://?lockstep=1 (one period per tick)")],
     rate: Annotated[float | None, typer.Option("--rate", help="Hz; default 1/period.")]
     = None,
     duration: Annotated[float | None, typer.Option("--duration", help="s; default the "
@@ -140,31 +136,36 @@ def servo(
     realtime: Annotated[bool, typer.Option("--realtime", help=_REALTIME_HELP)] = False,
     cpu: Annotated[int | None, typer.Option("--cpu", help=_CPU_HELP)] = None,
 ) -> None:
-    """Run the scenario's coupling against a device at a fixed rate."""
+    """Run the scenario's coupling against a device at a fixed rate.
+
+    The controller is the one `fuzzycoupling run` simulates for the same file. A
+    file without a [safety] table runs with the default limits (0.25 s start ramp,
+    30 rad/s velocity limit, 10-period watchdog), which `run` does not simulate: for a
+    servo run equal to `run`, state the [safety] table. Prints "running" on stdout
+    when tick 0 starts.
+    """
+    from fuzzycoupling.cli.signals import servo_signals
+
+    sigs = servo_signals()  # already installed by main(), before the slow imports
     from rich.console import Console
 
     from fuzzycoupling.runtime import (
         Recorder,
         SafetyError,
         ServoStatus,
+        device_opener,
         load_servo_scenario,
-        open_device,
         run_servo,
     )
     from fuzzycoupling.sim import ScenarioError
 
-    stop = threading.Event()
-    seen: list[int] = []
-    _on_signals(stop, seen)
-    reset = threading.Event()
-    _on_reset_signal(reset)
     try:
         cfg = load_servo_scenario(scenario)
-        dev = open_device(device, cfg.scenario)
+        eff_rate = rate if rate is not None else 1.0 / cfg.scenario.sim.period
+        connect = device_opener(device, cfg.scenario, period=1.0 / eff_rate)
     except (ScenarioError, SafetyError, ValueError, OSError) as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(1) from None
-    eff_rate = rate if rate is not None else 1.0 / cfg.scenario.sim.period
     recorder = None
     if record is not None:
         recorder = Recorder(record, {"scenario": cfg.scenario.name, "rate": eff_rate,
@@ -178,18 +179,28 @@ def servo(
         live_thread = threading.Thread(target=_live, args=(console, status, live_stop),
                                        daemon=True)
         live_thread.start()
+
+    def ready() -> None:
+        typer.echo(f"running {cfg.scenario.name} at {eff_rate:g} Hz")
+        sys.stdout.flush()
+
     try:
-        result = run_servo(dev, cfg, rate=rate, duration=duration, recorder=recorder,
-                           stop=stop, status=status, reset=reset, realtime=realtime,
-                           cpu=cpu)
-    except ValueError as exc:
+        result = run_servo(connect, cfg, rate=rate, duration=duration, recorder=recorder,
+                           stop=sigs.stop, status=status, reset=sigs.reset,
+                           realtime=realtime, cpu=cpu, on_start=ready)
+    except (ValueError, OSError) as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(1) from None
     finally:
         live_stop.set()
         if live_thread is not None:
             live_thread.join(1.0)
-        dev.close()
+    _finish(console, cfg.scenario.name, result, sigs.seen, recorder, record, json_out)
+
+
+def _finish(console: Any, name: str, result: Any, seen: list[int], recorder: Any,
+            record: Path | None, json_out: Path | None) -> None:
+    """Summary table and JSON, then the exit code."""
     summary = result.as_dict()
     if seen:
         summary["signal"] = signal.Signals(seen[0]).name
@@ -198,7 +209,7 @@ def servo(
         summary["records_written"] = recorder.written
         summary["records_dropped"] = recorder.dropped
         summary["recorder_error"] = recorder.error
-    _summary_table(console, cfg.scenario.name, summary)
+    _summary_table(console, name, summary)
     out = json_out if json_out is not None else (
         record.with_suffix(".json") if record is not None else None)
     if out is not None:
@@ -250,6 +261,7 @@ def _summary_table(console: Any, name: str, s: dict[str, Any]) -> None:
                            f"{s['extra']['realtime']['cpu']} "
                            f"{'; '.join(s['extra']['realtime']['notes'])}"),
         ("fresh samples", f"{s['fresh_samples']}"),
+        ("connect to tick 0 (ms)", f"{s['extra']['connect_to_tick0_s'] * 1e3:.1f}"),
         ("packets dropped", f"{sum(s['packet_drops'].values())} {s['packet_drops']}"),
         ("device errors", f"{s['device_errors']}"),
         ("records dropped", f"{s.get('records_dropped', 0)}"),

@@ -1,5 +1,6 @@
 """Virtual couplings: the paper's PID (eq. 3) and fuzzy (eq. 4) couplings, baselines,
-and the passivity observer/controller.
+the passivity observer/controller, and the safety layer between any of them and the
+motor (:mod:`.safety`).
 
 Every coupling follows :class:`Coupling`: constructed with its sampling period
 ``T``, ``reset()``, ``step(a, b) -> float``, ``components`` and ``fault``.  The
@@ -7,6 +8,7 @@ per-tick update of each is one compiled kernel in :mod:`._kernels`.
 """
 
 from fuzzycoupling.coupling.fuzzy import FuzzyComponents, FuzzyCoupling
+from fuzzycoupling.coupling.null import NullCoupling
 from fuzzycoupling.coupling.passivity import PassivityComponents, PassivityController
 from fuzzycoupling.coupling.pid import (
     ZIEGLER_NICHOLS_RULES,
@@ -16,6 +18,7 @@ from fuzzycoupling.coupling.pid import (
     ziegler_nichols,
 )
 from fuzzycoupling.coupling.protocol import Coupling
+from fuzzycoupling.coupling.safety import Fault, SafetyError, SafetyLimits, read_safety
 from fuzzycoupling.coupling.spring_damper import (
     AdamsHannafordCoupling,
     SpringDamperComponents,
@@ -26,14 +29,19 @@ __all__ = [
     "ZIEGLER_NICHOLS_RULES",
     "AdamsHannafordCoupling",
     "Coupling",
+    "Fault",
     "FuzzyComponents",
     "FuzzyCoupling",
+    "NullCoupling",
     "PIDComponents",
     "PIDCoupling",
     "PIDGains",
     "PassivityComponents",
     "PassivityController",
+    "SafetyError",
+    "SafetyLimits",
     "SpringDamperComponents",
     "SpringDamperCoupling",
+    "read_safety",
     "ziegler_nichols",
 ]

@@ -3,16 +3,18 @@ UDP, serial), the packet format, the device server, the fixed-rate servo loop, t
 safety layer, recording and replay."""
 
 from fuzzycoupling.runtime.config import (
+    SERVO_DEFAULT_SAFETY,
     ServoScenario,
-    build_coupling,
     load_servo_scenario,
     parse_servo_scenario,
 )
 from fuzzycoupling.runtime.device import (
     Device,
+    LockstepDevice,
     SerialDevice,
     SimulatedDevice,
     UdpDevice,
+    device_opener,
     open_device,
 )
 from fuzzycoupling.runtime.environment import VirtualEnvironment
@@ -41,6 +43,7 @@ from fuzzycoupling.runtime.servo import ServoResult, ServoStatus, run_servo
 
 __all__ = [
     "COLUMNS",
+    "SERVO_DEFAULT_SAFETY",
     "Command",
     "Device",
     "DevicePhysics",
@@ -49,6 +52,7 @@ __all__ = [
     "Fault",
     "FixedRateScheduler",
     "Impairments",
+    "LockstepDevice",
     "PacketDecoder",
     "RealTimePhysics",
     "Recorder",
@@ -67,7 +71,7 @@ __all__ = [
     "TimingStats",
     "UdpDevice",
     "VirtualEnvironment",
-    "build_coupling",
+    "device_opener",
     "encode_command",
     "encode_sample",
     "load_servo_scenario",

@@ -12,6 +12,8 @@ from __future__ import annotations
 import math
 import socket
 import time
+from collections import deque
+from collections.abc import Callable
 from typing import Protocol, runtime_checkable
 from urllib.parse import parse_qs, urlsplit
 
@@ -27,7 +29,8 @@ from fuzzycoupling.runtime.packet import (
 from fuzzycoupling.runtime.physics import DevicePhysics, RealTimePhysics
 from fuzzycoupling.sim import Scenario
 
-__all__ = ["Device", "SerialDevice", "SimulatedDevice", "UdpDevice", "open_device"]
+__all__ = ["Device", "LockstepDevice", "SerialDevice", "SimulatedDevice", "UdpDevice",
+           "device_opener", "open_device"]
 
 
 @runtime_checkable
@@ -51,8 +54,12 @@ class SimulatedDevice:
     """The scenario's test bed, stepped in real time in this process.
 
     Physics advances lazily to the wall clock on every ``read``/``write`` (sub-steps
-    of ``1 / physics_rate``), so it is real time without a thread of its own.
+    of ``1 / physics_rate``), so it is real time without a thread of its own.  The
+    scenario's ``[delay]`` is not simulated (a real link brings its own).
     """
+
+    #: a lockstep device sets the pace itself: the servo loop does not sleep
+    lockstep = False
 
     def __init__(self, scenario: Scenario, physics_rate: float = 10_000.0) -> None:
         self._rt = RealTimePhysics(DevicePhysics(scenario, physics_rate, seed=scenario.sim.seed))
@@ -79,6 +86,65 @@ class SimulatedDevice:
 
     def close(self) -> None:
         self._rt.physics.set_torque(0.0)
+
+
+class LockstepDevice:
+    """The scenario's test bed advanced exactly one period per command, whatever the
+    wall clock does (``sim://?lockstep=1``): a servo run against it is the
+    simulation of :func:`fuzzycoupling.sim.simulate` of the same file.
+
+    It reproduces the simulator's link: a sample read at tick k carries the encoder
+    angle of tick k − n_fb (0 before the run, as the simulator's zeroed ring) and the
+    force sensor of tick k (the simulator's VE reads the force undelayed); a command
+    takes effect n_comp ticks after it is written (zero before).  The device steps at
+    the servo period ``period`` (default the scenario's), in one exact step.
+    """
+
+    lockstep = True
+
+    def __init__(self, scenario: Scenario, period: float | None = None) -> None:
+        T = scenario.sim.period if period is None else float(period)
+        self.period = T
+        self._physics = DevicePhysics(scenario, seed=scenario.sim.seed, period=T)
+        fb, comp = scenario.delay.samples(T)
+        self._fb: deque[float] = deque([0.0] * fb)
+        self._comp: deque[float] = deque([0.0] * comp)
+        self._period_ns = T * 1e9
+        self._last: Sample | None = None
+        self._last_step = -1
+        self.drops = DropCounts()
+        self.errors = 0
+
+    @property
+    def physics(self) -> DevicePhysics:
+        """The model being stepped."""
+        return self._physics
+
+    def read(self) -> Sample | None:
+        ph = self._physics
+        if ph.steps != self._last_step:
+            self._last_step = ph.steps
+            x, f = ph.measure()
+            if self._fb:
+                self._fb.append(x)
+                x = self._fb.popleft()
+            k = ph.steps
+            self._last = Sample(k + 1, round(k * self._period_ns), x, f)
+        return self._last
+
+    def write(self, torque: float, flags: int = 0) -> None:
+        ph = self._physics
+        if ph.steps != self._last_step:
+            self.read()  # a sample not read is still sensed (the delay line moves on)
+        tau = float(torque)
+        if self._comp:
+            self._comp.append(tau)
+            tau = self._comp.popleft()
+        ph.set_torque(tau)
+        ph.step(1)
+
+    def close(self) -> None:
+        self._physics.set_torque(0.0)
 
 
 def _keep(last: Sample | None, new: Sample, first_in_read: bool) -> Sample:
@@ -209,24 +275,68 @@ class SerialDevice(_PacketClient):
             self.errors += 1
 
 
-def open_device(url: str, scenario: Scenario | None = None) -> Device:
-    """A device from a URL: ``udp://HOST:PORT``, ``serial:///dev/ttyX?baud=115200``
-    (or ``serial:/dev/ttyX``), or ``sim://`` (the scenario's :class:`SimulatedDevice`,
-    ``sim://?rate=20000`` for its physics rate)."""
+def device_opener(url: str, scenario: Scenario | None = None, *,
+                  period: float | None = None) -> Callable[[], Device]:
+    """A callable that opens the device of ``url`` (see :func:`open_device`); the URL
+    and its options are checked now, so that a bad one fails before any set-up, and
+    the connection is made only when the callable is called."""
     parts = urlsplit(url)
     query = parse_qs(parts.query)
     if parts.scheme == "udp":
-        if parts.hostname is None or parts.port is None:
-            raise ValueError(f"device {url!r}: expected udp://HOST:PORT")
-        return UdpDevice(parts.hostname, parts.port)
+        try:
+            host, port = parts.hostname, parts.port
+        except ValueError:
+            host = port = None
+        if host is None or port is None:
+            raise ValueError(f"device {url!r}: expected udp://HOST:PORT (port 1..65535)")
+        return lambda: UdpDevice(host, port)
     if parts.scheme == "serial":
         path = parts.path or parts.netloc
         if not path:
             raise ValueError(f"device {url!r}: expected serial:///dev/ttyX")
-        baud = int(query.get("baud", ["115200"])[0])
-        return SerialDevice(path, baud)
+        baud_text = query.get("baud", ["115200"])[0]
+        if not baud_text.isdigit() or int(baud_text) <= 0:
+            raise ValueError(f"device {url!r}: baud = {baud_text!r}; must be a whole "
+                             "number > 0")
+        return lambda: SerialDevice(path, int(baud_text))
     if parts.scheme == "sim":
-        if scenario is None:
-            raise ValueError("device sim:// needs a scenario")
-        return SimulatedDevice(scenario, float(query.get("rate", ["10000"])[0]))
+        return _sim_opener(url, query, scenario, period)
     raise ValueError(f"device {url!r}: scheme must be udp, serial or sim")
+
+
+def _sim_opener(url: str, query: dict[str, list[str]], scenario: Scenario | None,
+                period: float | None) -> Callable[[], Device]:
+    if scenario is None:
+        raise ValueError("device sim:// needs a scenario")
+    sc = scenario
+    unknown = sorted(set(query) - {"rate", "lockstep"})
+    if unknown:
+        raise ValueError(f"device {url!r}: unknown option {unknown[0]!r}; allowed: "
+                         "rate, lockstep")
+    lock = query.get("lockstep", ["0"])[0]
+    if lock not in ("0", "1"):
+        raise ValueError(f"device {url!r}: lockstep = {lock!r}; allowed: 0 or 1")
+    if lock == "1":
+        if "rate" in query:
+            raise ValueError(f"device {url!r}: a lockstep device steps at the servo "
+                             "period; leave out rate")
+        return lambda: LockstepDevice(sc, period)
+    rate_text = query.get("rate", ["10000"])[0]
+    try:
+        rate = float(rate_text)
+    except ValueError:
+        rate = math.nan
+    if not (math.isfinite(rate) and rate >= 1000.0):
+        raise ValueError(f"device {url!r}: rate = {rate_text!r}; must be a number >= 1000 "
+                         "(Hz)")
+    return lambda: SimulatedDevice(sc, rate)
+
+
+def open_device(url: str, scenario: Scenario | None = None, *,
+                period: float | None = None) -> Device:
+    """A device from a URL: ``udp://HOST:PORT``, ``serial:///dev/ttyX?baud=115200``
+    (or ``serial:/dev/ttyX``), or ``sim://`` (the scenario's :class:`SimulatedDevice`,
+    ``sim://?rate=20000`` for its physics rate; ``sim://?lockstep=1`` for the
+    :class:`LockstepDevice` stepped at ``period``, the servo's, default the
+    scenario's)."""
+    return device_opener(url, scenario, period=period)()

@@ -19,7 +19,7 @@ import time
 import numba as nb
 import numpy as np
 
-from fuzzycoupling.models._kernels import quantize
+from fuzzycoupling.models._kernels import gaussian, quantize, rng_seed
 from fuzzycoupling.runtime.packet import Sample
 from fuzzycoupling.sim import Scenario
 from fuzzycoupling.sim import _loop as L
@@ -51,15 +51,25 @@ class DevicePhysics:
     physics_rate
         Sub-steps per second (Hz), >= 1000.
     seed
-        Seed of the force-sensor noise (if the scenario has any).
+        Seed of the force-sensor noise (if the scenario has any): the simulator's
+        own generator, so one sample per period draws what :func:`simulate` draws.
+    period
+        The sub-step itself (s), instead of ``1 / physics_rate``: a device stepped
+        at the scenario's period is the simulator's device bit for bit.
     """
 
     def __init__(self, scenario: Scenario, physics_rate: float = 10_000.0,
-                 seed: int = 0) -> None:
-        if not (isinstance(physics_rate, int | float) and math.isfinite(physics_rate)
-                and physics_rate >= 1000.0):
+                 seed: int = 0, *, period: float | None = None) -> None:
+        if period is not None:
+            if not (isinstance(period, int | float) and math.isfinite(period)
+                    and period > 0.0):
+                raise ValueError(f"period = {period!r}: must be a finite number > 0 (s)")
+            self.h = float(period)
+        elif not (isinstance(physics_rate, int | float) and math.isfinite(physics_rate)
+                  and physics_rate >= 1000.0):
             raise ValueError(f"physics_rate = {physics_rate!r}: must be a number >= 1000 Hz")
-        self.h = 1.0 / float(physics_rate)
+        else:
+            self.h = 1.0 / float(physics_rate)
         s = scenario
         op = s.operator
         r = op.radius
@@ -72,7 +82,7 @@ class DevicePhysics:
         self._q_enc = s.sensors.encoder_resolution
         self._q_force = s.sensors.force_resolution
         self._noise = s.sensors.force_noise
-        self._rng = np.random.default_rng(seed)
+        self._rng = rng_seed(seed)
         self._buf = np.empty(6)
         self.torque_limit = s.device.torque_limit
         self.radius = r
@@ -108,17 +118,19 @@ class DevicePhysics:
         self.steps += n
 
     def measure(self) -> tuple[float, float]:
-        """``(encoder angle (rad), force-sensor joint torque (N·m))`` now."""
+        """``(encoder angle (rad), force-sensor joint torque (N·m))`` now, as the
+        simulator's loop senses them (noise drawn whether or not an operator acts)."""
         x_meas = float(quantize(self.x, self._q_enc))
-        if not self._has_operator:
-            return x_meas, 0.0
-        SO = self._SO
-        r = self.radius
-        f_tip = (self._f_prof - SO[L.SO_OP + L.O_DAMPING] * r * self.v
-                 - SO[L.SO_OP + L.O_STIFFNESS] * r * self.x - SO[L.SO_OP + L.O_MASS] * r * self.a)
+        f_tip = 0.0
+        if self._has_operator:
+            SO = self._SO
+            r = self.radius
+            f_tip = (self._f_prof - SO[L.SO_OP + L.O_DAMPING] * r * self.v
+                     - SO[L.SO_OP + L.O_STIFFNESS] * r * self.x
+                     - SO[L.SO_OP + L.O_MASS] * r * self.a)
         if self._noise > 0.0:
-            f_tip += self._noise * float(self._rng.standard_normal())
-        return x_meas, r * float(quantize(f_tip, self._q_force))
+            f_tip += self._noise * float(gaussian(self._rng))
+        return x_meas, self.radius * float(quantize(f_tip, self._q_force))
 
 
 class RealTimePhysics:

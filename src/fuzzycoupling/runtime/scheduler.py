@@ -20,8 +20,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-__all__ = ["FixedRateScheduler", "RealtimeSettings", "TimingStats", "enter_realtime",
-           "leave_realtime"]
+__all__ = ["FixedRateScheduler", "LockstepScheduler", "RealtimeSettings", "TimingStats",
+           "enter_realtime", "leave_realtime"]
 
 
 @dataclass(frozen=True)
@@ -128,6 +128,11 @@ class FixedRateScheduler:
         return k
 
     @property
+    def tick_start_ns(self) -> int:
+        """When the current tick started (``perf_counter_ns``)."""
+        return self._tick_start
+
+    @property
     def next_deadline_ns(self) -> int:
         """Deadline of the tick after the current one (``perf_counter_ns``)."""
         return self._deadline + self.period_ns
@@ -162,6 +167,29 @@ class FixedRateScheduler:
             work_p50=_pct(work, 50), work_p99=_pct(work, 99),
             work_max=float(work.max()) / 1e3 if work.size else math.nan,
             overruns=self.overruns, missed_deadlines=int(self.missed))
+
+
+class LockstepScheduler(FixedRateScheduler):
+    """Ticks as fast as the loop runs, one per :meth:`wait`, for a device that sets
+    the pace itself (a lockstep simulation): tick k stands for time k / rate, and
+    nothing sleeps.  Lateness is 0 and there are no overruns by construction."""
+
+    def wait(self) -> int:
+        now = time.perf_counter_ns()
+        k = self.tick + 1
+        self._starts.append(now)
+        self._late.append(0)
+        self.tick = k
+        self._deadline = now
+        self._tick_start = now
+        return k
+
+    @property
+    def next_deadline_ns(self) -> int:
+        return time.perf_counter_ns()
+
+    def done(self) -> None:
+        self._work.append(time.perf_counter_ns() - self._tick_start)
 
 
 _PR_SET_TIMERSLACK = 29

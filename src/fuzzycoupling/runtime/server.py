@@ -96,6 +96,15 @@ class Impairments:
     nan_at
         The first sample at or after this time (s after the first command) carries a
         NaN force.  None = never.
+    spike_at_command, nan_at_command
+        The same, keyed to a count instead of a time: the spike starts, or the NaN
+        sample is the next one sent, once the n-th command (n >= 1) has been
+        received.  The client's hello on connect is command 1, and the servo's tick k
+        sends command k + 2 while no tick is skipped.  Tests use these: what the
+        servo controls, not the wall clock.
+
+    The origin of the time-keyed impairments is the arrival of the first command
+    (the hello); no sample is sent before it.
     garbage_rate
         Garbage packets per second sent to the client (random bytes, bad CRC, wrong
         version, truncated, replayed and stale sequence numbers).
@@ -111,6 +120,8 @@ class Impairments:
     nan_at: float | None = None
     garbage_rate: float = 0.0
     seed: int = 0
+    spike_at_command: int | None = None
+    nan_at_command: int | None = None
 
     def __post_init__(self) -> None:
         for name in ("delay", "jitter", "spike_duration", "garbage_rate"):
@@ -124,6 +135,10 @@ class Impairments:
             if v is not None and not (isinstance(v, int | float) and math.isfinite(v)
                                       and v >= 0):
                 raise ValueError(f"{name} = {v!r}: must be None or a number >= 0 (s)")
+        for name in ("spike_at_command", "nan_at_command"):
+            v = getattr(self, name)
+            if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < 1):
+                raise ValueError(f"{name} = {v!r}: must be None or a whole number >= 1")
 
 
 @dataclass
@@ -398,7 +413,8 @@ class DeviceServer:
         next_garbage = start
         t_cmd0: int | None = None  # first command: origin of spike_at / nan_at
         last_cmd = start
-        nan_pending = imp.nan_at is not None
+        nan_pending = imp.nan_at is not None or imp.nan_at_command is not None
+        spike0: int | None = None  # start of the delay spike (perf_counter_ns)
         last_pkt: bytes | None = None
         delay_ns = round(imp.delay * 1e9)
         lat_sum = 0.0
@@ -440,6 +456,11 @@ class DeviceServer:
                     last_cmd = now
                     if t_cmd0 is None:
                         t_cmd0 = now
+                        if imp.spike_at is not None:
+                            spike0 = now + round(imp.spike_at * 1e9)
+                    if (spike0 is None and imp.spike_at_command is not None
+                            and st.commands_received >= imp.spike_at_command):
+                        spike0 = now
                 rt.advance(now)
                 if (self._timeout_ns and now - last_cmd > self._timeout_ns
                         and self.physics.torque != 0.0):
@@ -452,7 +473,10 @@ class DeviceServer:
                     if tr.ready() and t_cmd0 is not None:
                         s = rt.sample()  # stamped with the physics time it describes
                         since = (now - t_cmd0) * 1e-9
-                        if nan_pending and imp.nan_at is not None and since >= imp.nan_at:
+                        due = ((imp.nan_at is not None and since >= imp.nan_at)
+                               or (imp.nan_at_command is not None
+                                   and st.commands_received >= imp.nan_at_command))
+                        if nan_pending and due:
                             s = Sample(s.seq, s.timestamp_ns, s.position, math.nan, s.flags)
                             nan_pending = False
                             st.nan_sent = True
@@ -465,10 +489,9 @@ class DeviceServer:
                             rel = s.timestamp_ns + delay_ns
                             if jitter_ns:
                                 rel += rng.randrange(jitter_ns + 1)
-                            if imp.spike_at is not None:
-                                s0 = t_cmd0 + round(imp.spike_at * 1e9)
-                                s1 = s0 + round(imp.spike_duration * 1e9)
-                                if s0 <= now < s1:
+                            if spike0 is not None:
+                                s1 = spike0 + round(imp.spike_duration * 1e9)
+                                if spike0 <= now < s1:
                                     rel = max(rel, s1)
                             self._queue(rel, pkt)
                 if garbage_ns and tr.ready() and now >= next_garbage:

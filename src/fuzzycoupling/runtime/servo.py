@@ -16,6 +16,19 @@ its latch, resets the coupling and ramps the torque up from zero again over
 ``ramp_time``; each reset is listed in :attr:`ServoResult.fault_resets`.  A fault
 whose cause persists (still no fresh samples, still over-speed) latches again at once.
 
+Start-up.  Everything slow (building the coupling and its engines, loading the
+compiled kernels, opening the recorder) happens before the device is connected, when
+:func:`run_servo` is given a ``connect`` callable; connecting, the first sample and
+tick 0 then follow within a few periods (``extra["connect_to_tick0_s"]``).  Every
+sample read before tick 0 (the first one, and what the drain discards) passes the
+same non-finite check as in the loop: a NaN/inf one latches ``SAMPLE_NOT_FINITE``
+at tick 0 (``extra["startup_fault"]`` says which read saw it).
+
+Lockstep.  Against a device whose ``lockstep`` attribute is true
+(:class:`~fuzzycoupling.runtime.device.LockstepDevice`, ``sim://?lockstep=1``) the
+loop does not sleep: each tick is one period of the device's own time, and the run
+is the simulation of the same file (timing figures then measure only the loop's work).
+
 Timing.  While the loop runs, the garbage collector is off (everything alive is
 frozen first, ``gc.freeze``; a full collection of the ~65 000 objects numba and numpy
 leave behind takes 25-35 ms); the recorder's rows are formatted in the loop's own
@@ -37,9 +50,9 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
-from fuzzycoupling.coupling import FuzzyCoupling, PIDCoupling
+from fuzzycoupling.coupling import Coupling, FuzzyCoupling, PIDCoupling
 from fuzzycoupling.coupling import _kernels as ck
-from fuzzycoupling.runtime.config import ServoScenario, build_coupling
+from fuzzycoupling.runtime.config import ServoScenario
 from fuzzycoupling.runtime.device import Device
 from fuzzycoupling.runtime.environment import VirtualEnvironment
 from fuzzycoupling.runtime.packet import FLAG_ESTOP, DropCounts, Sample
@@ -47,11 +60,13 @@ from fuzzycoupling.runtime.recording import Recorder
 from fuzzycoupling.runtime.safety import Fault, SafetyLayer
 from fuzzycoupling.runtime.scheduler import (
     FixedRateScheduler,
+    LockstepScheduler,
     RealtimeSettings,
     TimingStats,
     enter_realtime,
     leave_realtime,
 )
+from fuzzycoupling.sim import build_coupling
 
 __all__ = ["ServoResult", "ServoStatus", "run_servo"]
 
@@ -92,7 +107,6 @@ class ServoResult:
     packet_drops: dict[str, int]
     device_errors: int
     records_dropped: int
-    estop_sent: bool
     extra: dict[str, Any] = field(default_factory=dict)
     fault_resets: list[dict[str, Any]] = field(default_factory=list)
 
@@ -112,27 +126,88 @@ def _components(coupling: object) -> Callable[[], tuple[float, float, float, flo
     return lambda: (0.0, 0.0, 0.0, 1.0)
 
 
-def wait_first_sample(device: Device, timeout: float) -> Sample | None:
-    """Poll ``device`` until it has produced a sample (the bridge may be delayed)."""
+def wait_first_sample(device: Device, timeout: float,
+                      check: Callable[[Sample], object] | None = None) -> Sample | None:
+    """Poll ``device`` until it has produced a sample (the bridge may be delayed);
+    ``check`` sees every distinct sample read on the way."""
     end = time.monotonic() + timeout
+    seen = -1
     while True:
         s = device.read()
+        if s is not None and check is not None and s.seq != seen:
+            seen = s.seq
+            check(s)
         if s is not None or time.monotonic() > end:
             return s
         time.sleep(0.001)
 
 
-def run_servo(device: Device, config: ServoScenario, *, rate: float | None = None,
-              duration: float | None = None, recorder: Recorder | None = None,
-              stop: threading.Event | None = None, status: ServoStatus | None = None,
-              start_timeout: float = 2.0, reset: threading.Event | None = None,
-              realtime: bool = False, cpu: int | None = None) -> ServoResult:
+@dataclass
+class _Loop:
+    """What one run's ticks share (built before the device is connected)."""
+
+    config: ServoScenario
+    T: float
+    n_ticks: int
+    coupling: Coupling
+    safety: SafetyLayer
+    env: VirtualEnvironment
+    recorder: Recorder | None
+    stop: threading.Event
+    reset: threading.Event
+    status: ServoStatus | None
+    ended: str = "duration"
+    fresh_count: int = 0
+    resets: list[dict[str, Any]] = field(default_factory=list)
+    startup_fault: str | None = None
+    connect_to_tick0_s: float = math.nan
+
+
+def _prepare(config: ServoScenario, rate: float | None, duration: float | None,
+             recorder: Recorder | None, stop: threading.Event | None,
+             reset: threading.Event | None, status: ServoStatus | None) -> _Loop:
+    sc = config.scenario
+    rate = 1.0 / sc.sim.period if rate is None else float(rate)
+    duration = sc.sim.duration if duration is None else float(duration)
+    if not (math.isfinite(duration) and duration > 0):
+        raise ValueError(f"duration = {duration!r}: must be a finite number > 0 (s)")
+    if not (math.isfinite(rate) and rate > 0):
+        raise ValueError(f"rate = {rate!r}: must be a finite number > 0 (Hz)")
+    T = 1.0 / rate
+    coupling = build_coupling(sc, T)
+    # the first call of a compiled kernel loads it (tens of ms): not inside the loop
+    coupling.step(0.0, 0.0)
+    coupling.reset()
+    safety = SafetyLayer(coupling, config.safety)
+    safety.warm()
+    return _Loop(config, T, round(duration * rate), coupling, safety,
+                 VirtualEnvironment(sc.environment, T), recorder,
+                 threading.Event() if stop is None else stop,
+                 threading.Event() if reset is None else reset, status)
+
+
+def _startup_check(loop: _Loop, where: str) -> Callable[[Sample], object]:
+    def check(sample: Sample) -> None:
+        if not loop.safety.check_sample(0, sample) and loop.startup_fault is None:
+            loop.startup_fault = f"non-finite sample before tick 0 ({where}, seq {sample.seq})"
+    return check
+
+
+def run_servo(device: Device | Callable[[], Device], config: ServoScenario, *,
+              rate: float | None = None, duration: float | None = None,
+              recorder: Recorder | None = None, stop: threading.Event | None = None,
+              status: ServoStatus | None = None, start_timeout: float = 2.0,
+              reset: threading.Event | None = None, realtime: bool = False,
+              cpu: int | None = None, on_start: Callable[[], object] | None = None
+              ) -> ServoResult:
     """Run the scenario's coupling against ``device``.
 
     Parameters
     ----------
     device
-        An open :class:`~fuzzycoupling.runtime.device.Device`.
+        An open :class:`~fuzzycoupling.runtime.device.Device`, or a callable that opens
+        one: it is called after the slow set-up, and the device it returns is closed
+        when the run ends.
     config
         Scenario and safety limits (:func:`~fuzzycoupling.runtime.load_servo_scenario`).
     rate
@@ -156,127 +231,52 @@ def run_servo(device: Device, config: ServoScenario, *, rate: float | None = Non
         back to normal scheduling, noted in ``extra["realtime"]``).
     cpu
         Pin the loop's thread to this CPU (e.g. the one a device server does not use).
+    on_start
+        Called once just before tick 0 (a readiness signal for whoever waits on it).
     """
-    sc = config.scenario
-    rate = 1.0 / sc.sim.period if rate is None else float(rate)
-    duration = sc.sim.duration if duration is None else float(duration)
-    if not (math.isfinite(duration) and duration > 0):
-        raise ValueError(f"duration = {duration!r}: must be a finite number > 0 (s)")
-    T = 1.0 / rate
-    coupling = build_coupling(sc, T)
-    # the first call of a compiled kernel loads it (tens of ms): not inside the loop
-    coupling.step(0.0, 0.0)
-    coupling.reset()
-    safety = SafetyLayer(coupling, config.safety)
-    env = VirtualEnvironment(sc.environment, T)
-    sched = FixedRateScheduler(rate)
-    n_ticks = round(duration * rate)
-    stop = threading.Event() if stop is None else stop
-    comps = _components(coupling)
-    push = recorder.push if recorder is not None else None
-    timeout_ns = round(config.safety.device_timeout * 1e9)
-    ended = "duration"
-    fresh_count = 0
-    reset = threading.Event() if reset is None else reset
-    resets: list[dict[str, Any]] = []
-    service = recorder.service if recorder is not None else None
+    loop = _prepare(config, rate, duration, recorder, stop, reset, status)
+    connect_ns = time.perf_counter_ns()
+    owned = not isinstance(device, Device)
+    dev = device if isinstance(device, Device) else device()
+    lockstep = bool(getattr(dev, "lockstep", False))
+    sched = (LockstepScheduler if lockstep else FixedRateScheduler)(1.0 / loop.T)
     old_switch = sys.getswitchinterval()
     # another thread that wants the GIL must hand it back within a fraction of a period
-    sys.setswitchinterval(min(old_switch, 0.1 * T))
-    estop_sent = False
+    sys.setswitchinterval(min(old_switch, 0.1 * loop.T))
     gc_was_enabled = gc.isenabled()
     rt_settings = RealtimeSettings()
     try:
-        sample = wait_first_sample(device, start_timeout)
-        if sample is None:
-            safety.latch(Fault.DEVICE_LOST, 0)
-            ended = "device lost"
+        sample = wait_first_sample(dev, 0.0 if loop.stop.is_set() else start_timeout,
+                                   _startup_check(loop, "first sample"))
+        if sample is None and loop.stop.is_set():
+            loop.safety.latch(Fault.ESTOP, 0)  # stopped during start-up
+            loop.ended = "stopped"
+        elif sample is None:
+            loop.safety.latch(Fault.DEVICE_LOST, 0)
+            loop.ended = "device lost"
         else:
-            last_seq = -1
             # nothing the loop allocates is cyclic: with the collector off, memory is
             # still freed by reference counting, and no collection stalls a tick
             gc.collect()
             gc.freeze()
             gc.disable()
             rt_settings = enter_realtime(realtime=realtime, cpu=cpu)
-            # slack left for formatting records: stop this long before the deadline
-            reserve_ns = min(sched.spin_ns, sched.period_ns // 4)
-            reset.clear()
-            # drain what arrived while the loop was set up (≈40 ms: hundreds of
-            # samples from a 10 kHz stream): left for tick 0's read, it delays that
-            # tick's command by over a millisecond, which shifts the whole run
-            device.read()
+            loop.reset.clear()
+            # drain what arrived while the loop was set up: left for tick 0's read, it
+            # would delay that tick's command; a NaN among it still latches
+            drained = dev.read()
+            if drained is not None:
+                _startup_check(loop, "drain")(drained)
             sched.start()
-            last_fresh_ns = sched.start_ns
-            last_fresh_tick = 0
-            t0 = sched.start_ns
-            win_ns = t0
-            win_tick = 0
-            while not stop.is_set():
-                k = sched.wait()
-                if k >= n_ticks:
-                    break
-                now = sched._tick_start
-                if reset.is_set():
-                    reset.clear()
-                    if safety.fault:
-                        resets.append({"tick": k, "fault": safety.fault.describe(),
-                                       "fault_tick": safety.fault_tick})
-                    safety.reset()
-                s = device.read()
-                fresh = False
-                if s is not None and s.seq != last_seq:
-                    fresh = True
-                    last_seq = s.seq
-                    last_fresh_ns = now
-                    last_fresh_tick = k
-                    fresh_count += 1
-                elif now - last_fresh_ns > timeout_ns:
-                    safety.latch(Fault.DEVICE_LOST, k)
-                    ended = "device lost"
-                    device.write(0.0, FLAG_ESTOP)
-                    break
-                t = k * T
-                x_r = env.reference(k)
-                # periods by tick index: ticks skipped during a host stall count too
-                tau = safety.command(k, t, x_r, s, fresh, k - last_fresh_tick)
-                device.write(tau)
-                sent_ns = time.perf_counter_ns()
-                f_i = safety.coupling_output
-                if s is not None:
-                    env.advance(-f_i if env.impedance else s.force)
-                    if push is not None:
-                        p, i, d, delta = comps()
-                        push((k, t, (now - t0) * 1e-9, s.seq,
-                              (sent_ns - s.timestamp_ns) * 1e-9,
-                              int(fresh), x_r, s.position, s.force, f_i, tau, p, i, d, delta,
-                              safety.velocity, int(safety.fault)))
-                if status is not None and now - win_ns > 100_000_000:
-                    status.tick = k
-                    status.rate = (k - win_tick) / ((now - win_ns) * 1e-9)
-                    status.max_jitter_us = sched.window_max_jitter_ns / 1e3
-                    sched.window_max_jitter_ns = 0
-                    status.peak_torque = safety.peak_torque
-                    status.fault = safety.fault.describe()
-                    status.overruns = sched.overruns
-                    status.missed = sched.missed
-                    drops = getattr(device, "drops", None)
-                    status.drops = drops.total if isinstance(drops, DropCounts) else 0
-                    status.dropped_records = recorder.dropped if recorder else 0
-                    status.resets = len(resets)
-                    win_ns, win_tick = now, k
-                sched.done()
-                if service is not None:
-                    service(sched.next_deadline_ns - reserve_ns)
-            if stop.is_set():
-                ended = "stopped"
-                safety.latch(Fault.ESTOP, sched.tick)
+            loop.connect_to_tick0_s = (sched.start_ns - connect_ns) * 1e-9
+            if on_start is not None:
+                on_start()
+            _ticks(loop, dev, sched)
     finally:
         # E-stop: zero torque goes out however the loop ended (three copies, so a
         # lossy link loses all of them with probability loss³)
         for _ in range(3):
-            device.write(0.0, FLAG_ESTOP)
-        estop_sent = True
+            dev.write(0.0, FLAG_ESTOP)
         leave_realtime(rt_settings)
         sys.setswitchinterval(old_switch)
         if recorder is not None:
@@ -284,14 +284,115 @@ def run_servo(device: Device, config: ServoScenario, *, rate: float | None = Non
         gc.unfreeze()
         if gc_was_enabled:
             gc.enable()
-    drops = getattr(device, "drops", None)
+        if owned:
+            dev.close()
+    return _result(loop, dev, sched, rt_settings)
+
+
+def _result(loop: _Loop, dev: Device, sched: FixedRateScheduler,
+            rt_settings: RealtimeSettings) -> ServoResult:
+    drops = getattr(dev, "drops", None)
+    safety = loop.safety
+    rec = loop.recorder
+    extra: dict[str, Any] = {"rate": 1.0 / loop.T, "duration": loop.n_ticks * loop.T,
+                             "safety": loop.config.safety.as_dict(),
+                             "realtime": rt_settings.as_dict(),
+                             "connect_to_tick0_s": loop.connect_to_tick0_s,
+                             "lockstep": isinstance(sched, LockstepScheduler)}
+    if loop.startup_fault is not None:
+        extra["startup_fault"] = loop.startup_fault
     return ServoResult(
-        ended=ended, timing=sched.stats(), fault=safety.fault.describe(),
+        ended=loop.ended, timing=sched.stats(), fault=safety.fault.describe(),
         fault_tick=safety.fault_tick, peak_torque=safety.peak_torque,
-        clamped_ticks=safety.clamped_ticks, fresh_samples=fresh_count,
+        clamped_ticks=safety.clamped_ticks, fresh_samples=loop.fresh_count,
         packet_drops=drops.as_dict() if isinstance(drops, DropCounts) else {},
-        device_errors=int(getattr(device, "errors", 0)),
-        records_dropped=recorder.dropped if recorder else 0, estop_sent=estop_sent,
-        extra={"rate": rate, "duration": duration, "safety": config.safety.as_dict(),
-               "realtime": rt_settings.as_dict()},
-        fault_resets=resets)
+        device_errors=int(getattr(dev, "errors", 0)),
+        records_dropped=rec.dropped if rec else 0, extra=extra,
+        fault_resets=loop.resets)
+
+
+def _ticks(loop: _Loop, dev: Device, sched: FixedRateScheduler) -> None:
+    """The fixed-rate loop itself, until the duration, a stop request or device loss."""
+    safety, env, T = loop.safety, loop.env, loop.T
+    comps = _components(loop.coupling)
+    push = loop.recorder.push if loop.recorder is not None else None
+    service = loop.recorder.service if loop.recorder is not None else None
+    timeout_ns = round(loop.config.safety.device_timeout * 1e9)
+    # slack left for formatting records: stop this long before the deadline
+    reserve_ns = min(sched.spin_ns, sched.period_ns // 4)
+    last_seq = -1
+    last_fresh_ns = sched.start_ns
+    last_fresh_tick = 0
+    t0 = sched.start_ns
+    window = [t0, 0]
+    while not loop.stop.is_set():
+        k = sched.wait()
+        if k >= loop.n_ticks:
+            break
+        now = sched.tick_start_ns
+        if loop.reset.is_set():
+            _reset(loop, k)
+        s = dev.read()
+        fresh = False
+        if s is not None and s.seq != last_seq:
+            fresh = True
+            last_seq = s.seq
+            last_fresh_ns = now
+            last_fresh_tick = k
+            loop.fresh_count += 1
+        elif now - last_fresh_ns > timeout_ns:
+            safety.latch(Fault.DEVICE_LOST, k)
+            loop.ended = "device lost"
+            dev.write(0.0, FLAG_ESTOP)
+            break
+        t = k * T
+        x_r = env.reference(k)
+        # periods by tick index: ticks skipped during a host stall count too
+        tau = safety.command(k, t, x_r, s, fresh, k - last_fresh_tick)
+        dev.write(tau)
+        sent_ns = time.perf_counter_ns()
+        f_i = safety.coupling_output
+        if s is not None:
+            env.advance(-f_i if env.impedance else s.force)
+            if push is not None:
+                p, i, d, delta = comps()
+                push((k, t, (now - t0) * 1e-9, s.seq, (sent_ns - s.timestamp_ns) * 1e-9,
+                      int(fresh), x_r, s.position, s.force, f_i, tau, p, i, d, delta,
+                      safety.velocity, int(safety.fault)))
+        if loop.status is not None and now - window[0] > 100_000_000:
+            _refresh_status(loop, dev, sched, k, now, window)
+        sched.done()
+        if service is not None:
+            service(sched.next_deadline_ns - reserve_ns)
+    if loop.stop.is_set():
+        loop.ended = "stopped"
+        safety.latch(Fault.ESTOP, sched.tick)
+
+
+def _reset(loop: _Loop, k: int) -> None:
+    loop.reset.clear()
+    safety = loop.safety
+    if safety.fault:
+        loop.resets.append({"tick": k, "fault": safety.fault.describe(),
+                            "fault_tick": safety.fault_tick})
+    safety.reset()
+
+
+def _refresh_status(loop: _Loop, dev: Device, sched: FixedRateScheduler, k: int, now: int,
+                    window: list[int]) -> None:
+    status = loop.status
+    if status is None:
+        return
+    status.tick = k
+    status.rate = (k - window[1]) / ((now - window[0]) * 1e-9)
+    status.max_jitter_us = sched.window_max_jitter_ns / 1e3
+    sched.window_max_jitter_ns = 0
+    status.peak_torque = loop.safety.peak_torque
+    status.fault = loop.safety.fault.describe()
+    status.overruns = sched.overruns
+    status.missed = sched.missed
+    drops = getattr(dev, "drops", None)
+    status.drops = drops.total if isinstance(drops, DropCounts) else 0
+    status.dropped_records = loop.recorder.dropped if loop.recorder else 0
+    status.resets = len(loop.resets)
+    window[0], window[1] = now, k

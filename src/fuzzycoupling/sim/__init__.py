@@ -1,5 +1,7 @@
-"""The sampled-data simulator of the test bed: scenarios, ``simulate``, traces, metrics."""
+"""The sampled-data simulator of the test bed: scenarios, the one scenario-to-controller
+path (``build_coupling``), ``simulate``, traces, metrics."""
 
+from fuzzycoupling.sim.controller import build_coupling, build_safety, paper_engines
 from fuzzycoupling.sim.metrics import Metrics, compute_metrics, iae, ise, itae
 from fuzzycoupling.sim.scenario import (
     COUPLING_TYPES,
@@ -9,6 +11,7 @@ from fuzzycoupling.sim.scenario import (
     SimSettings,
     load_scenario,
     parse_scenario,
+    read_scenario_text,
     scenario_names,
     scenario_text,
 )
@@ -24,12 +27,16 @@ __all__ = [
     "SignalBatch",
     "SimSettings",
     "Trace",
+    "build_coupling",
+    "build_safety",
     "compute_metrics",
     "iae",
     "ise",
     "itae",
     "load_scenario",
+    "paper_engines",
     "parse_scenario",
+    "read_scenario_text",
     "scenario_names",
     "scenario_text",
     "simulate",

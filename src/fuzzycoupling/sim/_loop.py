@@ -27,15 +27,20 @@ import numpy as np
 from fuzzycoupling.coupling._kernels import (
     S_D,
     S_DELTA,
+    S_FAULT,
     S_I,
     S_P,
     SD_D,
+    SD_FAULT,
     SD_P,
     fuzzy_step,
     pid_step,
     spring_damper_step,
 )
+from fuzzycoupling.coupling.safety import SafetyState, safety_check, safety_hold, safety_output
 from fuzzycoupling.models._kernels import gaussian, quantize, ring_push, rng_seed
+
+SAFETY_OUT = int(SafetyState.COUPLING_OUT)
 
 # coupling codes
 C_NONE, C_PID, C_FUZZY, C_SPRING_DAMPER = 0, 1, 2, 3
@@ -58,8 +63,8 @@ V_AMP, V_STEP_K, V_POS, V_STIFF, V_DAMP, V_MASS, V_V0 = range(7)
 V_SIZE = 7
 
 # integer config slots
-I_ENV, I_COUPLING, I_FB, I_COMP, I_ENVDELAY, I_ENGINE, I_SEED, I_IMPEDANCE = range(8)
-I_SIZE = 8
+I_ENV, I_COUPLING, I_FB, I_COMP, I_ENVDELAY, I_ENGINE, I_SEED, I_IMPEDANCE, I_SAFETY = range(9)
+I_SIZE = 9
 
 # recorded signals (rows of the output array)
 SIGNALS = (
@@ -218,16 +223,17 @@ def _profile(SO: np.ndarray, t: float) -> float:
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
 def run_batch(n_steps: int, T: np.ndarray, DEV: np.ndarray, SO: np.ndarray, ENV: np.ndarray,
-              CFG: np.ndarray, CP: np.ndarray, CS: np.ndarray,
-              pos_fspec: np.ndarray, pos_ispec: np.ndarray, neg_fspec: np.ndarray,
+              CFG: np.ndarray, CP: np.ndarray, CS: np.ndarray, SFP: np.ndarray,
+              SFS: np.ndarray, pos_fspec: np.ndarray, pos_ispec: np.ndarray, neg_fspec: np.ndarray,
               neg_ispec: np.ndarray, X: np.ndarray, Y: np.ndarray, fwork: np.ndarray,
               iwork: np.ndarray, ring: np.ndarray, out: np.ndarray, sel: np.ndarray) -> None:
     """Simulate scenario j = 0..N-1 for ``n_steps`` periods into ``out[j]``
     (n_recorded, n_steps + 1).  ``sel[R_*]`` is the row of ``out`` that records signal
     ``R_*``, or -1 to skip it (sweeps record a few signals; every store costs, since
     the compiler must assume it may alias the parameter arrays).  ``CS`` (coupling
-    state) and ``ring`` (delay buffers, zeroed, 3 rings of width ``ring.shape[2]``)
-    are scratch, modified."""
+    state), ``SFS`` (safety state, used where ``CFG[j, I_SAFETY]`` is 1, with the
+    parameters ``SFP[j]``) and ``ring`` (delay buffers, zeroed, 3 rings of width
+    ``ring.shape[2]``) are scratch, modified."""
     s_t, s_xr, s_vr, s_xi, s_vi = sel[R_T], sel[R_XR], sel[R_VR], sel[R_XI], sel[R_VI]
     s_xm, s_ve, s_fh, s_fht, s_fr = sel[R_XM], sel[R_VE], sel[R_FH], sel[R_FHT], sel[R_FR]
     s_fi, s_tau, s_p, s_i, s_d = sel[R_FI], sel[R_TAU], sel[R_P], sel[R_I], sel[R_D]
@@ -243,6 +249,9 @@ def run_batch(n_steps: int, T: np.ndarray, DEV: np.ndarray, SO: np.ndarray, ENV:
         cfg = CFG[j]
         params = CP[j]
         state = CS[j]
+        sparams = SFP[j]
+        sstate = SFS[j]
+        safety = cfg[I_SAFETY] != 0
         o = out[j]
         Tj = T[j]
         env = cfg[I_ENV]
@@ -305,30 +314,38 @@ def run_batch(n_steps: int, T: np.ndarray, DEV: np.ndarray, SO: np.ndarray, ENV:
                 if k > 0:
                     vr = (xr - xr_prev) / Tj
                     e_env += f_r_prev * (xr - xr_prev)
-            # --- coupling
+            # --- coupling, through the safety layer where the scenario has one
             comp_p = 0.0
             comp_i = 0.0
             comp_d = 0.0
             delta = 1.0
-            if coupling == C_PID:
-                f_i = pid_step(params, state, xr, x_fb)
-                comp_p = state[S_P]
-                comp_i = state[S_I]
-                comp_d = state[S_D]
-            elif coupling == C_FUZZY:
-                f_i = fuzzy_step(params, state, xr, x_fb, pos_fspec[eng], pos_ispec[eng],
-                                 neg_fspec[eng], neg_ispec[eng], X, Y, fwork, iwork)
-                comp_p = state[S_P]
-                comp_i = state[S_I]
-                comp_d = state[S_D]
-                delta = state[S_DELTA]
-            elif coupling == C_SPRING_DAMPER:
-                f_i = spring_damper_step(params, state, xr, x_fb)
-                comp_p = state[SD_P]
-                comp_d = state[SD_D]
+            if safety and not safety_check(sparams, sstate, k, x_fb, f_h, True, Tj, -1):
+                u = safety_hold(sparams, sstate)
+                f_i = sstate[SAFETY_OUT]
             else:
                 f_i = 0.0
-            f_cmd = ring_push(ring_c, pos_c, f_i)
+                c_fault = False
+                if coupling == C_PID:
+                    f_i = pid_step(params, state, xr, x_fb)
+                    comp_p = state[S_P]
+                    comp_i = state[S_I]
+                    comp_d = state[S_D]
+                    c_fault = state[S_FAULT] != 0.0
+                elif coupling == C_FUZZY:
+                    f_i = fuzzy_step(params, state, xr, x_fb, pos_fspec[eng], pos_ispec[eng],
+                                     neg_fspec[eng], neg_ispec[eng], X, Y, fwork, iwork)
+                    comp_p = state[S_P]
+                    comp_i = state[S_I]
+                    comp_d = state[S_D]
+                    delta = state[S_DELTA]
+                    c_fault = state[S_FAULT] != 0.0
+                elif coupling == C_SPRING_DAMPER:
+                    f_i = spring_damper_step(params, state, xr, x_fb)
+                    comp_p = state[SD_P]
+                    comp_d = state[SD_D]
+                    c_fault = state[SD_FAULT] != 0.0
+                u = safety_output(sparams, sstate, k, t, f_i, c_fault) if safety else f_i
+            f_cmd = ring_push(ring_c, pos_c, u)
             tau = f_cmd
             if tau > limit:
                 tau = limit

@@ -17,6 +17,10 @@ Schema (every section and key optional; defaults are the paper's test bed)::
     [coupling]    type = "pid" | "fuzzy" | "spring_damper" | "none"; K, B, Ki;
                   fuzzy: dead_zone, error_scale, rate_scale, weight_gain
     [delay]       feedback, computation (s; whole numbers of periods, else refused)
+    [safety]      torque_limit, ramp_time, velocity_limit, brake_damping,
+                  watchdog_periods, device_timeout (optional: without the table the
+                  simulation has no safety layer; with it, the layer the servo runs
+                  is simulated, see :mod:`fuzzycoupling.coupling.safety`)
 
 A bad file raises :class:`ScenarioError` naming the section and key, the value,
 and what is allowed.
@@ -32,6 +36,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from fuzzycoupling.coupling import SafetyError, SafetyLimits, read_safety
 from fuzzycoupling.models import (
     DelayedWall,
     Delays,
@@ -58,6 +63,7 @@ __all__ = [
     "SimSettings",
     "load_scenario",
     "parse_scenario",
+    "read_scenario_text",
     "scenario_names",
     "scenario_text",
 ]
@@ -149,6 +155,7 @@ class Scenario:
     environment: Environment = field(default_factory=Step)
     coupling: CouplingSpec = field(default_factory=CouplingSpec)
     delay: Delays = field(default_factory=Delays)
+    safety: SafetyLimits | None = None
 
     def __post_init__(self) -> None:
         if self.sensors.gear_ratio != self.device.gear_ratio:
@@ -166,14 +173,18 @@ class Scenario:
 
     def with_values(self, **dotted: Any) -> Scenario:
         """A copy with single values changed by ``section__key``, e.g.
-        ``s.with_values(coupling__K=2.0, sim__seed=3)``."""
+        ``s.with_values(coupling__K=2.0, sim__seed=3)``; ``safety__*`` on a scenario
+        without a ``[safety]`` table adds one with the other limits at their defaults."""
         sections: dict[str, dict[str, Any]] = {}
         for key, value in dotted.items():
             sec, _, name = key.partition("__")
             sections.setdefault(sec, {})[name] = value
         out: dict[str, Any] = {}
         for sec, vals in sections.items():
-            out[sec] = dataclasses.replace(getattr(self, sec), **vals)
+            current = getattr(self, sec)
+            if sec == "safety" and current is None:
+                current = SafetyLimits()  # a first safety value adds the table
+            out[sec] = dataclasses.replace(current, **vals)
         return dataclasses.replace(self, **out)
 
 
@@ -215,7 +226,7 @@ def _typed(section: str, table: Mapping[str, Any], registry: Mapping[str, type[A
 def parse_scenario(data: Mapping[str, Any], *, name: str = "scenario") -> Scenario:
     """Validate a scenario table (as ``tomllib`` returns it) into a :class:`Scenario`."""
     top = ("name", "description", "sim", "device", "sensors", "operator", "environment",
-           "coupling", "delay")
+           "coupling", "delay", "safety")
     for k in data:
         if k not in top:
             raise ScenarioError(f"unknown top-level key {k!r}; allowed: {', '.join(top)}")
@@ -248,11 +259,18 @@ def parse_scenario(data: Mapping[str, Any], *, name: str = "scenario") -> Scenar
     coupling = _build("coupling", CouplingSpec, c_t, _COUPLING_KEYS[ckind], skip=("type",))
     coupling = dataclasses.replace(coupling, type=ckind)
     delay = _build("delay", Delays, _table(data, "delay"), _fields(Delays))
+    safety = None
+    if "safety" in data:
+        try:
+            safety = read_safety(_table(data, "safety"))
+        except SafetyError as exc:
+            raise ScenarioError(str(exc)) from None
     nm = data.get("name", name)
     try:
         return Scenario(name=nm, description=data.get("description", ""), sim=sim,
                         device=device, sensors=sensors, operator=operator,
-                        environment=environment, coupling=coupling, delay=delay)
+                        environment=environment, coupling=coupling, delay=delay,
+                        safety=safety)
     except ValueError as exc:
         section = "environment" if "environment." in str(exc) else (
             "sim" if str(exc).startswith("duration") else "delay")
@@ -280,17 +298,20 @@ def scenario_text(name: str) -> str:
     return text
 
 
-def load_scenario(source: str | Path) -> Scenario:
-    """Load a scenario from a TOML file path or a shipped scenario's name."""
+def read_scenario_text(source: str | Path) -> tuple[str, str]:
+    """``(toml_text, default_name)`` of a scenario file path or a shipped name: a
+    path ending in ``.toml``, or one that exists, is a file; anything else a name."""
     path = Path(source)
     if path.suffix == ".toml" or path.exists():
         if not path.is_file():
             raise ScenarioError(f"scenario file {str(path)!r} not found")
-        text = path.read_text(encoding="utf-8")
-        default_name = path.stem
-    else:
-        text = scenario_text(str(source))
-        default_name = str(source)
+        return path.read_text(encoding="utf-8"), path.stem
+    return scenario_text(str(source)), str(source)
+
+
+def load_scenario(source: str | Path) -> Scenario:
+    """Load a scenario from a TOML file path or a shipped scenario's name."""
+    text, default_name = read_scenario_text(source)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

@@ -7,34 +7,31 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from functools import lru_cache
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzycoupling.coupling import (
+    Coupling,
+    FuzzyCoupling,
+    NullCoupling,
+    PIDCoupling,
+    SpringDamperCoupling,
+)
 from fuzzycoupling.coupling import _kernels as ck
-from fuzzycoupling.fuzzy import paper_engine
+from fuzzycoupling.coupling._base import KernelCoupling
+from fuzzycoupling.coupling.safety import SAFETY_NPARAMS, SAFETY_STATE_SIZE
 from fuzzycoupling.models import DelayedWall, FreeMass, Step, Wall, delay_samples, discretize
 from fuzzycoupling.sim import _loop as L
+from fuzzycoupling.sim.controller import build_coupling, build_safety, paper_engines
 from fuzzycoupling.sim.scenario import Scenario
 from fuzzycoupling.sim.trace import Trace
 
 __all__ = ["SignalBatch", "simulate", "simulate_batch", "simulate_signals"]
 
-_COUPLING_CODES = {"none": L.C_NONE, "pid": L.C_PID, "fuzzy": L.C_FUZZY,
-                   "spring_damper": L.C_SPRING_DAMPER}
 _ENV_CODES = {Step: L.E_STEP, Wall: L.E_WALL, FreeMass: L.E_FREE_MASS,
               DelayedWall: L.E_DELAYED_WALL}
-
-
-@lru_cache(maxsize=256)
-def _engine_specs(dead_zone: float) -> tuple[NDArray[np.float64], NDArray[np.int64],
-                                             NDArray[np.float64], NDArray[np.int64]]:
-    """``(pos_fspec, pos_ispec, neg_fspec, neg_ispec)`` of Fig. 3's two rule tables."""
-    pos = paper_engine(dead_zone, reference_sign=1).spec
-    neg = paper_engine(dead_zone, reference_sign=-1).spec
-    return pos.fspec, pos.ispec, neg.fspec, neg.ispec
 
 
 def _stack(rows: list[NDArray[Any]]) -> NDArray[Any]:
@@ -45,33 +42,45 @@ def _stack(rows: list[NDArray[Any]]) -> NDArray[Any]:
     return out
 
 
-def _coupling_params(s: Scenario) -> NDArray[np.float64]:
-    c = s.coupling
-    p = np.zeros(max(ck.FUZZY_NPARAMS, ck.SD_NPARAMS))
-    T = s.sim.period
-    # the actuator gain (N·m per unit of coupling output) scales the gains, which is
-    # the same as scaling the output: f_i is then a joint torque
-    g = s.device.actuator_gain
-    if c.type in ("pid", "fuzzy"):
-        p[ck.P_K] = c.K * g
-        p[ck.P_B] = c.B * g
-        p[ck.P_KI] = c.Ki * g
-        p[ck.P_T] = T
-        # the controller knows its actuator: clamp (and stop the integrator) there
-        p[ck.P_OUT_MIN] = -s.device.torque_limit
-        p[ck.P_OUT_MAX] = s.device.torque_limit
-        p[ck.P_BUMPLESS] = 0.0  # zero initial state of eq. (3)
-        p[ck.P_ERROR_SCALE] = c.error_scale
-        p[ck.P_RATE_SCALE] = c.rate_scale
-        p[ck.P_WEIGHT_GAIN] = c.weight_gain
-        p[ck.P_NEG_MIRROR] = 0.0  # Fig. 3 lower table evaluated at (Δx, Δẋ) as printed
-    elif c.type == "spring_damper":
-        p[ck.SD_K] = c.K * g
-        p[ck.SD_B] = c.B * g
-        p[ck.SD_T] = T
-        p[ck.SD_VELOCITY_PORTS] = 0.0
-        p[ck.SD_BUMPLESS] = 0.0
-    return p
+_KERNEL_CODES: tuple[tuple[type[Any], int], ...] = (
+    (FuzzyCoupling, L.C_FUZZY), (PIDCoupling, L.C_PID),
+    (SpringDamperCoupling, L.C_SPRING_DAMPER), (NullCoupling, L.C_NONE))
+
+
+def _kernel_code(coupling: Coupling) -> int:
+    for cls, code in _KERNEL_CODES:
+        if type(coupling) is cls:
+            return code
+    raise TypeError(f"coupling: the simulator's loop has no kernel for {coupling!r}")
+
+
+class _Engines:
+    """The distinct rule-table pairs of a batch, stacked for the loop."""
+
+    def __init__(self) -> None:
+        self._index: dict[bytes, int] = {}
+        self._arrays: list[tuple[NDArray[Any], ...]] = []
+
+    def add(self, coupling: FuzzyCoupling) -> int:
+        arrays = coupling.engine_arrays
+        key = b"".join(a.tobytes() for a in arrays)
+        if key not in self._index:
+            self._index[key] = len(self._arrays)
+            self._arrays.append(arrays)
+        return self._index[key]
+
+    def pack(self) -> tuple[list[NDArray[Any]], tuple[NDArray[Any], ...]]:
+        """``[pos_fspec, pos_ispec, neg_fspec, neg_ispec]`` (stacked) and the scratch
+        ``(X, Y, fwork, iwork)`` big enough for every pair."""
+        if not self._arrays:  # the loop needs well-formed arrays even when no fuzzy runs
+            upper, lower = paper_engines(0.1)
+            self.add(FuzzyCoupling(1.0, 0.0, 0.0, 1e-3, engine=upper, negative_engine=lower))
+        stacked = [_stack([a[i] for a in self._arrays]) for i in range(4)]
+        works = [ck.make_fuzzy_work(a[1], a[3]) for a in self._arrays]
+        X, Y = works[0][0], works[0][1]
+        fwork = max((w[2] for w in works), key=lambda a: a.size)
+        iwork = max((w[3] for w in works), key=lambda a: a.size)
+        return stacked, (X, Y, fwork, iwork)
 
 
 def _selection(signals: Sequence[str]) -> NDArray[np.int64]:
@@ -126,48 +135,57 @@ def _pack(scenarios: Sequence[Scenario], signals: Sequence[str]
     CFG = np.zeros((N, L.I_SIZE), dtype=np.int64)
     CP = np.zeros((N, max(ck.FUZZY_NPARAMS, ck.SD_NPARAMS)))
     CS = np.zeros((N, max(ck.STATE_SIZE, ck.SD_STATE_SIZE)))
-    engines: dict[float, int] = {}
+    SFP = np.zeros((N, SAFETY_NPARAMS))
+    SFS = np.zeros((N, SAFETY_STATE_SIZE))
+    engines = _Engines()
     ring_len = 1
     for j, s in enumerate(scenarios):
         Tj = s.sim.period
         T[j] = Tj
         DEV[j], SO[j] = device_rows(s, Tj)
-        env = s.environment
-        CFG[j, L.I_ENV] = _ENV_CODES[type(env)]
-        if isinstance(env, Step):
-            ENV[j, L.V_AMP] = env.amplitude
-            ENV[j, L.V_STEP_K] = math.floor(env.step_time / Tj + 0.5)
-        else:
-            ENV[j, L.V_POS] = getattr(env, "position", math.inf)
-            ENV[j, L.V_STIFF] = getattr(env, "stiffness", 0.0)
-            ENV[j, L.V_DAMP] = env.damping
-            ENV[j, L.V_MASS] = env.mass
-            ENV[j, L.V_V0] = env.initial_velocity
-        if isinstance(env, DelayedWall):
-            CFG[j, L.I_ENVDELAY] = delay_samples("environment.delay", env.delay, Tj)
-        CFG[j, L.I_COUPLING] = _COUPLING_CODES[s.coupling.type]
+        _pack_environment(s, ENV[j], CFG[j])
         fb, comp = s.delay.samples(Tj)
         CFG[j, L.I_FB] = fb
         CFG[j, L.I_COMP] = comp
         CFG[j, L.I_SEED] = s.sim.seed
-        CFG[j, L.I_IMPEDANCE] = 1 if env.causality == "impedance" else 0
         ring_len = max(ring_len, fb, comp, int(CFG[j, L.I_ENVDELAY]))
-        CP[j] = _coupling_params(s)
-        if s.coupling.type == "fuzzy":
-            CFG[j, L.I_ENGINE] = engines.setdefault(s.coupling.dead_zone, len(engines))
-    if not engines:
-        engines[0.1] = 0  # the loop needs well-formed arrays even when no fuzzy runs
-    specs = [_engine_specs(d) for d in engines]
-    fuzzy = [_stack([sp[i] for sp in specs]) for i in range(4)]
-    works = [ck.make_fuzzy_work(sp[1], sp[3]) for sp in specs]
-    X, Y = works[0][0], works[0][1]
-    fwork = max((w[2] for w in works), key=lambda a: a.size)
-    iwork = max((w[3] for w in works), key=lambda a: a.size)
+        # the scenario's controller, built where the runtime builds it; its arrays go in
+        coupling = build_coupling(s)
+        CFG[j, L.I_COUPLING] = _kernel_code(coupling)
+        if isinstance(coupling, KernelCoupling):
+            CP[j, :coupling.params.size] = coupling.params
+            CS[j, :coupling.state.size] = coupling.state
+        if isinstance(coupling, FuzzyCoupling):
+            CFG[j, L.I_ENGINE] = engines.add(coupling)
+        limits = build_safety(s)
+        if limits is not None:
+            CFG[j, L.I_SAFETY] = 1
+            SFP[j] = limits.kernel_params()
+    fuzzy, work = engines.pack()
     ring = np.zeros((N, 3, ring_len))
     sel = _selection(signals)
     out = np.empty((N, len(signals), n_steps + 1))
-    return (n_steps, T, DEV, SO, ENV, CFG, CP, CS, *fuzzy, X, Y, fwork, iwork, ring,
+    return (n_steps, T, DEV, SO, ENV, CFG, CP, CS, SFP, SFS, *fuzzy, *work, ring,
             out, sel), out
+
+
+def _pack_environment(s: Scenario, V: NDArray[np.float64], cfg: NDArray[np.int64]) -> None:
+    """The VE's row (``L.V_*``) and its config slots."""
+    env = s.environment
+    Tj = s.sim.period
+    cfg[L.I_ENV] = _ENV_CODES[type(env)]
+    if isinstance(env, Step):
+        V[L.V_AMP] = env.amplitude
+        V[L.V_STEP_K] = math.floor(env.step_time / Tj + 0.5)
+    else:
+        V[L.V_POS] = getattr(env, "position", math.inf)
+        V[L.V_STIFF] = getattr(env, "stiffness", 0.0)
+        V[L.V_DAMP] = env.damping
+        V[L.V_MASS] = env.mass
+        V[L.V_V0] = env.initial_velocity
+    if isinstance(env, DelayedWall):
+        cfg[L.I_ENVDELAY] = delay_samples("environment.delay", env.delay, Tj)
+    cfg[L.I_IMPEDANCE] = 1 if env.causality == "impedance" else 0
 
 
 def simulate_batch(scenarios: Sequence[Scenario]) -> list[Trace]:

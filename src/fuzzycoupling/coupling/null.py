@@ -1,0 +1,39 @@
+"""``type = "none"``: the coupling that always commands zero."""
+
+from __future__ import annotations
+
+from fuzzycoupling.coupling._validate import check_period
+
+__all__ = ["NullCoupling"]
+
+
+class NullCoupling:
+    """Always zero torque (a scenario with no coupling; still guarded by the safety
+    layer).  It has no kernel: the simulator's loop writes the zero itself."""
+
+    def __init__(self, T: float) -> None:
+        self._T = check_period("NullCoupling", T)
+
+    @property
+    def T(self) -> float:
+        """Sampling period (s)."""
+        return self._T
+
+    def reset(self) -> None:
+        """Nothing to reset."""
+
+    def step(self, a: float, b: float, /) -> float:
+        """0.0, whatever the inputs."""
+        return 0.0
+
+    @property
+    def components(self) -> object:
+        return None
+
+    @property
+    def fault(self) -> bool:
+        """Never faults."""
+        return False
+
+    def __repr__(self) -> str:
+        return f"NullCoupling(T={self._T!r})"
