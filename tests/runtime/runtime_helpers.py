@@ -6,6 +6,7 @@ import os
 import select
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 CLI = [sys.executable, "-c", "from fuzzycoupling.cli import main; main()"]
@@ -67,6 +68,38 @@ class Server:
             self.proc.terminate()
         _, err = self.proc.communicate(timeout=15)
         return err
+
+
+def wait_running(proc: subprocess.Popen[str], timeout: float = 60.0) -> str:
+    """Block until a ``servo`` subprocess prints its readiness line (``running ...``,
+    printed just before tick 0); returns it."""
+    assert proc.stdout is not None
+    r, _, _ = select.select([proc.stdout], [], [], timeout)
+    if not r:
+        proc.kill()
+        raise RuntimeError(f"servo printed nothing within {timeout} s")
+    line = proc.stdout.readline()
+    if not line.startswith("running "):
+        proc.kill()
+        raise RuntimeError(f"unexpected servo output {line!r}")
+    return line
+
+
+def wait_handler(pid: int, signum: int, timeout: float = 60.0) -> None:
+    """Block until process ``pid`` catches ``signum`` (Linux: the SigCgt mask of
+    /proc/PID/status), i.e. its handler is installed."""
+    deadline = time.monotonic() + timeout
+    bit = 1 << (signum - 1)
+    while time.monotonic() < deadline:
+        try:
+            status = Path(f"/proc/{pid}/status").read_text()
+        except FileNotFoundError:
+            break
+        for line in status.splitlines():
+            if line.startswith("SigCgt:") and int(line.split()[1], 16) & bit:
+                return
+        time.sleep(0.001)  # polling a condition, not ordering events by time
+    raise RuntimeError(f"process {pid} installed no handler for signal {signum}")
 
 
 def servo(scenario: Path, url: str, record: Path, *extra: str,

@@ -12,7 +12,8 @@ import time
 from pathlib import Path
 
 import numpy as np
-from runtime_helpers import CLI, Server, servo, write_scenario
+import pytest
+from runtime_helpers import CLI, Server, servo, wait_handler, wait_running, write_scenario
 
 from fuzzycoupling.runtime import COLUMNS, Recording, read_recording
 from fuzzycoupling.runtime.config import load_servo_scenario
@@ -199,6 +200,18 @@ def test_udp_closed_loop_with_feedback_delay_matches_simulation(tmp_path: Path) 
     _closed_loop_vs_simulation(tmp_path, scen, 3.0, ("--delay", "0.1"))
 
 
+def test_udp_closed_loop_calibrated_scenario_matches_simulation(tmp_path: Path) -> None:
+    """A calibrated scenario (actuator gain 0.294, Coulomb friction 0.08 N·m): the
+    servo must apply the gain exactly as ``run`` does.  The server simulates the same
+    file's device (``--scenario``)."""
+    scen = tmp_path / "calibrated.toml"
+    scen.write_text(scenario_text("reproduce_exp1_adaptive")
+                    + "\n[safety]\nramp_time = 0.0\nwatchdog_periods = 1000\n"
+                    "device_timeout = 2.0\n", encoding="utf-8")
+    assert load_servo_scenario(scen).scenario.device.actuator_gain != 1.0
+    _closed_loop_vs_simulation(tmp_path, scen, 2.0, ("--scenario", str(scen)))
+
+
 def _servo_with(tmp_path: Path, *server_args: str, watchdog: int = 10,
                 device_timeout: float = 0.5, duration: float = 2.5,
                 ) -> tuple[subprocess.CompletedProcess[str], dict[str, object], Server]:
@@ -224,15 +237,30 @@ def test_packet_loss_ten_percent(tmp_path: Path) -> None:
 
 
 def test_delay_spike_trips_the_watchdog(tmp_path: Path) -> None:
-    res, summary, _ = _servo_with(tmp_path, "--spike-at", "1.0", "--spike-duration", "0.05")
+    # from the 1000th command received: tick 998, 1 s into the run
+    res, summary, _ = _servo_with(tmp_path, "--spike-at-command", "1000",
+                                  "--spike-duration", "0.05")
     assert res.returncode == 3, res.stderr
     assert "WATCHDOG" in str(summary["fault"])
 
 
-def test_nan_force_sample_faults(tmp_path: Path) -> None:
-    res, summary, _ = _servo_with(tmp_path, "--nan-at", "1.0")
+@pytest.mark.parametrize("command", [1, 5, 500])
+def test_nan_force_sample_faults(tmp_path: Path, command: int) -> None:
+    """A NaN force sample sent right after the n-th command the server receives: the
+    1st is the hello on connect (the NaN arrives before tick 0, in the first sample
+    or what the drain discards), the 5th is tick 3's, the 500th tick 498's.  Each
+    latches SAMPLE_NOT_FINITE, in every run, however slow the host."""
+    res, summary, _ = _servo_with(tmp_path, "--nan-at-command", str(command),
+                                  watchdog=1000, device_timeout=2.0, duration=1.0)
     assert res.returncode == 3, res.stderr
     assert "SAMPLE_NOT_FINITE" in str(summary["fault"])
+    tick = summary["fault_tick"]
+    assert isinstance(tick, int)
+    if command == 1:
+        assert tick == 0 and "before tick 0" in str(summary["extra"])
+    else:
+        # the NaN goes out after command n (tick n − 2) and reaches a later tick
+        assert tick >= command - 2
 
 
 def test_garbage_flood_is_dropped(tmp_path: Path) -> None:
@@ -249,7 +277,7 @@ def test_device_killed_mid_run(tmp_path: Path) -> None:
     rec = tmp_path / "run.csv"
     proc = servo(scen, srv.url, rec, "--duration", "5", popen=True)
     assert isinstance(proc, subprocess.Popen)
-    time.sleep(1.5)  # bounded: let the loop run, then pull the device away
+    wait_running(proc)  # the loop runs: pull the device away
     srv.proc.kill()
     srv.proc.wait(10)
     _, err = proc.communicate(timeout=20)
@@ -265,7 +293,7 @@ def test_sigterm_to_servo_sends_zero_torque(tmp_path: Path) -> None:
     rec = tmp_path / "run.csv"
     proc = servo(scen, srv.url, rec, "--duration", "8", popen=True)
     assert isinstance(proc, subprocess.Popen)
-    time.sleep(1.5)
+    wait_running(proc)
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=20)
     srv.stop()
@@ -273,6 +301,25 @@ def test_sigterm_to_servo_sends_zero_torque(tmp_path: Path) -> None:
     assert proc.returncode == 128 + signal.SIGTERM, err
     summary = _check_safe(rec, 1.0, 10)
     assert summary["ended"] == "stopped" and "ESTOP" in str(summary["fault"])
+    stats = json.loads(srv.stats.read_text())
+    assert stats["estop_received"] and stats["last_torque"] == 0.0
+
+
+def test_sigterm_during_start_up_exits_cleanly(tmp_path: Path) -> None:
+    """SIGTERM as soon as the servo can catch it (its handler is installed before the
+    slow imports and numba cache loads): no traceback, exit 128 + 15, and the device
+    still gets the E-stop's zero command."""
+    scen = write_scenario(tmp_path, torque_limit=1.0)
+    srv = Server(tmp_path, "--udp", "0", "--command-timeout", "0", duration=12.0)
+    proc = servo(scen, srv.url, tmp_path / "run.csv", "--duration", "8", popen=True)
+    assert isinstance(proc, subprocess.Popen)
+    wait_handler(proc.pid, signal.SIGTERM)
+    proc.send_signal(signal.SIGTERM)
+    out, err = proc.communicate(timeout=60)
+    srv.stop()
+    assert "Traceback" not in err, err
+    assert proc.returncode == 128 + signal.SIGTERM, err
+    assert not out.startswith("running")  # tick 0 never ran
     stats = json.loads(srv.stats.read_text())
     assert stats["estop_received"] and stats["last_torque"] == 0.0
 
@@ -336,35 +383,32 @@ def _rows_with_fault(path: Path) -> bool:
 
 
 def test_sigusr1_resets_a_latched_fault(tmp_path: Path) -> None:
-    """A NaN force sample latches SAMPLE_NOT_FINITE; SIGUSR1 resets it while the servo
-    runs and the torque ramps up from zero again over ramp_time.  The watchdog is set
-    loose so that a host stall cannot latch a second fault."""
+    """A NaN force sample (after the 500th command: tick 498) latches
+    SAMPLE_NOT_FINITE; SIGUSR1 resets it while the servo runs and the torque ramps up
+    from zero again over ramp_time.  The watchdog is set loose so that a host stall
+    cannot latch a second fault."""
     ramp = 0.2
     scen = write_scenario(tmp_path, torque_limit=1.0, ramp_time=ramp, watchdog=1000,
                           device_timeout=2.0)
-    # the one NaN sample can be lost when a host stall of >0.1 s overflows the socket
-    # buffer: then the run ends without a fault, and is retried (at most three runs)
-    for attempt in range(3):
-        srv = Server(tmp_path, "--udp", "0", "--nan-at", "0.5", duration=20.0)
-        rec_path = tmp_path / f"run{attempt}.csv"
-        proc = servo(scen, srv.url, rec_path, "--duration", "6", popen=True)
-        assert isinstance(proc, subprocess.Popen)
-        try:
-            # the recorder flushes every 0.25 s: wait (bounded) until the fault shows
-            deadline = time.monotonic() + 15.0
-            while not (seen := _rows_with_fault(rec_path)) and proc.poll() is None:
-                assert time.monotonic() < deadline, "no fault latched within 15 s"
-                time.sleep(0.1)
-            if seen:
-                proc.send_signal(signal.SIGUSR1)
-            _, err = proc.communicate(timeout=30)
-        finally:
-            if proc.poll() is None:
-                proc.kill()
-            srv.stop()
+    srv = Server(tmp_path, "--udp", "0", "--nan-at-command", "500", duration=30.0)
+    rec_path = tmp_path / "run.csv"
+    proc = servo(scen, srv.url, rec_path, "--duration", "4", popen=True)
+    assert isinstance(proc, subprocess.Popen)
+    try:
+        wait_running(proc)
+        # the recorder flushes every 0.25 s: wait (bounded) until the fault shows
+        deadline = time.monotonic() + 30.0
+        while not (seen := _rows_with_fault(rec_path)) and proc.poll() is None:
+            assert time.monotonic() < deadline, "no fault latched within 30 s"
+            time.sleep(0.05)  # polling the recording, not ordering events
         if seen:
-            break
-    assert seen, "the NaN sample never latched a fault in three runs"
+            proc.send_signal(signal.SIGUSR1)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        srv.stop()
+    assert seen, "the NaN sample never latched a fault"
     assert "Traceback" not in err, err
     assert proc.returncode == 0, err
     summary = _check_safe(rec_path, 1.0, 1000)

@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from fuzzycoupling.analysis.criterion import STATUSES, StabilityCriterion
+from fuzzycoupling.coupling import SafetyLimits
 from fuzzycoupling.sim import Scenario, ScenarioError, compute_metrics, simulate_batch
 
 __all__ = ["METRIC_COLUMNS", "Row", "apply_values", "evaluate_points"]
@@ -27,13 +28,17 @@ def apply_values(base: Scenario, values: Mapping[str, float]) -> Scenario:
     for key, value in values.items():
         sec, dot, name = key.partition(".")
         section = getattr(base, sec, None) if dot else None
+        if dot and sec == "safety" and section is None:
+            section = SafetyLimits()  # a sweep over a safety value adds the table
         if section is None or not dataclasses.is_dataclass(section) or not any(
                 f.name == name and f.init for f in dataclasses.fields(section)):
             raise ScenarioError(f"sweep key {key!r}: not a scenario value; use "
                                 "'section.key', e.g. 'coupling.K' or 'delay.feedback'")
         current = getattr(section, name)
         v: Any = value
-        if isinstance(current, int) and not isinstance(current, bool):
+        if current is None:
+            v = float(value)
+        elif isinstance(current, int) and not isinstance(current, bool):
             v = round(float(value))
         elif isinstance(current, float):
             v = float(value)

@@ -70,9 +70,10 @@ class Device:
         Joint torque per unit of coupling output f_i (N·m per unit), > 0: the whole
         command path (DAC, amplifier, torque constant, gearbox).  1.0 (default) means
         the coupling's gains are joint-torque gains; a coupling that commands amplifier
-        volts has ``actuator_gain = torque_per_volt``.  The simulator applies it by
-        multiplying the coupling's gains (eq. 1-4 are linear in K, B, Ki for a given
-        δ, and δ depends only on Δx, Δẋ), so recorded ``f_i`` is in joint N·m.
+        volts has ``actuator_gain = torque_per_volt``.  The scenario's controller
+        (:func:`fuzzycoupling.sim.build_coupling`, used by the simulator and the servo
+        alike) applies it by multiplying the coupling's gains (eq. 1-4 are linear in
+        K, B, Ki for a given δ, and δ depends only on Δx, Δẋ), so ``f_i`` is joint N·m.
     """
 
     inertia: float = LINK_INERTIA
