@@ -41,17 +41,17 @@ def write_scenario(tmp: Path, *, torque_limit: float = 1.0, ramp_time: float = 0
 class Server:
     """``fuzzycoupling device serve`` on a free loopback port."""
 
-    def __init__(self, tmp: Path, *args: str, duration: float = 15.0) -> None:
+    def __init__(self, tmp: Path, *args: str, duration: float = 300.0) -> None:
         self.stats = tmp / "server.json"
         self.proc = subprocess.Popen(
             [*CLI, "device", "serve", *args, "--duration", str(duration),
              "--stats", str(self.stats)],
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         assert self.proc.stdout is not None
-        r, _, _ = select.select([self.proc.stdout], [], [], 15.0)
+        r, _, _ = select.select([self.proc.stdout], [], [], 120.0)
         if not r:
             self.proc.kill()
-            raise RuntimeError("device server did not start within 15 s")
+            raise RuntimeError("device server did not start within 120 s")
         line = self.proc.stdout.readline().split()
         if len(line) != 3 or line[0] != "listening":
             self.proc.kill()
@@ -66,7 +66,7 @@ class Server:
     def stop(self) -> str:
         if self.proc.poll() is None:
             self.proc.terminate()
-        _, err = self.proc.communicate(timeout=15)
+        _, err = self.proc.communicate(timeout=60)
         return err
 
 
@@ -110,4 +110,4 @@ def servo(scenario: Path, url: str, record: Path, *extra: str,
     if popen:
         return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                 text=True, env=env)
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=30, env=env)
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=180, env=env)

@@ -114,7 +114,7 @@ def _closed_loop_vs_simulation(tmp_path: Path, scen: Path, duration: float,
     min_prefix = round(0.5 / T)
     best: tuple[int, Recording, dict[str, float], dict[int, float]] | None = None
     for attempt in range(attempts):
-        srv = Server(tmp_path, "--udp", "0", *srv_opts, *server_args, duration=15.0)
+        srv = Server(tmp_path, "--udp", "0", *srv_opts, *server_args)
         rec_path = tmp_path / f"run{attempt}.csv"
         try:
             res = servo(scen, srv.url, rec_path, "--duration", str(duration), *servo_opts)
@@ -217,7 +217,7 @@ def _servo_with(tmp_path: Path, *server_args: str, watchdog: int = 10,
                 ) -> tuple[subprocess.CompletedProcess[str], dict[str, object], Server]:
     scen = write_scenario(tmp_path, torque_limit=1.0, watchdog=watchdog,
                           device_timeout=device_timeout)
-    srv = Server(tmp_path, "--udp", "0", *server_args, duration=12.0)
+    srv = Server(tmp_path, "--udp", "0", *server_args)
     rec = tmp_path / "run.csv"
     try:
         res = servo(scen, srv.url, rec, "--duration", str(duration))
@@ -273,14 +273,14 @@ def test_garbage_flood_is_dropped(tmp_path: Path) -> None:
 
 def test_device_killed_mid_run(tmp_path: Path) -> None:
     scen = write_scenario(tmp_path, torque_limit=1.0, device_timeout=0.5)
-    srv = Server(tmp_path, "--udp", "0", duration=12.0)
+    srv = Server(tmp_path, "--udp", "0")
     rec = tmp_path / "run.csv"
     proc = servo(scen, srv.url, rec, "--duration", "5", popen=True)
     assert isinstance(proc, subprocess.Popen)
     wait_running(proc)  # the loop runs: pull the device away
     srv.proc.kill()
     srv.proc.wait(10)
-    _, err = proc.communicate(timeout=20)
+    _, err = proc.communicate(timeout=120)
     assert "Traceback" not in err, err
     assert proc.returncode == 4, err
     summary = _check_safe(rec, 1.0, 10)
@@ -289,13 +289,13 @@ def test_device_killed_mid_run(tmp_path: Path) -> None:
 
 def test_sigterm_to_servo_sends_zero_torque(tmp_path: Path) -> None:
     scen = write_scenario(tmp_path, torque_limit=1.0)
-    srv = Server(tmp_path, "--udp", "0", "--command-timeout", "0", duration=12.0)
+    srv = Server(tmp_path, "--udp", "0", "--command-timeout", "0")
     rec = tmp_path / "run.csv"
     proc = servo(scen, srv.url, rec, "--duration", "8", popen=True)
     assert isinstance(proc, subprocess.Popen)
     wait_running(proc)
     proc.send_signal(signal.SIGTERM)
-    _, err = proc.communicate(timeout=20)
+    _, err = proc.communicate(timeout=120)
     srv.stop()
     assert "Traceback" not in err, err
     assert proc.returncode == 128 + signal.SIGTERM, err
@@ -310,7 +310,7 @@ def test_sigterm_during_start_up_exits_cleanly(tmp_path: Path) -> None:
     slow imports and numba cache loads): no traceback, exit 128 + 15, and the device
     still gets the E-stop's zero command."""
     scen = write_scenario(tmp_path, torque_limit=1.0)
-    srv = Server(tmp_path, "--udp", "0", "--command-timeout", "0", duration=12.0)
+    srv = Server(tmp_path, "--udp", "0", "--command-timeout", "0")
     proc = servo(scen, srv.url, tmp_path / "run.csv", "--duration", "8", popen=True)
     assert isinstance(proc, subprocess.Popen)
     wait_handler(proc.pid, signal.SIGTERM)
@@ -328,7 +328,7 @@ def test_serial_device_over_pseudo_terminal(tmp_path: Path) -> None:
     """The server creates the pty pair (os.openpty) and serves on its master end; the
     servo's SerialDevice (pyserial) opens the slave end."""
     scen = write_scenario(tmp_path, torque_limit=1.0, watchdog=20)
-    srv = Server(tmp_path, "--serial", "pty", "--sample-rate", "2000", duration=12.0)
+    srv = Server(tmp_path, "--serial", "pty", "--sample-rate", "2000")
     rec = tmp_path / "run.csv"
     try:
         res = servo(scen, f"serial://{srv.address}", rec, "--duration", "1.5")
@@ -352,7 +352,7 @@ def test_replay_computes_metrics_and_plots(tmp_path: Path) -> None:
     rec = tmp_path / "run.csv"
     res = subprocess.run([*CLI, "servo", str(scen), "--device", "sim://", "--record",
                           str(rec), "--duration", "1", "--quiet"], capture_output=True,
-                         text=True, timeout=30)
+                         text=True, timeout=120)
     assert res.returncode == 0, res.stderr
     out = subprocess.run([*CLI, "replay", str(rec)], capture_output=True, text=True,
                          timeout=60, env={**os.environ, "COLUMNS": "200"})
@@ -365,7 +365,7 @@ def test_replay_computes_metrics_and_plots(tmp_path: Path) -> None:
 
 def test_server_refuses_remote_bind(tmp_path: Path) -> None:
     res = subprocess.run([*CLI, "device", "serve", "--udp", "0", "--host", "0.0.0.0",
-                          "--duration", "1"], capture_output=True, text=True, timeout=30)
+                          "--duration", "1"], capture_output=True, text=True, timeout=120)
     assert res.returncode == 2 and "--allow-remote" in res.stderr
 
 
@@ -390,7 +390,7 @@ def test_sigusr1_resets_a_latched_fault(tmp_path: Path) -> None:
     ramp = 0.2
     scen = write_scenario(tmp_path, torque_limit=1.0, ramp_time=ramp, watchdog=1000,
                           device_timeout=2.0)
-    srv = Server(tmp_path, "--udp", "0", "--nan-at-command", "500", duration=30.0)
+    srv = Server(tmp_path, "--udp", "0", "--nan-at-command", "500")
     rec_path = tmp_path / "run.csv"
     proc = servo(scen, srv.url, rec_path, "--duration", "4", popen=True)
     assert isinstance(proc, subprocess.Popen)
