@@ -19,10 +19,18 @@ from fuzzycoupling.experiments import (
     scenario_name,
     scenario_toml,
 )
-from fuzzycoupling.sim import load_scenario, scenario_names, scenario_text
+from fuzzycoupling.experiments.baselines import baseline_scenario
+from fuzzycoupling.sim import (
+    compute_metrics,
+    load_scenario,
+    scenario_names,
+    scenario_text,
+    simulate,
+)
 
 FILES = ("fig6.png", "fig6.svg", "fig7.png", "fig7.svg", "fig_exp3.png", "fig_exp3.svg",
-         "table2.json", "table2.md", "report.md")
+         "fig_baselines.png", "fig_baselines.svg", "fig_robustness.png",
+         "fig_robustness.svg", "robustness.json", "table2.json", "table2.md", "report.md")
 KEYS = ("no_delay", "feedback_delay_0.1s", "computation_delay")
 
 
@@ -44,7 +52,7 @@ def _check_table2(doc: dict[str, object]) -> None:
 
 
 def test_reproduce_short_horizon_writes_everything(tmp_path: Path) -> None:
-    res = reproduce(tmp_path, duration=0.3)
+    res = reproduce(tmp_path, duration=0.3, robustness_grid=3)
     for f in FILES:
         assert (tmp_path / f).is_file() and (tmp_path / f).stat().st_size > 0, f
     doc = json.loads((tmp_path / "table2.json").read_text(encoding="utf-8"))
@@ -55,8 +63,23 @@ def test_reproduce_short_horizon_writes_everything(tmp_path: Path) -> None:
     assert "0.918" in md and "1.213" in md and "ratio" in md
     report = (tmp_path / "report.md").read_text(encoding="utf-8")
     for word in ("actuator gain", "Coulomb friction", "IAE window", "fuzzycoupling reproduce",
-                 "differential_evolution", "Short run"):
+                 "differential_evolution", "Short run", "Beyond the paper",
+                 "How robust is the claim"):
         assert word in report
+    # the numbers are simulate's: every table entry against a run of its own scenario
+    cal = load_calibration()
+    for e in EXPERIMENTS:
+        for c in COUPLINGS:
+            m = compute_metrics(simulate(calibrated_scenario(e, c, cal, duration=0.3)))
+            assert doc[e.key][c]["iae"] == m.iae
+        for k, row in doc["baselines"][e.key].items():
+            m = compute_metrics(simulate(baseline_scenario(e, k, cal, duration=0.3)))
+            assert row["iae"] == m.iae, (e.key, k)
+            assert row["peak_force"] == m.peak_force
+    rob = json.loads((tmp_path / "robustness.json").read_text(encoding="utf-8"))
+    assert set(rob["fraction_adaptive_better"]) == {"committed", "second"}
+    assert len(rob["grid"]["error_scale_rad"]) == 3
+    assert rob == json.loads(json.dumps(res.robustness))
 
 
 def test_cli_reproduce(tmp_path: Path) -> None:

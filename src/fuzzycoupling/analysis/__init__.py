@@ -37,6 +37,7 @@ from fuzzycoupling.analysis.tuning import (
 from fuzzycoupling.analysis.twoport import (
     ImmittanceMatrix,
     LlewellynResult,
+    adams_hannaford_admittance,
     haptic_two_port,
     llewellyn,
     nyquist_grid,
@@ -66,6 +67,7 @@ __all__ = [
     "UltimateCycle",
     "WallPassivity",
     "ZWidthMap",
+    "adams_hannaford_admittance",
     "analytic_boundary",
     "assess",
     "dead_zone_design",

@@ -58,17 +58,18 @@ the unit circle, whatever the coupling's gains.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzycoupling.coupling import PIDCoupling
+from fuzzycoupling.coupling import PIDCoupling, VirtualCouplingDesign, adams_hannaford_design
 from fuzzycoupling.models import CAUSALITIES, LinearPlant
 from fuzzycoupling.models._validate import check_choice, check_real
 
-__all__ = ["ImmittanceMatrix", "LlewellynResult", "haptic_two_port", "llewellyn",
-           "nyquist_grid", "plot_llewellyn"]
+__all__ = ["ImmittanceMatrix", "LlewellynResult", "adams_hannaford_admittance",
+           "haptic_two_port", "llewellyn", "nyquist_grid", "plot_llewellyn"]
 
 Complex = NDArray[np.complex128]
 Array = NDArray[np.float64]
@@ -195,6 +196,47 @@ def haptic_two_port(plant: LinearPlant, coupling: PIDCoupling, *,
     g11: Complex = 1.0 / Zs
     g12: Complex = -Ze / Zs
     return ImmittanceMatrix(w, g11, g12, np.ones_like(Zs), Zp, kind="g")
+
+
+def adams_hannaford_admittance(plant: LinearPlant, T: float, *, margin: float = 0.9,
+                               proxy_mass: float | None = None,
+                               rtol: float = 1e-3) -> VirtualCouplingDesign:
+    """Adams and Hannaford's admittance-display design: the coupling of
+    :func:`~fuzzycoupling.coupling.adams_hannaford_design` and the proxy (VE mass
+    ``m_p``, default the device's mass M, and damping ``b_p``) through which the
+    measured force acts, with ``b_p`` the smallest damping (to ``rtol``, rounded up)
+    that makes the whole two-port absolutely stable by Llewellyn's criterion on the
+    :func:`nyquist_grid` (bisection on a log scale; Re g₂₂ >= 0 alone needs
+    b_p >= 2·m_p/T, the search starts there).  Raises ValueError if no b_p up to
+    10⁶·(2·m_p/T) does.
+    """
+    d = adams_hannaford_design(plant.inertia, plant.damping, T, margin=margin)
+    m_p = plant.inertia if proxy_mass is None else check_real("proxy_mass", proxy_mass,
+                                                              positive=True)
+    coupling = PIDCoupling(d.K, d.B, 0.0, T)
+
+    def stable(b_p: float) -> bool:
+        net = haptic_two_port(plant, coupling, causality="admittance", proxy_mass=m_p,
+                              proxy_damping=b_p)
+        return llewellyn(net).absolutely_stable
+
+    lo = 2.0 * m_p / T
+    if stable(lo):
+        hi = lo
+    else:
+        hi = lo
+        while not stable(hi):
+            hi *= 10.0
+            if hi > 1e6 * lo:
+                raise ValueError(f"adams_hannaford_admittance: no proxy damping up to "
+                                 f"{hi:.3g} N·m·s/rad makes the two-port absolutely stable")
+        lo = hi / 10.0
+        while hi / lo > 1.0 + rtol:
+            mid = math.sqrt(lo * hi)
+            lo, hi = (lo, mid) if stable(mid) else (mid, hi)
+    return VirtualCouplingDesign(d.K, d.B, m_p, hi, margin,
+                                 d.rule + "; admittance proxy m_p, smallest b_p that is "
+                                 "absolutely stable (Llewellyn, bisection)")
 
 
 def plot_llewellyn(result: LlewellynResult, path: str | None = None) -> object:

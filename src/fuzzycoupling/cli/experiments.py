@@ -67,7 +67,8 @@ def _calibrate(
                                       "the reproduce_exp*.toml scenarios.")],
 ) -> None:
     """Re-run the calibration protocol (plant from the constant rows, Ki rule, fuzzy
-    scalings on experiment 1) and write calibration.json and the scenario files."""
+    scalings on experiment 1) and write calibration.json and the scenario files
+    (the baselines' too: spring-damper, Adams-Hannaford, PO/PC, tuned)."""
     from rich.console import Console
 
     from fuzzycoupling.experiments import (
@@ -78,6 +79,7 @@ def _calibrate(
         scenario_name,
         scenario_toml,
     )
+    from fuzzycoupling.experiments.baselines import baseline_files
 
     console = Console()
     t0 = time.perf_counter()
@@ -95,6 +97,10 @@ def _calibrate(
         for c in COUPLINGS:
             (out / f"{scenario_name(e, c)}.toml").write_text(scenario_toml(e, c, cal),
                                                             encoding="utf-8")
+    status_msg = "tuning the constant coupling of each experiment (tuned baselines)"
+    console.log(status_msg)
+    for fname, text in baseline_files(cal).items():
+        (out / fname).write_text(text, encoding="utf-8")
     console.print(f"actuator_gain = {cal.actuator_gain:.6g} N·m/unit, coulomb_friction = "
                   f"{cal.coulomb_friction:.6g} N·m, Ki = {cal.Ki:g}, error_scale = "
                   f"{cal.error_scale:.6g} rad, rate_scale = {cal.rate_scale:.6g} rad/s, "

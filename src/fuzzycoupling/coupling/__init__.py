@@ -23,6 +23,9 @@ from fuzzycoupling.coupling.spring_damper import (
     AdamsHannafordCoupling,
     SpringDamperComponents,
     SpringDamperCoupling,
+    VirtualCouplingDesign,
+    adams_hannaford_design,
+    colgate_design,
 )
 
 __all__ = [
@@ -42,6 +45,9 @@ __all__ = [
     "SafetyLimits",
     "SpringDamperComponents",
     "SpringDamperCoupling",
+    "VirtualCouplingDesign",
+    "adams_hannaford_design",
+    "colgate_design",
     "read_safety",
     "ziegler_nichols",
 ]

@@ -299,7 +299,8 @@ PC_T = 0  #: sampling period T (s)
 PC_ALPHA_MAX = 1  #: cap on the added damping α (N·m·s/rad)
 PC_V2_MIN = 2  #: floor on v² in α = -E/(T·v²) ((rad/s)²)
 PC_VELOCITY_PORTS = 3  #: 0: v = backward difference of a - b; 1: v = a - b
-PC_NPARAMS = 4
+PC_BUMPLESS = 4  #: position ports: 1: v(0) = 0; 0: (a - b)(-T) = 0, zero initial state
+PC_NPARAMS = 5
 
 PC_X_PREV = 0  #: previous port displacement a - b (position ports)
 PC_ENERGY = 1  #: corrected energy E(n) (J)
@@ -321,7 +322,8 @@ def passivity_step(params: np.ndarray, state: np.ndarray, f: float, a: float,
     E(n) = E(n-1) + T·f(n)·v(n), v = port velocity (power f·v flows into the
     coupling).  If E(n) < 0: α = min(-E/(T·max(v², v²_min)), α_max), the output
     is f + α·v and E(n) += T·α·v² (the energy the added damper dissipates).
-    First sample (position ports): v(0) = 0.
+    First sample (position ports): v(0) = 0 (``PC_BUMPLESS``), or from the zero
+    initial state (a − b)(−T) = 0, so the energy of a step present at n = 0 counts.
     """
     if state[PC_FAULT] != 0.0 or not (math.isfinite(f) and math.isfinite(a)
                                       and math.isfinite(b)):
@@ -334,7 +336,7 @@ def passivity_step(params: np.ndarray, state: np.ndarray, f: float, a: float,
     else:
         x = a - b
         if state[PC_STARTED] == 0.0:
-            state[PC_X_PREV] = x
+            state[PC_X_PREV] = x if params[PC_BUMPLESS] != 0.0 else 0.0
         v = (x - state[PC_X_PREV]) / T
         state[PC_X_PREV] = x
     energy = state[PC_ENERGY] + T * f * v

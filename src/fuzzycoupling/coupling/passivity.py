@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
 from fuzzycoupling.coupling import _kernels as k
 from fuzzycoupling.coupling._base import KernelCoupling
-from fuzzycoupling.coupling._validate import check_positive
+from fuzzycoupling.coupling._validate import check_choice, check_positive
 from fuzzycoupling.coupling.protocol import Coupling
 
 __all__ = ["PassivityComponents", "PassivityController"]
@@ -41,7 +42,7 @@ class PassivityController(KernelCoupling):
 
     The port velocity is the backward difference of the wrapped coupling's
     displacement port x_r − x_i (v(0) = 0), or the velocity difference v_r − v_i
-    for :class:`AdamsHannafordCoupling` (impedance causality).
+    for :class:`AdamsHannafordCoupling` with velocity ports (impedance causality).
 
     Parameters
     ----------
@@ -53,6 +54,10 @@ class PassivityController(KernelCoupling):
         Cap on α (N·m·s/rad), > 0 (inf allowed).
     v2_floor
         Floor on v² ((rad/s)²), > 0, so that α stays finite at rest.
+    first_sample
+        Position ports: ``"bumpless"`` (default) takes v(0) = 0; ``"zero"`` the zero
+        initial state (x_r − x_i)(−T) = 0 of eq. (3), so that the energy a coupling
+        delivers at the first sample (a step present at n = 0) is observed too.
 
     Bad input: a NaN/inf input returns 0.0 and latches :attr:`fault` (the wrapped
     coupling latches its own fault too).
@@ -62,7 +67,8 @@ class PassivityController(KernelCoupling):
     _FAULT_SLOT = k.PC_FAULT
 
     def __init__(self, coupling: Coupling, *, alpha_max: float = float("inf"),
-                 v2_floor: float = 1e-6) -> None:
+                 v2_floor: float = 1e-6,
+                 first_sample: Literal["zero", "bumpless"] = "bumpless") -> None:
         from fuzzycoupling.coupling.spring_damper import AdamsHannafordCoupling, _SpringDamper
 
         owner = "PassivityController"
@@ -76,8 +82,10 @@ class PassivityController(KernelCoupling):
         params[k.PC_T] = coupling.T
         params[k.PC_ALPHA_MAX] = check_positive(owner, "alpha_max", alpha_max, allow_inf=True)
         params[k.PC_V2_MIN] = check_positive(owner, "v2_floor", v2_floor)
-        params[k.PC_VELOCITY_PORTS] = 1.0 if isinstance(coupling, AdamsHannafordCoupling) \
-            else 0.0
+        velocity = isinstance(coupling, AdamsHannafordCoupling) and coupling.ports == "velocity"
+        params[k.PC_VELOCITY_PORTS] = 1.0 if velocity else 0.0
+        fs = check_choice(owner, "first_sample", first_sample, ("zero", "bumpless"))
+        params[k.PC_BUMPLESS] = 1.0 if fs == "bumpless" else 0.0
         params.setflags(write=False)
         self._params = params
         self._state = np.zeros(k.PC_STATE_SIZE)

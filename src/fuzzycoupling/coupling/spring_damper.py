@@ -9,9 +9,15 @@ import numpy as np
 
 from fuzzycoupling.coupling import _kernels as k
 from fuzzycoupling.coupling._base import KernelCoupling
-from fuzzycoupling.coupling._validate import check_choice, check_gain, check_period
+from fuzzycoupling.coupling._validate import (
+    check_choice,
+    check_gain,
+    check_period,
+    check_positive,
+)
 
-__all__ = ["AdamsHannafordCoupling", "SpringDamperComponents", "SpringDamperCoupling"]
+__all__ = ["AdamsHannafordCoupling", "SpringDamperComponents", "SpringDamperCoupling",
+           "VirtualCouplingDesign", "adams_hannaford_design", "colgate_design"]
 
 Causality = Literal["impedance", "admittance"]
 _CAUSALITY = ("impedance", "admittance")
@@ -37,7 +43,10 @@ class _SpringDamper(KernelCoupling):
     _velocity_ports = False
 
     def __init__(self, K: float, B: float, T: float, *, causality: Causality = "impedance",
-                 first_sample: Literal["zero", "bumpless"] = "zero") -> None:
+                 first_sample: Literal["zero", "bumpless"] = "zero",
+                 _velocity_ports: bool | None = None) -> None:
+        if _velocity_ports is not None:
+            self._velocity_ports = _velocity_ports
         owner = self._owner
         params = np.zeros(k.SD_NPARAMS)
         params[k.SD_K] = check_gain(owner, "K", K)
@@ -117,14 +126,107 @@ class AdamsHannafordCoupling(_SpringDamper):
     the coupling and returns the device velocity command ``v_i = v_r − Δv`` with
     Δv = Z_c⁻¹ f; B_c + K_c·T > 0 is required.
 
-    The stability-based selection of K_c and B_c (from device mass and damping)
-    is not automated here.  Bad input: a NaN/inf input returns 0.0 (force or
-    velocity) and latches :attr:`fault`.
+    ``ports="position"``: the same network on a position-sampled device, the port
+    velocities being backward differences of the sampled positions:
+    ``step(x_r, x_i)`` (rad).  Z_c applied to V = (1 − z⁻¹)/T·X is exactly
+    K_c·ΔX + B_c·(1 − z⁻¹)/T·ΔX (the backward-Euler integral of a backward
+    difference telescopes), so the kernel computes that form directly, from a zero
+    initial state, without the rounding drift of integrating differenced positions.
+    This is the form a scenario's ``coupling.type = "adams_hannaford"`` runs.
+
+    :func:`adams_hannaford_design` chooses K_c and B_c from the device.  Bad input:
+    a NaN/inf input returns 0.0 (force or velocity) and latches :attr:`fault`.
     """
 
     _owner = "AdamsHannafordCoupling"
     _velocity_ports = True
 
+    def __init__(self, K: float, B: float, T: float, *, causality: Causality = "impedance",
+                 first_sample: Literal["zero", "bumpless"] = "zero",
+                 ports: Literal["velocity", "position"] = "velocity") -> None:
+        kind = check_choice(self._owner, "ports", ports, ("velocity", "position"))
+        super().__init__(K, B, T, causality=causality, first_sample=first_sample,
+                         _velocity_ports=kind == "velocity")
+
+    @property
+    def ports(self) -> str:
+        """``"velocity"`` or ``"position"``."""
+        return "velocity" if self._params[k.SD_VELOCITY_PORTS] else "position"
+
     def step(self, a: float, b: float) -> float:
         """Impedance: ``step(v_r, v_i) -> force``; admittance: ``step(f, v_r) -> v_i``."""
         return self._kernel(self._params, self._state, float(a), float(b))  # type: ignore[no-any-return]
+
+
+# --------------------------------------------------------------------------- design rules
+@dataclass(frozen=True)
+class VirtualCouplingDesign:
+    """A virtual coupling chosen by a published design rule.
+
+    ``K`` (N·m/rad) and ``B`` (N·m·s/rad) are joint-side gains; ``proxy_mass``
+    (kg·m²) and ``proxy_damping`` (N·m·s/rad) are Adams and Hannaford's admittance-
+    display proxy (0 for impedance display); ``budget`` is the share of the device's
+    damping the coupling uses, ``K·T/2 + B = budget·b``; ``rule`` cites the source.
+    """
+
+    K: float
+    B: float
+    proxy_mass: float
+    proxy_damping: float
+    budget: float
+    rule: str
+
+
+def _budget(owner: str, damping: float, T: float, margin: float) -> float:
+    b = check_gain(owner, "damping", damping)
+    check_period(owner, T)
+    m = check_gain(owner, "margin", margin)
+    if not 0.0 < m <= 1.0:
+        raise ValueError(f"{owner}.margin must be in (0, 1], got {margin!r}")
+    if b == 0.0:
+        raise ValueError(f"{owner}.damping must be > 0: a device without viscous damping "
+                         "admits no absolutely stable sampled coupling (b >= K·T/2 + B)")
+    return m * b
+
+
+def colgate_design(damping: float, T: float, *, margin: float = 0.9) -> VirtualCouplingDesign:
+    """The stiffest passive spring coupling of Colgate, Stanley and Brown (IROS 1995).
+
+    A sampled spring-damper coupling on a device of viscous damping b (N·m·s/rad)
+    is passive, and the device-plus-coupling two-port absolutely stable, iff
+    ``b >= K·T/2 + B`` (J. E. Colgate and G. G. Schenkel, "Passivity of a class of
+    sampled-data systems", J. Robotic Systems 14(1), 1997; the boundary is
+    derived for this coupling in :mod:`fuzzycoupling.analysis.twoport`).  The rule
+    spends ``margin`` of that budget on stiffness alone: ``K = 2·margin·b/T``,
+    ``B = 0``.
+    """
+    budget = _budget("colgate_design", damping, T, margin)
+    return VirtualCouplingDesign(2.0 * budget / T, 0.0, 0.0, 0.0, margin,
+                                 "Colgate, Stanley & Brown 1995; Colgate & Schenkel 1997: "
+                                 "K = 2·margin·b/T, B = 0")
+
+
+def adams_hannaford_design(mass: float, damping: float, T: float, *, margin: float = 0.9
+                           ) -> VirtualCouplingDesign:
+    """Adams and Hannaford's virtual coupling (IEEE Trans. Robot. Automat. 15(3), 1999).
+
+    Their method: choose the coupling so that the haptic interface plus coupling
+    two-port satisfies Llewellyn's absolute-stability criterion; then every passive
+    operator and every passive virtual environment is stable.  For this device
+    (mass M kg·m², damping b N·m·s/rad, period T s) the criterion's boundary is
+    ``K_c·T/2 + B_c = b`` (impedance display, and the device-side condition Re g₁₁ >= 0
+    of admittance display).  The criterion fixes only that sum; this rule spends
+    ``margin`` of it in equal halves on the spring's sampling loss and on the damper,
+    ``K_c·T/2 = B_c = margin·b/2``: the two terms then contribute equally to the
+    coupling's impedance at the Nyquist frequency, ``|Z_c(−1)| = K_c·T/2 + B_c``.
+    The split is ours, stated here; Adams and Hannaford give the criterion.  This is
+    the impedance-display design (``proxy_mass = proxy_damping = 0``); the admittance
+    display's proxy comes from the full two-port,
+    :func:`fuzzycoupling.analysis.adams_hannaford_admittance`.  ``mass`` is checked
+    (> 0) and kept for that step.
+    """
+    budget = _budget("adams_hannaford_design", damping, T, margin)
+    check_positive("adams_hannaford_design", "mass", mass)
+    return VirtualCouplingDesign(budget / T, budget / 2.0, 0.0, 0.0, margin,
+                                 "Adams & Hannaford 1999 (Llewellyn absolute stability): "
+                                 "K_c·T/2 = B_c = margin·b/2")

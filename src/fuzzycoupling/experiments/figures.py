@@ -1,5 +1,5 @@
 """Figures 6 and 7 (and experiment 3's): displacement against time for both couplings,
-adaptive dashed and constant dash-dotted as in the paper."""
+adaptive dashed and constant dash-dotted as in the paper; and the baselines' figure."""
 
 from __future__ import annotations
 
@@ -7,9 +7,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
+    from fuzzycoupling.experiments.baselines import BaselineRun
     from fuzzycoupling.experiments.reproduce import ExperimentRun
 
-__all__ = ["plot_experiment"]
+__all__ = ["plot_baselines", "plot_experiment"]
 
 
 def plot_experiment(run: ExperimentRun, stem: Path) -> list[Path]:
@@ -40,5 +41,41 @@ def plot_experiment(run: ExperimentRun, stem: Path) -> list[Path]:
         ax.legend(loc="lower right", fontsize=9, framealpha=0.9)
         png, svg = stem.with_suffix(".png"), stem.with_suffix(".svg")
         fig.savefig(png, dpi=150)
+        fig.savefig(svg, metadata={"Date": None})
+    return [png, svg]
+
+
+def plot_baselines(runs: tuple[BaselineRun, ...], stem: Path) -> list[Path]:
+    """``fig_baselines``: x_i of every baseline on each experiment (the y axis is cut
+    at twice the step; a baseline that leaves it is marked unstable in its label)."""
+    import matplotlib as mpl
+    from matplotlib.figure import Figure
+
+    styles = {"constant": ("tab:red", "-."), "adaptive": ("tab:blue", "--"),
+              "spring_damper": ("tab:green", "-"), "adams_hannaford": ("tab:olive", "-"),
+              "passivity": ("tab:purple", ":"), "tuned": ("tab:orange", "-")}
+    with mpl.rc_context({"svg.hashsalt": "fuzzycoupling", "font.size": 10}):
+        fig = Figure(figsize=(7.5, 2.9 * len(runs)), layout="constrained")
+        axes = fig.subplots(len(runs), 1, sharex=True, squeeze=False)[:, 0]
+        for ax, run in zip(axes, runs, strict=True):
+            ref = run.traces["constant"]
+            ax.plot(ref.t, ref.x_r, color="0.35", lw=1.0, label="reference $x_r$")
+            top = 2.0 * float(ref.x_r.max())
+            for k, tr in run.traces.items():
+                color, ls = styles[k]
+                m = run.metrics[k]
+                off = float(abs(tr.x_i).max()) > top
+                ax.plot(tr.t, tr.x_i, color=color, ls=ls, lw=1.4,
+                        label=f"{k}: IAE {m.iae:.3g}" + (" (leaves the axis)" if off else ""))
+            ax.set_ylim(-0.2 * top / 2, top)
+            ax.set_xlim(float(ref.t[0]), float(ref.t[-1]))
+            ax.set_ylabel("$x_i$ (rad)")
+            e = run.experiment
+            ax.set_title(f"Experiment {e.number}: {e.title.lower()} (simulated)", fontsize=10)
+            ax.grid(True, alpha=0.3)
+            ax.legend(loc="lower right", fontsize=7, ncol=2, framealpha=0.9)
+        axes[-1].set_xlabel("time $t$ (s)")
+        png, svg = stem.with_suffix(".png"), stem.with_suffix(".svg")
+        fig.savefig(png, dpi=130)
         fig.savefig(svg, metadata={"Date": None})
     return [png, svg]

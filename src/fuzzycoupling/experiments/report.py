@@ -80,8 +80,64 @@ def _targets_md(doc: dict[str, Any]) -> list[str]:
     return out
 
 
+def _baselines_md(doc: dict[str, Any]) -> list[str]:
+    """The baseline comparison: one table per experiment, the parameters' sources."""
+    from fuzzycoupling.experiments.baselines import SOURCES
+
+    L = ["## Beyond the paper: the baselines it cites", "",
+         "Each baseline's parameters come from its own published design rule or from "
+         "`tune`, never from the result (`fuzzycoupling.experiments.baselines`):", ""]
+    L += [f"- **{k}**: {v}" for k, v in SOURCES.items()]
+    for key, rows in doc.get("baselines", {}).items():
+        L += ["", f"### {key}", "",
+              "| coupling | K | B | IAE (rad·s) | overshoot | settling (s) | peak force "
+              "(N·m) | display energy (J) |", "|---|---|---|---|---|---|---|---|"]
+        for k, r in rows.items():
+            p = r["parameters"]
+            L.append(f"| {k} | {p['K']:.4g} | {p['B']:.4g} | {_f(r['iae'])} | "
+                     f"{_f(r['overshoot'], '.1%')} | {_settle(r['settling_time'])} | "
+                     f"{_f(r['peak_force'], '.3g')} | {_f(r['display_energy_J'], '.3g')} |")
+    L += ["", "K and B are in the scenario's units (coupling output per rad); the joint-"
+          "side gains are × `actuator_gain`.  Peak force is the coupling's command, "
+          "which the motor clips at 2.8 N·m; display energy is the net energy the "
+          "display absorbed at the device port over the run (the passivity observer's, "
+          "`fuzzycoupling.analysis.port_energy`; negative: the display gave energy).  "
+          "The two passivity-based designs (spring-damper, Adams-Hannaford) hold their "
+          "guarantee only without delay: the device's viscous damping (0.01 N·m·s/rad) "
+          "is their whole budget, so they come out stiff and lightly damped, and a 0.1 "
+          "s delay destabilizes them.  The coupling's own passivity observer (the "
+          "PO/PC, at the coupling port) never sees negative energy on the step (the "
+          "step's first sample puts more energy into the coupling than it returns), so "
+          "PO/PC equals the adaptive coupling here."]
+    return L
+
+
+def _robustness_md(rob: dict[str, Any]) -> list[str]:
+    fab = rob["fraction_adaptive_better"]
+    L = ["", "## How robust is the claim", "",
+         "`robustness.json`, `fig_robustness.png`: the IAE ratio adaptive / constant over "
+         f"a {len(rob['grid']['error_scale_rad'])}² log grid of (error_scale, rate_scale) "
+         "within the calibration's bounds, at the committed weight gain "
+         f"{rob['weight_gain']:.4g}, for the committed plant and the second exact "
+         "solution of the plant equations.", "",
+         "| plant | experiment | adaptive better at | ratio range | points with both paper "
+         "ratios within 0.10 |", "|---|---|---|---|---|"]
+    for p, per in fab.items():
+        for e, frac in per.items():
+            lo, hi = rob["plants"][p]["ratio_range"][e]
+            L.append(f"| {p} | {e} | {frac:.0%} | {lo:.3f} – {hi:.3f} | "
+                     f"{rob['both_ratios_within_0.1'][p]} |")
+    L += ["", "Without delay the adaptive coupling beats the constant one wherever its "
+          "scalings lie in the bounds.  With the 0.1 s feedback delay it wins only on "
+          "part of the grid (small error scales); elsewhere it is worse.  For a user "
+          "choosing the scalings: calibrate them on the delayed case too, or keep the "
+          "error scale small; the claim does not hold for arbitrary reasonable scalings."]
+    return L
+
+
 def report_markdown(runs: tuple[ExperimentRun, ...], doc: dict[str, Any],
-                    cal: Calibration, *, duration: float | None = None) -> str:
+                    cal: Calibration, *, duration: float | None = None,
+                    robustness: dict[str, Any] | None = None) -> str:
     """The full report."""
     rec = cal.record
     plant, ki, fz = rec["plant"], rec["ki"], rec["fuzzy"]
@@ -101,6 +157,10 @@ def report_markdown(runs: tuple[ExperimentRun, ...], doc: dict[str, Any],
     L += ["## Result", ""]
     L += table2_markdown(runs, doc).splitlines()[4:]
     L += ["", "## Targets", "", *_targets_md(doc)]
+    if "baselines" in doc:
+        L += ["", *_baselines_md(doc)]
+    if robustness is not None:
+        L += _robustness_md(robustness)
     L += [
         "",
         "## Calibration protocol (version {})".format(rec["protocol_version"]),

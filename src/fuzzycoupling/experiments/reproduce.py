@@ -8,7 +8,7 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from fuzzycoupling.experiments.protocol import (
     COUPLINGS,
@@ -21,6 +21,9 @@ from fuzzycoupling.experiments.protocol import (
     load_calibration,
 )
 from fuzzycoupling.sim import Metrics, Trace, compute_metrics, simulate_batch
+
+if TYPE_CHECKING:
+    from fuzzycoupling.experiments.baselines import BaselineRun
 
 __all__ = ["ExperimentRun", "Reproduction", "reproduce", "run_experiment", "targets"]
 
@@ -53,6 +56,8 @@ class Reproduction:
     calibration: Calibration
     table2: dict[str, Any]
     files: tuple[Path, ...]
+    baselines: tuple[BaselineRun, ...] = ()
+    robustness: dict[str, Any] | None = None
 
 
 def run_experiment(exp: Experiment, cal: Calibration, *,
@@ -132,17 +137,26 @@ def table2(runs: tuple[ExperimentRun, ...], cal: Calibration) -> dict[str, Any]:
     return doc
 
 
+#: the robustness grid is ROBUSTNESS_GRID × ROBUSTNESS_GRID points
+ROBUSTNESS_GRID = 25
+
+
 def reproduce(out: str | Path, *, duration: float | None = None,
               calibration: Calibration | None = None,
-              progress: Callable[[str, float], None] | None = None) -> Reproduction:
-    """Run experiments 1-3 and write ``fig6``, ``fig7``, ``fig_exp3`` (.png, .svg),
-    ``table2.json``, ``table2.md`` and ``report.md`` into ``out``.
+              progress: Callable[[str, float], None] | None = None,
+              robustness_grid: int = ROBUSTNESS_GRID) -> Reproduction:
+    """Run experiments 1-3 and write ``fig6``, ``fig7``, ``fig_exp3``,
+    ``fig_baselines``, ``fig_robustness`` (.png, .svg), ``table2.json``, ``table2.md``,
+    ``robustness.json`` and ``report.md`` into ``out``.
 
     ``duration`` (s) shortens the runs (and the IAE window) for quick checks;
-    ``progress(message, fraction_done)`` is called as the work advances.
+    ``progress(message, fraction_done)`` is called as the work advances;
+    ``robustness_grid`` is the side of the robustness maps' grid.
     """
-    from fuzzycoupling.experiments.figures import plot_experiment
+    from fuzzycoupling.experiments.baselines import run_baselines
+    from fuzzycoupling.experiments.figures import plot_baselines, plot_experiment
     from fuzzycoupling.experiments.report import report_markdown, table2_markdown
+    from fuzzycoupling.experiments.robustness import claim_robustness, plot_robustness
 
     def say(msg: str, frac: float) -> None:
         if progress:
@@ -152,17 +166,29 @@ def reproduce(out: str | Path, *, duration: float | None = None,
     outdir = Path(out)
     outdir.mkdir(parents=True, exist_ok=True)
     runs = []
-    n = len(EXPERIMENTS)
+    n = len(EXPERIMENTS) + 2
     for i, e in enumerate(EXPERIMENTS):
         say(f"simulating experiment {e.number}: {e.title.lower()}"
             + (" (the first run compiles the simulator)" if i == 0 else ""), i / (n + 1))
         runs.append(run_experiment(e, cal, duration=duration))
+    say("simulating the baselines on each experiment", (n - 2) / (n + 1))
+    base = run_baselines(cal, duration=duration)
+    say(f"robustness maps ({robustness_grid}×{robustness_grid} scalings, 2 plants, "
+        "2 experiments)", (n - 1) / (n + 1))
+    rob_map = claim_robustness(cal, n=robustness_grid, duration=duration)
     say("writing figures and tables", n / (n + 1))
     files: list[Path] = []
     rt = tuple(runs)
     for r in rt:
         files.extend(plot_experiment(r, outdir / r.experiment.figure))
+    files.extend(plot_baselines(base, outdir / "fig_baselines"))
+    files.extend(plot_robustness(rob_map, cal, outdir / "fig_robustness"))
+    rob = rob_map.summary()
+    p = outdir / "robustness.json"
+    p.write_text(json.dumps(rob, indent=2, allow_nan=False) + "\n", encoding="utf-8")
+    files.append(p)
     doc = table2(rt, cal)
+    doc["baselines"] = {b.experiment.key: b.entry() for b in base}
     p = outdir / "table2.json"
     p.write_text(json.dumps(doc, indent=2, allow_nan=False) + "\n", encoding="utf-8")
     files.append(p)
@@ -170,7 +196,8 @@ def reproduce(out: str | Path, *, duration: float | None = None,
     p.write_text(table2_markdown(rt, doc), encoding="utf-8")
     files.append(p)
     p = outdir / "report.md"
-    p.write_text(report_markdown(rt, doc, cal, duration=duration), encoding="utf-8")
+    p.write_text(report_markdown(rt, doc, cal, duration=duration, robustness=rob),
+                 encoding="utf-8")
     files.append(p)
     say("done", 1.0)
-    return Reproduction(rt, cal, doc, tuple(files))
+    return Reproduction(rt, cal, doc, tuple(files), base, rob)

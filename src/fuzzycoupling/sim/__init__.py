@@ -5,10 +5,13 @@ from fuzzycoupling.sim.controller import build_coupling, build_safety, paper_eng
 from fuzzycoupling.sim.metrics import Metrics, compute_metrics, iae, ise, itae
 from fuzzycoupling.sim.scenario import (
     COUPLING_TYPES,
+    DESIGN_RULES,
+    PASSIVITY_WRAPS,
     CouplingSpec,
     Scenario,
     ScenarioError,
     SimSettings,
+    designed_gains,
     load_scenario,
     parse_scenario,
     read_scenario_text,
@@ -20,6 +23,8 @@ from fuzzycoupling.sim.trace import Trace
 
 __all__ = [
     "COUPLING_TYPES",
+    "DESIGN_RULES",
+    "PASSIVITY_WRAPS",
     "CouplingSpec",
     "Metrics",
     "Scenario",
@@ -30,6 +35,7 @@ __all__ = [
     "build_coupling",
     "build_safety",
     "compute_metrics",
+    "designed_gains",
     "iae",
     "ise",
     "itae",

@@ -25,6 +25,7 @@ import numba as nb
 import numpy as np
 
 from fuzzycoupling.coupling._kernels import (
+    PC_FAULT,
     S_D,
     S_DELTA,
     S_FAULT,
@@ -34,6 +35,7 @@ from fuzzycoupling.coupling._kernels import (
     SD_FAULT,
     SD_P,
     fuzzy_step,
+    passivity_step,
     pid_step,
     spring_damper_step,
 )
@@ -63,8 +65,9 @@ V_AMP, V_STEP_K, V_POS, V_STIFF, V_DAMP, V_MASS, V_V0 = range(7)
 V_SIZE = 7
 
 # integer config slots
-I_ENV, I_COUPLING, I_FB, I_COMP, I_ENVDELAY, I_ENGINE, I_SEED, I_IMPEDANCE, I_SAFETY = range(9)
-I_SIZE = 9
+(I_ENV, I_COUPLING, I_FB, I_COMP, I_ENVDELAY, I_ENGINE, I_SEED, I_IMPEDANCE, I_SAFETY,
+ I_PASSIVITY) = range(10)
+I_SIZE = 10
 
 # recorded signals (rows of the output array)
 SIGNALS = (
@@ -224,16 +227,19 @@ def _profile(SO: np.ndarray, t: float) -> float:
 @nb.njit(cache=True, nogil=True, error_model="numpy")
 def run_batch(n_steps: int, T: np.ndarray, DEV: np.ndarray, SO: np.ndarray, ENV: np.ndarray,
               CFG: np.ndarray, CP: np.ndarray, CS: np.ndarray, SFP: np.ndarray,
-              SFS: np.ndarray, pos_fspec: np.ndarray, pos_ispec: np.ndarray, neg_fspec: np.ndarray,
-              neg_ispec: np.ndarray, X: np.ndarray, Y: np.ndarray, fwork: np.ndarray,
-              iwork: np.ndarray, ring: np.ndarray, out: np.ndarray, sel: np.ndarray) -> None:
+              SFS: np.ndarray, PCP: np.ndarray, PCS: np.ndarray, pos_fspec: np.ndarray,
+              pos_ispec: np.ndarray, neg_fspec: np.ndarray, neg_ispec: np.ndarray,
+              X: np.ndarray, Y: np.ndarray, fwork: np.ndarray, iwork: np.ndarray,
+              ring: np.ndarray, out: np.ndarray, sel: np.ndarray) -> None:
     """Simulate scenario j = 0..N-1 for ``n_steps`` periods into ``out[j]``
     (n_recorded, n_steps + 1).  ``sel[R_*]`` is the row of ``out`` that records signal
     ``R_*``, or -1 to skip it (sweeps record a few signals; every store costs, since
     the compiler must assume it may alias the parameter arrays).  ``CS`` (coupling
     state), ``SFS`` (safety state, used where ``CFG[j, I_SAFETY]`` is 1, with the
     parameters ``SFP[j]``) and ``ring`` (delay buffers, zeroed, 3 rings of width
-    ``ring.shape[2]``) are scratch, modified."""
+    ``ring.shape[2]``) are scratch, modified.  Where ``CFG[j, I_PASSIVITY]`` is 1 the
+    coupling's force goes through the passivity observer/controller (parameters
+    ``PCP[j]``, state ``PCS[j]``, modified)."""
     s_t, s_xr, s_vr, s_xi, s_vi = sel[R_T], sel[R_XR], sel[R_VR], sel[R_XI], sel[R_VI]
     s_xm, s_ve, s_fh, s_fht, s_fr = sel[R_XM], sel[R_VE], sel[R_FH], sel[R_FHT], sel[R_FR]
     s_fi, s_tau, s_p, s_i, s_d = sel[R_FI], sel[R_TAU], sel[R_P], sel[R_I], sel[R_D]
@@ -252,6 +258,9 @@ def run_batch(n_steps: int, T: np.ndarray, DEV: np.ndarray, SO: np.ndarray, ENV:
         sparams = SFP[j]
         sstate = SFS[j]
         safety = cfg[I_SAFETY] != 0
+        pcparams = PCP[j]
+        pcstate = PCS[j]
+        passivity = cfg[I_PASSIVITY] != 0
         o = out[j]
         Tj = T[j]
         env = cfg[I_ENV]
@@ -344,6 +353,9 @@ def run_batch(n_steps: int, T: np.ndarray, DEV: np.ndarray, SO: np.ndarray, ENV:
                     comp_p = state[SD_P]
                     comp_d = state[SD_D]
                     c_fault = state[SD_FAULT] != 0.0
+                if passivity:
+                    f_i = passivity_step(pcparams, pcstate, f_i, xr, x_fb)
+                    c_fault = c_fault or pcstate[PC_FAULT] != 0.0
                 u = safety_output(sparams, sstate, k, t, f_i, c_fault) if safety else f_i
             f_cmd = ring_push(ring_c, pos_c, u)
             tau = f_cmd

@@ -24,12 +24,15 @@ Units on the way from the coupling to the motor
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from functools import lru_cache
 
 from fuzzycoupling.coupling import (
+    AdamsHannafordCoupling,
     Coupling,
     FuzzyCoupling,
     NullCoupling,
+    PassivityController,
     PIDCoupling,
     SafetyLimits,
     SpringDamperCoupling,
@@ -53,7 +56,9 @@ def build_coupling(scenario: Scenario, T: float | None = None) -> Coupling:
     Gains times the actuator gain (f_i in joint N·m), output limits at the device's
     torque limit with integrator clamping, zero initial state of eq. (3)
     (``first_sample="zero"``), and for ``fuzzy`` both tables of Fig. 3 (the lower
-    one explicit, not derived by reflection).
+    one explicit, not derived by reflection).  ``adams_hannaford`` is Adams and
+    Hannaford's network on the sampled positions; ``passivity`` the observer/controller
+    around the coupling ``wraps`` built by this same function.
     """
     c = scenario.coupling
     T = scenario.sim.period if T is None else T
@@ -70,6 +75,12 @@ def build_coupling(scenario: Scenario, T: float | None = None) -> Coupling:
                              output_limits=limits)
     if c.type == "spring_damper":
         return SpringDamperCoupling(c.K * g, c.B * g, T)
+    if c.type == "adams_hannaford":
+        return AdamsHannafordCoupling(c.K * g, c.B * g, T, ports="position")
+    if c.type == "passivity":
+        inner = build_coupling(scenario.replace(coupling=replace(c, type=c.wraps)), T)
+        return PassivityController(inner, alpha_max=c.alpha_max, v2_floor=c.v2_floor,
+                                   first_sample="zero")
     return NullCoupling(T)
 
 

@@ -14,8 +14,12 @@ Schema (every section and key optional; defaults are the paper's test bed)::
     [environment] type = "step" | "wall" | "free_mass" | "delayed_wall"; amplitude,
                   step_time, position, stiffness, damping, mass, initial_velocity,
                   delay, causality ("admittance" | "impedance")
-    [coupling]    type = "pid" | "fuzzy" | "spring_damper" | "none"; K, B, Ki;
-                  fuzzy: dead_zone, error_scale, rate_scale, weight_gain
+    [coupling]    type = "pid" | "fuzzy" | "spring_damper" | "adams_hannaford" |
+                  "passivity" | "none"; K, B, Ki; fuzzy: dead_zone, error_scale,
+                  rate_scale, weight_gain; adams_hannaford: K, B (absent: chosen by
+                  the Adams-Hannaford rule from the device, see below); passivity:
+                  wraps = "fuzzy" | "pid", alpha_max, v2_floor, and the keys of the
+                  wrapped type
     [delay]       feedback, computation (s; whole numbers of periods, else refused)
     [safety]      torque_limit, ramp_time, velocity_limit, brake_damping,
                   watchdog_periods, device_timeout (optional: without the table the
@@ -29,6 +33,7 @@ and what is allowed.
 from __future__ import annotations
 
 import dataclasses
+import math
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -36,7 +41,13 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from fuzzycoupling.coupling import SafetyError, SafetyLimits, read_safety
+from fuzzycoupling.coupling import (
+    SafetyError,
+    SafetyLimits,
+    adams_hannaford_design,
+    colgate_design,
+    read_safety,
+)
 from fuzzycoupling.models import (
     DelayedWall,
     Delays,
@@ -57,10 +68,13 @@ from fuzzycoupling.models._validate import check_choice, check_int, check_real
 
 __all__ = [
     "COUPLING_TYPES",
+    "DESIGN_RULES",
+    "PASSIVITY_WRAPS",
     "CouplingSpec",
     "Scenario",
     "ScenarioError",
     "SimSettings",
+    "designed_gains",
     "load_scenario",
     "parse_scenario",
     "read_scenario_text",
@@ -68,7 +82,9 @@ __all__ = [
     "scenario_text",
 ]
 
-COUPLING_TYPES = ("none", "pid", "fuzzy", "spring_damper")
+COUPLING_TYPES = ("none", "pid", "fuzzy", "spring_damper", "adams_hannaford", "passivity")
+#: what a passivity observer/controller may wrap
+PASSIVITY_WRAPS = ("fuzzy", "pid")
 _OPERATORS: dict[str, type[Any]] = {"none": NoOperator, "point_mass": PointMass,
                                     "hand": Hand}
 _ENVIRONMENTS: dict[str, type[Any]] = {"step": Step, "wall": Wall, "free_mass": FreeMass,
@@ -78,7 +94,9 @@ _COUPLING_KEYS = {
     "pid": ("K", "B", "Ki"),
     "fuzzy": ("K", "B", "Ki", "dead_zone", "error_scale", "rate_scale", "weight_gain"),
     "spring_damper": ("K", "B"),
+    "adams_hannaford": ("K", "B"),
 }
+_PASSIVITY_KEYS = ("wraps", "alpha_max", "v2_floor")
 
 
 class ScenarioError(ValueError):
@@ -117,6 +135,14 @@ class CouplingSpec:
     (the 1.744 rad step maps inside [-1, 1]); ``rate_scale = 10`` rad/s (the speed of
     a hand-driven link; faster rates saturate the input term); ``weight_gain = 1``
     (δ = 1 + f exactly as eq. 4).
+
+    ``passivity`` wraps the coupling ``wraps`` (its own keys as above) in Hannaford and
+    Ryu's passivity observer/controller with damping cap ``alpha_max``
+    (N·m·s/rad, inf: none) and v² floor ``v2_floor`` ((rad/s)²).  For
+    ``adams_hannaford`` without K and B in the file, :func:`parse_scenario` fills
+    them from :func:`fuzzycoupling.coupling.adams_hannaford_design` of the device's
+    mass and damping (operator included) and T, divided by the actuator gain, and
+    sets ``design = "adams_hannaford"``.
     """
 
     type: str = "pid"
@@ -127,9 +153,22 @@ class CouplingSpec:
     error_scale: float = 2.0
     rate_scale: float = 10.0
     weight_gain: float = 1.0
+    wraps: str = "fuzzy"
+    alpha_max: float = math.inf
+    v2_floor: float = 1e-6
+    design: str = ""
 
     def __post_init__(self) -> None:
         check_choice("type", self.type, COUPLING_TYPES)
+        check_choice("wraps", self.wraps, PASSIVITY_WRAPS)
+        check_choice("design", self.design, ("", "adams_hannaford"))
+        a = self.alpha_max
+        if not (isinstance(a, int | float) and not isinstance(a, bool) and a == math.inf):
+            object.__setattr__(self, "alpha_max", check_real("alpha_max", a, positive=True))
+        else:
+            object.__setattr__(self, "alpha_max", math.inf)
+        object.__setattr__(self, "v2_floor", check_real("v2_floor", self.v2_floor,
+                                                        positive=True))
         for name in ("K", "B", "Ki", "weight_gain"):
             object.__setattr__(self, name, check_real(name, getattr(self, name),
                                                       nonnegative=True))
@@ -251,13 +290,7 @@ def parse_scenario(data: Mapping[str, Any], *, name: str = "scenario") -> Scenar
     env_t = _table(data, "environment")
     _, ecls = _typed("environment", env_t, _ENVIRONMENTS, "step")
     environment = _build("environment", ecls, env_t, _fields(ecls), skip=("type",))
-    c_t = _table(data, "coupling")
-    ckind = c_t.get("type", "pid")
-    if not isinstance(ckind, str) or ckind not in _COUPLING_KEYS:
-        raise ScenarioError(f"[coupling] type = {ckind!r}: must be one of "
-                            f"{sorted(_COUPLING_KEYS)}")
-    coupling = _build("coupling", CouplingSpec, c_t, _COUPLING_KEYS[ckind], skip=("type",))
-    coupling = dataclasses.replace(coupling, type=ckind)
+    coupling = _coupling(_table(data, "coupling"), device, operator, sim)
     delay = _build("delay", Delays, _table(data, "delay"), _fields(Delays))
     safety = None
     if "safety" in data:
@@ -275,6 +308,57 @@ def parse_scenario(data: Mapping[str, Any], *, name: str = "scenario") -> Scenar
         section = "environment" if "environment." in str(exc) else (
             "sim" if str(exc).startswith("duration") else "delay")
         raise ScenarioError(f"[{section}] {exc}".replace("environment.", "")) from None
+
+
+def _coupling(c_t: Mapping[str, Any], device: Device, operator: Operator,
+              sim: SimSettings) -> CouplingSpec:
+    """The ``[coupling]`` table: the keys its type allows (a passivity table: the
+    wrapped type's too), and the Adams-Hannaford rule where K and B are absent."""
+    ckind = c_t.get("type", "pid")
+    if not isinstance(ckind, str) or ckind not in COUPLING_TYPES:
+        raise ScenarioError(f"[coupling] type = {ckind!r}: must be one of "
+                            f"{sorted(COUPLING_TYPES)}")
+    if ckind == "passivity":
+        inner = c_t.get("wraps", "fuzzy")
+        if not isinstance(inner, str) or inner not in PASSIVITY_WRAPS:
+            raise ScenarioError(f"[coupling] wraps = {inner!r}: must be one of "
+                                f"{list(PASSIVITY_WRAPS)}")
+        allowed = _COUPLING_KEYS[inner] + _PASSIVITY_KEYS
+    else:
+        allowed = _COUPLING_KEYS[ckind]
+    spec: CouplingSpec = _build("coupling", CouplingSpec, c_t, allowed, skip=("type",))
+    spec = dataclasses.replace(spec, type=ckind)
+    if ckind == "adams_hannaford" and not ("K" in c_t and "B" in c_t):
+        if "K" in c_t or "B" in c_t:
+            raise ScenarioError("[coupling] adams_hannaford: give both K and B, or neither "
+                                "(then the Adams-Hannaford rule chooses them)")
+        K, B = designed_gains("adams_hannaford", device, operator, sim.period)
+        spec = dataclasses.replace(spec, K=K, B=B, design="adams_hannaford")
+    return spec
+
+
+#: the published design rules :func:`designed_gains` applies
+DESIGN_RULES = ("adams_hannaford", "colgate")
+
+
+def designed_gains(rule: str, device: Device, operator: Operator, period: float
+                   ) -> tuple[float, float]:
+    """``(K, B)`` in the scenario's units (coupling output per rad, per rad/s) chosen
+    by a published rule (:func:`~fuzzycoupling.coupling.adams_hannaford_design` or
+    :func:`~fuzzycoupling.coupling.colgate_design`) from the device's mass and damping
+    with the operator's, and the period T (s); the joint-side gains the rule gives are
+    divided by the actuator gain.  Raises :class:`ScenarioError`."""
+    check_choice("rule", rule, DESIGN_RULES)
+    r = operator.radius
+    plant = device.plant(extra_inertia=operator.mass * r * r,
+                         extra_damping=operator.damping * r * r)
+    try:
+        d = (adams_hannaford_design(plant.inertia, plant.damping, period)
+             if rule == "adams_hannaford" else colgate_design(plant.damping, period))
+    except ValueError as exc:
+        raise ScenarioError(f"[coupling] {rule} rule: {exc}") from None
+    g = device.actuator_gain
+    return d.K / g, d.B / g
 
 
 # --------------------------------------------------------------------------- files

@@ -13,9 +13,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzycoupling.coupling import (
+    AdamsHannafordCoupling,
     Coupling,
     FuzzyCoupling,
     NullCoupling,
+    PassivityController,
     PIDCoupling,
     SpringDamperCoupling,
 )
@@ -44,12 +46,14 @@ def _stack(rows: list[NDArray[Any]]) -> NDArray[Any]:
 
 _KERNEL_CODES: tuple[tuple[type[Any], int], ...] = (
     (FuzzyCoupling, L.C_FUZZY), (PIDCoupling, L.C_PID),
-    (SpringDamperCoupling, L.C_SPRING_DAMPER), (NullCoupling, L.C_NONE))
+    (SpringDamperCoupling, L.C_SPRING_DAMPER), (NullCoupling, L.C_NONE),
+    # on positions the Adams-Hannaford network is the spring-damper element
+    (AdamsHannafordCoupling, L.C_SPRING_DAMPER))
 
 
 def _kernel_code(coupling: Coupling) -> int:
     for cls, code in _KERNEL_CODES:
-        if type(coupling) is cls:
+        if type(coupling) is cls and getattr(coupling, "ports", "position") == "position":
             return code
     raise TypeError(f"coupling: the simulator's loop has no kernel for {coupling!r}")
 
@@ -137,6 +141,8 @@ def _pack(scenarios: Sequence[Scenario], signals: Sequence[str]
     CS = np.zeros((N, max(ck.STATE_SIZE, ck.SD_STATE_SIZE)))
     SFP = np.zeros((N, SAFETY_NPARAMS))
     SFS = np.zeros((N, SAFETY_STATE_SIZE))
+    PCP = np.zeros((N, ck.PC_NPARAMS))
+    PCS = np.zeros((N, ck.PC_STATE_SIZE))
     engines = _Engines()
     ring_len = 1
     for j, s in enumerate(scenarios):
@@ -151,6 +157,11 @@ def _pack(scenarios: Sequence[Scenario], signals: Sequence[str]
         ring_len = max(ring_len, fb, comp, int(CFG[j, L.I_ENVDELAY]))
         # the scenario's controller, built where the runtime builds it; its arrays go in
         coupling = build_coupling(s)
+        if isinstance(coupling, PassivityController):
+            CFG[j, L.I_PASSIVITY] = 1
+            PCP[j] = coupling.params
+            PCS[j] = coupling.state
+            coupling = coupling.coupling
         CFG[j, L.I_COUPLING] = _kernel_code(coupling)
         if isinstance(coupling, KernelCoupling):
             CP[j, :coupling.params.size] = coupling.params
@@ -165,7 +176,7 @@ def _pack(scenarios: Sequence[Scenario], signals: Sequence[str]
     ring = np.zeros((N, 3, ring_len))
     sel = _selection(signals)
     out = np.empty((N, len(signals), n_steps + 1))
-    return (n_steps, T, DEV, SO, ENV, CFG, CP, CS, SFP, SFS, *fuzzy, *work, ring,
+    return (n_steps, T, DEV, SO, ENV, CFG, CP, CS, SFP, SFS, PCP, PCS, *fuzzy, *work, ring,
             out, sel), out
 
 
