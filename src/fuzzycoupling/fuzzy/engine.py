@@ -22,9 +22,10 @@ from __future__ import annotations
 
 import math
 import re
+from collections import Counter
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from typing import Literal
+from typing import Literal, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -40,13 +41,22 @@ __all__ = [
     "rule_table",
 ]
 
-AndMethod = Literal["min", "prod"]
-OrMethod = Literal["max", "probor"]
-ImpMethod = Literal["min", "prod"]
-AggMethod = Literal["max", "sum", "probor"]
+TNORMS = ("min", "prod", "bounded_difference", "drastic_product", "einstein_product",
+          "hamacher_product", "nilpotent_minimum")
+SNORMS = ("max", "probor", "sum", "bounded_sum", "normalized_sum", "drastic_sum", "einstein_sum",
+          "hamacher_sum", "nilpotent_maximum")
+HEDGES = ("not", "very", "somewhat", "extremely", "seldom", "any")
+AndMethod = Literal["min", "prod", "bounded_difference", "drastic_product", "einstein_product",
+                    "hamacher_product", "nilpotent_minimum"]
+OrMethod = Literal["max", "probor", "sum", "bounded_sum", "normalized_sum", "drastic_sum",
+                   "einstein_sum", "hamacher_sum", "nilpotent_maximum"]
+ImpMethod = AndMethod
+AggMethod = OrMethod
 Defuzzifier = Literal["centroid", "bisector", "mom", "som", "lom", "wtaver", "wtsum"]
-SystemType = Literal["mamdani", "sugeno"]
+SystemType = Literal["mamdani", "sugeno", "tsukamoto", "hybrid"]
+Compat = Literal["exact", "matlab", "fuzzylite"]
 
+# what the compiled kernel implements; everything else takes the general path
 _AND = {"min": k.AND_MIN, "prod": k.AND_PROD}
 _OR = {"max": k.OR_MAX, "probor": k.OR_PROBOR}
 _IMP = {"min": k.IMP_MIN, "prod": k.IMP_PROD}
@@ -56,23 +66,38 @@ _DEFUZZ = {
     "som": k.DEF_SOM, "lom": k.DEF_LOM, "wtaver": k.DEF_WTAVER, "wtsum": k.DEF_WTSUM,
 }
 _TYPES = {"mamdani": k.TYPE_MAMDANI, "sugeno": k.TYPE_SUGENO}
+_ALL_TYPES = ("mamdani", "sugeno", "tsukamoto", "hybrid")
+MAX_MAGNITUDE = 1e150
+_TSUKAMOTO = ("rampmf", "sigmf", "smf", "zmf", "concavemf")
+"""Largest magnitude of a range end or a parameter: centroid moments square it."""
 
 
-def _choice(field_name: str, value: object, allowed: Mapping[str, int]) -> None:
+def _choice(field_name: str, value: object, allowed: Mapping[str, int] | Sequence[str]) -> None:
     if value not in allowed:
         raise ValueError(
             f"{field_name} must be one of {sorted(allowed)}, got {value!r}"
         )
 
 
-def _check_range(owner: str, rng: tuple[float, float]) -> tuple[float, float]:
+def _check_range(owner: str, rng: tuple[float, float], degenerate: bool = False
+                 ) -> tuple[float, float]:
     try:
         lo, hi = (float(rng[0]), float(rng[1]))
     except (TypeError, ValueError, IndexError):
         raise ValueError(f"{owner}.range must be a pair (lo, hi) of numbers, got {rng!r}") from None
-    if not (math.isfinite(lo) and math.isfinite(hi)) or not lo < hi:
-        raise ValueError(f"{owner}.range must be finite with lo < hi, got {rng!r}")
+    ok = lo <= hi if degenerate else lo < hi
+    if not (math.isfinite(lo) and math.isfinite(hi)) or not ok:
+        rel = "<=" if degenerate else "<"
+        raise ValueError(f"{owner}.range must be finite with lo {rel} hi, got {rng!r}")
+    if max(abs(lo), abs(hi)) > MAX_MAGNITUDE:
+        raise ValueError(f"{owner}.range = {rng!r}: both ends must lie in "
+                         f"[-{MAX_MAGNITUDE:g}, {MAX_MAGNITUDE:g}] (beyond, the centroid's "
+                         "moments overflow)")
     return lo, hi
+
+
+def _duplicates(names: Sequence[str]) -> list[str]:
+    return sorted(n for n, c in Counter(names).items() if c > 1)
 
 
 def _check_terms(owner: str, terms: Sequence[Term]) -> tuple[Term, ...]:
@@ -80,10 +105,14 @@ def _check_terms(owner: str, terms: Sequence[Term]) -> tuple[Term, ...]:
     for t in terms:
         if not isinstance(t, Term):
             raise TypeError(f"{owner}.terms must hold Term objects, got {t!r}")
-    names = [t.name for t in terms]
-    dup = {n for n in names if names.count(n) > 1}
+        for p in t.params:
+            if abs(p) > MAX_MAGNITUDE and not math.isinf(p):
+                raise ValueError(f"{owner}: term {t.name!r} parameter {p!r} must lie in "
+                                 f"[-{MAX_MAGNITUDE:g}, {MAX_MAGNITUDE:g}] (beyond, its "
+                                 "arithmetic overflows)")
+    dup = _duplicates([t.name for t in terms])
     if dup:
-        raise ValueError(f"{owner}.terms has duplicate names {sorted(dup)}")
+        raise ValueError(f"{owner}.terms has duplicate names {dup}")
     return terms
 
 
@@ -94,6 +123,7 @@ class InputVariable:
     name: str
     range: tuple[float, float]
     terms: tuple[Term, ...] = ()
+    lock_range: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -108,9 +138,14 @@ class InputVariable:
 
     def term_index(self, name: str) -> int:
         """0-based index of the term called ``name``."""
-        for i, t in enumerate(self.terms):
-            if t.name == name:
-                return i
+        index = self.__dict__.get("_term_index")
+        if index is None:
+            index = {}
+            for i, t in enumerate(self.terms):
+                index.setdefault(t.name, i)
+            object.__setattr__(self, "_term_index", index)
+        if name in index:
+            return int(index[name])
         raise KeyError(f"variable {self.name!r} has no term {name!r}; "
                        f"terms are {[t.name for t in self.terms]}")
 
@@ -119,21 +154,29 @@ class InputVariable:
 class OutputVariable(InputVariable):
     """An output with a range, named terms and the value it takes when no rule fires.
 
-    ``default=None`` means the middle of the range.
+    ``default=None`` means the middle of the range; ``default=nan`` (fuzzylite's
+    ``default: nan``) returns NaN when no rule fires.  ``lock_range`` clamps the
+    output to its range; ``lock_previous`` (fuzzylite mode only) repeats the
+    previous row's value when no rule fires.  A Sugeno output (constant/linear
+    terms only) may have a degenerate range ``lo == hi``: it is unused.
     """
 
     default: float | None = None
+    lock_previous: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
             raise ValueError(f"OutputVariable.name must be a non-empty string, got {self.name!r}")
         owner = f"OutputVariable {self.name!r}"
-        object.__setattr__(self, "range", _check_range(owner, self.range))
-        object.__setattr__(self, "terms", _check_terms(owner, self.terms))
+        terms = _check_terms(owner, self.terms)
+        sugeno = bool(terms) and all(isinstance(t, Constant | Linear) for t in terms)
+        object.__setattr__(self, "range", _check_range(owner, self.range, degenerate=sugeno))
+        object.__setattr__(self, "terms", terms)
         if self.default is not None:
             d = float(self.default)
-            if not math.isfinite(d):
-                raise ValueError(f"{owner}.default must be finite, got {self.default!r}")
+            if math.isinf(d) or (d == d and abs(d) > MAX_MAGNITUDE):
+                raise ValueError(f"{owner}.default must be finite (|default| <= "
+                                 f"{MAX_MAGNITUDE:g}) or nan, got {self.default!r}")
             object.__setattr__(self, "default", d)
 
     @property
@@ -146,18 +189,27 @@ class OutputVariable(InputVariable):
 
 @dataclass(frozen=True)
 class Rule:
-    """One rule in MATLAB's index form.
+    """One rule in MATLAB's index form, with fuzzylite's hedges.
 
     ``antecedent[i]`` is the 1-based term index of input ``i``, 0 for "don't care",
     and negative for NOT; ``consequent[o]`` likewise for output ``o`` (0 = this rule
-    does not drive that output).  ``connective`` is ``"and"`` or ``"or"``, and the
-    firing strength is multiplied by ``weight`` (0 <= weight <= 1).
+    does not drive that output; negative = the complement of the output term, as in
+    MATLAB).  ``connective`` is ``"and"`` or ``"or"``, and the firing strength is
+    multiplied by ``weight`` (0 <= weight <= 1).
+
+    ``hedges`` is empty or holds one tuple per input then per output: the hedges
+    written between ``is`` and the term, outermost first (an antecedent's leading
+    ``not`` is the sign of its index instead).  On an input they modify the
+    membership degree; on an output they modify the rule's activation degree, as in
+    fuzzylite.  ``("any",)`` on an input with index 0 is fuzzylite's ``x is any``:
+    degree 1, which counts in an OR rule.
     """
 
     antecedent: tuple[int, ...]
     consequent: tuple[int, ...]
     weight: float = 1.0
     connective: Literal["and", "or"] = "and"
+    hedges: tuple[tuple[str, ...], ...] = ()
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "antecedent", tuple(int(i) for i in self.antecedent))
@@ -168,15 +220,39 @@ class Rule:
         object.__setattr__(self, "weight", w)
         if self.connective not in ("and", "or"):
             raise ValueError(f"Rule.connective must be 'and' or 'or', got {self.connective!r}")
+        hedges = tuple(tuple(h) for h in self.hedges)
+        n = len(self.antecedent) + len(self.consequent)
+        if hedges and len(hedges) != n:
+            raise ValueError(f"Rule.hedges must be empty or hold {n} tuples (one per input "
+                             f"and output), got {len(hedges)}")
+        for hs in hedges:
+            for h in hs:
+                if h not in HEDGES:
+                    raise ValueError(f"Rule.hedges: unknown hedge {h!r}; allowed: "
+                                     f"{list(HEDGES)}")
+        for i, hs in enumerate(hedges[: len(self.antecedent)]):
+            if "any" in hs and (hs[-1] != "any" or self.antecedent[i] != 0):
+                raise ValueError("Rule.hedges: 'any' must be the last hedge of an input "
+                                 "whose index is 0 (it stands for the term)")
+        for hs in hedges[len(self.antecedent):]:
+            if "any" in hs:
+                raise ValueError("Rule.hedges: 'any' cannot modify an output")
+        object.__setattr__(self, "hedges", hedges if any(hedges) else ())
+
+    def hedges_of(self, position: int) -> tuple[str, ...]:
+        """The hedges of input ``position`` (outputs follow the inputs)."""
+        return self.hedges[position] if self.hedges else ()
 
     @classmethod
     def parse(cls, text: str, inputs: Sequence[InputVariable],
               outputs: Sequence[OutputVariable]) -> Rule:
-        """Parse ``"if e is NB and de is not Z then f is NVB [with 0.5]"``.
+        """Parse ``"if e is NB and de is not very Z then f is NVB [with 0.5]"``.
 
-        One connective per rule (all ``and`` or all ``or``), as in MATLAB.
+        One connective per rule (all ``and`` or all ``or``), as in MATLAB; hedges
+        ``not very somewhat extremely seldom any`` as in fuzzylite.
         """
-        m = re.fullmatch(r"\s*if\s+(.+?)\s+then\s+(.+?)(?:\s+with\s+(\S+))?\s*", text, re.I)
+        m = re.fullmatch(r"\s*if\s+(.+?)\s+then\s+(.+?)(?:\s+with\s+(\S+))?\s*", text,
+                         re.I | re.S)
         if not m:
             raise ValueError(f"rule {text!r}: expected 'if <conditions> then <outputs> "
                              "[with <weight>]'")
@@ -188,27 +264,73 @@ class Rule:
                              "write one connective per rule")
         connective: Literal["and", "or"] = "or" if len(parts_or) > 1 else "and"
         parts = parts_or if connective == "or" else parts_and
-        ante = [0] * len(inputs)
-        cidx = [0] * len(outputs)
+        n_in = len(inputs)
+        idx = [0] * (n_in + len(outputs))
+        hedges: list[tuple[str, ...]] = [()] * len(idx)
+        positions = {v.name: i for i, v in enumerate(inputs)}
+        positions.update({v.name: n_in + o for o, v in enumerate(outputs)})
+        variables = [*inputs, *outputs]
 
-        def clause(p: str, variables: Sequence[InputVariable], into: list[int]) -> None:
-            cm = re.fullmatch(r"\s*(\S+)\s+is\s+(not\s+)?(\S+)\s*", p, re.I)
-            if not cm:
+        def clause(p: str, output: bool) -> None:
+            words = p.split()
+            if len(words) < 3 or words[1].lower() != "is":
                 raise ValueError(f"rule {text!r}: cannot read clause {p!r}; "
-                                 "expected '<variable> is [not] <term>'")
-            names = [v.name for v in variables]
-            if cm.group(1) not in names:
-                raise ValueError(f"rule {text!r}: unknown variable {cm.group(1)!r}; "
-                                 f"expected one of {names}")
-            vi = names.index(cm.group(1))
-            ti = variables[vi].term_index(cm.group(3)) + 1
-            into[vi] = -ti if cm.group(2) else ti
+                                 "expected '<variable> is [hedges] <term>'")
+            pos = positions.get(words[0], -1)
+            if (pos >= n_in) != output or pos < 0:
+                kind = "output" if output else "input"
+                raise ValueError(f"rule {text!r}: unknown variable {words[0]!r} (an {kind}); "
+                                 f"expected one of {[v.name for v in (outputs if output else inputs)]}")
+            if idx[pos] != 0 or hedges[pos]:
+                raise ValueError(f"rule {text!r}: variable {words[0]!r} appears twice")
+            var = variables[pos]
+            *raw, term = words[2:]
+            hs = [h.lower() for h in raw]
+            if term == "any" and not output and "any" not in {t.name for t in var.terms}:
+                hedges[pos] = (*hs, "any")
+                return
+            bad = [h for h in hs if h not in HEDGES or h == "any"]
+            if bad:
+                raise ValueError(f"rule {text!r}: {bad[0]!r} is not a hedge; allowed: "
+                                 f"{[h for h in HEDGES if h != 'any']}")
+            ti = var.term_index(term) + 1
+            if hs and hs[0] == "not" and not output:
+                hs, ti = hs[1:], -ti
+            idx[pos] = ti
+            hedges[pos] = tuple(hs)
 
         for p in parts:
-            clause(p, inputs, ante)
+            clause(p, False)
         for p in re.split(r"\s+and\s+", cons, flags=re.I):
-            clause(p, outputs, cidx)
-        return cls(tuple(ante), tuple(cidx), float(weight) if weight else 1.0, connective)
+            clause(p, True)
+        try:
+            w = float(weight) if weight else 1.0
+        except ValueError:
+            raise ValueError(f"rule {text!r}: weight {weight!r} is not a number") from None
+        return cls(tuple(idx[:n_in]), tuple(idx[n_in:]), w, connective, tuple(hedges))
+
+    def text(self, inputs: Sequence[InputVariable], outputs: Sequence[OutputVariable]) -> str:
+        """The rule as ``if ... then ... [with w]`` text (what :meth:`parse` reads)."""
+        def clause(var: InputVariable, index: int, hs: tuple[str, ...], output: bool) -> str:
+            words = [var.name, "is"]
+            if index < 0 and output:
+                raise ValueError(f"rule {self}: the complement consequent {index} of "
+                                 f"{var.name!r} (a MATLAB NOT) has no rule-text form")
+            if index < 0:
+                words.append("not")
+            words += list(hs)
+            if index != 0:
+                words.append(var.terms[abs(index) - 1].name)
+            return " ".join(words)
+
+        n_in = len(inputs)
+        ante = [clause(v, i, self.hedges_of(p), False) for p, (v, i) in
+                enumerate(zip(inputs, self.antecedent, strict=True))
+                if i != 0 or self.hedges_of(p)]
+        cons = [clause(v, i, self.hedges_of(n_in + p), True) for p, (v, i) in
+                enumerate(zip(outputs, self.consequent, strict=True)) if i != 0]
+        out = f"if {f' {self.connective} '.join(ante)} then {' and '.join(cons)}"
+        return out if self.weight == 1.0 else f"{out} with {self.weight!r}"
 
 
 def rule_table(table: Sequence[Sequence[str]], inputs: tuple[InputVariable, InputVariable],
@@ -244,7 +366,7 @@ class CompiledSpec:
 
 @dataclass(frozen=True)
 class Engine:
-    """A type-1 fuzzy inference system (Mamdani or Sugeno).
+    """A type-1 fuzzy inference system (Mamdani, Sugeno, Tsukamoto or hybrid).
 
     Parameters
     ----------
@@ -254,17 +376,27 @@ class Engine:
     rules
         The rule base.
     type
-        ``"mamdani"`` or ``"sugeno"``.
+        ``"mamdani"``, ``"sugeno"``, ``"tsukamoto"`` (monotonic output terms,
+        weighted average of their inverses) or ``"hybrid"`` (each output is
+        Sugeno if its terms are constant/linear, Mamdani otherwise).
     and_method, or_method, implication, aggregation, defuzzifier
-        Operators: AND min/prod, OR max/probor, implication min/prod,
-        aggregation max/sum/probor; defuzzifier centroid/bisector/mom/som/lom
-        (Mamdani) or wtaver/wtsum (Sugeno).
+        Operators: the T-norms ``min prod bounded_difference drastic_product
+        einstein_product hamacher_product nilpotent_minimum`` (AND, implication),
+        the S-norms ``max probor sum bounded_sum normalized_sum drastic_sum
+        einstein_sum hamacher_sum nilpotent_maximum`` (OR, aggregation);
+        defuzzifier centroid/bisector/mom/som/lom (Mamdani) or wtaver/wtsum.
     on_out_of_range
         ``"clamp"`` (default) clamps an input to its range; ``"error"`` raises.
+    compat
+        ``"exact"`` (default), ``"matlab"`` (MATLAB's ``evalfis``) or
+        ``"fuzzylite"`` (fuzzylite 6: integral defuzzifiers sampled at
+        ``resolution`` midpoints, ``default: nan``, lock-previous).
     matlab
-        Reproduce MATLAB's ``evalfis`` instead of the exact semantics.
+        The older spelling of ``compat="matlab"``; kept in step with ``compat``.
     num_samples
         Output-range samples in MATLAB mode (``evalfis``'s ``NumSamplePoints``).
+    resolution
+        fuzzylite's integral-defuzzifier resolution (``None``: its default, 1000).
     """
 
     inputs: tuple[InputVariable, ...]
@@ -278,26 +410,52 @@ class Engine:
     aggregation: AggMethod = "max"
     defuzzifier: Defuzzifier = "centroid"
     on_out_of_range: Literal["clamp", "error"] = "clamp"
-    matlab: bool = False
+    matlab: bool | None = None
     num_samples: int = 101
-    _spec: CompiledSpec = field(init=False, repr=False, compare=False)
+    compat: Compat = "exact"
+    resolution: int | None = None
+    _spec: CompiledSpec | None = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "inputs", tuple(self.inputs))
         object.__setattr__(self, "outputs", tuple(self.outputs))
         object.__setattr__(self, "rules", tuple(self.rules))
-        _choice("Engine.type", self.type, _TYPES)
-        _choice("Engine.and_method", self.and_method, _AND)
-        _choice("Engine.or_method", self.or_method, _OR)
-        _choice("Engine.implication", self.implication, _IMP)
-        _choice("Engine.aggregation", self.aggregation, _AGG)
+        self._check_options()
+        self._check_variables()
+        self._check_outputs()
+        self._check_rules()
+        object.__setattr__(self, "_spec", self._compile() if self.compiled else None)
+
+    def _check_options(self) -> None:
+        _choice("Engine.type", self.type, _ALL_TYPES)
+        _choice("Engine.and_method", self.and_method, TNORMS)
+        _choice("Engine.or_method", self.or_method, SNORMS)
+        _choice("Engine.implication", self.implication, TNORMS)
+        _choice("Engine.aggregation", self.aggregation, SNORMS)
         _choice("Engine.defuzzifier", self.defuzzifier, _DEFUZZ)
+        _choice("Engine.compat", self.compat, ("exact", "matlab", "fuzzylite"))
+        if self.matlab is not None and not isinstance(self.matlab, bool | np.bool_):
+            raise ValueError(f"Engine.matlab must be True, False or None, got {self.matlab!r}")
+        if self.matlab and self.compat == "fuzzylite":
+            raise ValueError("Engine.matlab=True contradicts compat='fuzzylite'; give one of "
+                             "them (compat is 'exact', 'matlab' or 'fuzzylite')")
+        if self.matlab is not None:
+            compat = "matlab" if self.matlab else (
+                "exact" if self.compat == "matlab" else self.compat)
+            object.__setattr__(self, "compat", compat)
+        object.__setattr__(self, "matlab", self.compat == "matlab")
         if self.on_out_of_range not in ("clamp", "error"):
             raise ValueError("Engine.on_out_of_range must be 'clamp' or 'error', "
                              f"got {self.on_out_of_range!r}")
         if not isinstance(self.num_samples, int) or self.num_samples < 2:
             raise ValueError(f"Engine.num_samples must be an integer >= 2, "
                              f"got {self.num_samples!r}")
+        if self.resolution is not None and (
+                not isinstance(self.resolution, int) or not 1 <= self.resolution <= 10**7):
+            raise ValueError(f"Engine.resolution must be None or an integer in [1, 10**7], "
+                             f"got {self.resolution!r}")
+
+    def _check_variables(self) -> None:
         if not self.inputs:
             raise ValueError("Engine.inputs must hold at least one InputVariable")
         if not self.outputs:
@@ -308,30 +466,49 @@ class Engine:
         for v in self.outputs:
             if not isinstance(v, OutputVariable):
                 raise TypeError(f"Engine.outputs must hold OutputVariable objects, got {v!r}")
-        names = [v.name for v in self.inputs + self.outputs]
-        dup = {n for n in names if names.count(n) > 1}
+        dup = _duplicates([v.name for v in self.inputs + self.outputs])
         if dup:
-            raise ValueError(f"Engine variables have duplicate names {sorted(dup)}")
-        sugeno = self.type == "sugeno"
-        if sugeno and self.defuzzifier not in ("wtaver", "wtsum"):
-            raise ValueError(f"Engine.defuzzifier of a sugeno system must be 'wtaver' or "
+            raise ValueError(f"Engine variables have duplicate names {dup}")
+
+    def output_kind(self, o: int) -> Literal["mamdani", "sugeno", "tsukamoto"]:
+        """How output ``o`` is inferred (a hybrid system decides per output)."""
+        if self.type == "hybrid":
+            terms = self.outputs[o].terms
+            sugeno = bool(terms) and all(isinstance(t, Constant | Linear) for t in terms)
+            return "sugeno" if sugeno else "mamdani"
+        return cast(Literal["mamdani", "sugeno", "tsukamoto"], self.type)
+
+    def _check_outputs(self) -> None:
+        weighted = self.defuzzifier in ("wtaver", "wtsum")
+        if self.type in ("sugeno", "tsukamoto") and not weighted:
+            raise ValueError(f"Engine.defuzzifier of a {self.type} system must be 'wtaver' or "
                              f"'wtsum', got {self.defuzzifier!r}")
-        if not sugeno and self.defuzzifier in ("wtaver", "wtsum"):
+        if self.type == "mamdani" and weighted:
             raise ValueError(f"Engine.defuzzifier {self.defuzzifier!r} needs type='sugeno'")
-        for o in self.outputs:
-            for t in o.terms:
+        if self.type == "hybrid" and weighted:
+            raise ValueError("Engine.defuzzifier of a hybrid system is its Mamdani outputs' "
+                             "(centroid, bisector, mom, som or lom); its Sugeno outputs use "
+                             f"wtaver; got {self.defuzzifier!r}")
+        for o, out in enumerate(self.outputs):
+            kind = self.output_kind(o)
+            for t in out.terms:
                 is_sugeno_term = isinstance(t, Constant | Linear)
-                if sugeno and not is_sugeno_term:
-                    raise TypeError(f"output {o.name!r} term {t.name!r}: a sugeno system needs "
+                if kind == "sugeno" and not is_sugeno_term:
+                    raise TypeError(f"output {out.name!r} term {t.name!r}: a sugeno system needs "
                                     f"constant or linear output terms, got {t.mf_type}")
-                if not sugeno and is_sugeno_term:
-                    raise TypeError(f"output {o.name!r} term {t.name!r}: a mamdani system "
+                if kind != "sugeno" and is_sugeno_term:
+                    raise TypeError(f"output {out.name!r} term {t.name!r}: a {kind} output "
                                     f"needs membership functions, got {t.mf_type}")
+                if kind == "tsukamoto" and t.mf_type not in _TSUKAMOTO:
+                    raise TypeError(f"output {out.name!r} term {t.name!r}: a tsukamoto output "
+                                    f"needs monotonic terms {list(_TSUKAMOTO)}, got {t.mf_type}")
                 if isinstance(t, Linear) and len(t.coefficients) != len(self.inputs) + 1:
                     raise ValueError(
-                        f"output {o.name!r} term {t.name!r}: a linear term needs "
+                        f"output {out.name!r} term {t.name!r}: a linear term needs "
                         f"{len(self.inputs) + 1} coefficients (one per input and a constant), "
                         f"got {len(t.coefficients)}")
+
+    def _check_rules(self) -> None:
         n_in, n_out = len(self.inputs), len(self.outputs)
         for r, rule in enumerate(self.rules):
             if not isinstance(rule, Rule):
@@ -347,7 +524,19 @@ class Engine:
                     raise ValueError(
                         f"Engine.rules[{r}] refers to term {idx} of {var.name!r}, which has "
                         f"{len(var.terms)} terms (allowed: -{len(var.terms)}..{len(var.terms)})")
-        object.__setattr__(self, "_spec", self._compile())
+
+    @property
+    def compiled(self) -> bool:
+        """Whether the compiled kernel evaluates this system (else the numpy path does:
+        fuzzylite terms, norms, hedges, Tsukamoto and hybrid systems, fuzzylite mode)."""
+        if self.compat == "fuzzylite" or self.type not in _TYPES:
+            return False
+        if (self.and_method not in _AND or self.or_method not in _OR
+                or self.implication not in _IMP or self.aggregation not in _AGG):
+            return False
+        if any(r.hedges for r in self.rules):
+            return False
+        return all(t.kind != 0 for v in self.inputs + self.outputs for t in v.terms)
 
     # ------------------------------------------------------------------ compilation
     def _compile(self) -> CompiledSpec:
@@ -381,7 +570,8 @@ class Engine:
         methods = (_AND[self.and_method], _OR[self.or_method], _IMP[self.implication],
                    _AGG[self.aggregation], _DEFUZZ[self.defuzzifier], _TYPES[self.type])
         fspec, ispec = k.pack(var_f, var_nterm, kinds, pars, rule_idx, rule_w, rule_or, n_in,
-                              n_out, methods, self.matlab, self.num_samples, not self.matlab,
+                              n_out, methods, bool(self.matlab), self.num_samples,
+                              not self.matlab,
                               kmax)
         fspec.setflags(write=False)
         ispec.setflags(write=False)
@@ -390,40 +580,63 @@ class Engine:
     @property
     def spec(self) -> CompiledSpec:
         """The compiled arrays, for calling :func:`~fuzzycoupling.fuzzy._kernel.infer_row`
-        from other compiled code."""
+        from other compiled code (only for systems the kernel evaluates: :attr:`compiled`)."""
+        if self._spec is None:
+            raise ValueError(f"engine {self.name!r} is evaluated by the numpy path (it uses "
+                             "fuzzylite terms, norms, hedges, a Tsukamoto or hybrid type, or "
+                             "compat='fuzzylite'); it has no compiled spec")
         return self._spec
 
     def with_options(self, **changes: object) -> Engine:
-        """A copy with some fields changed, e.g. ``engine.with_options(matlab=True)``."""
+        """A copy with some fields changed, e.g. ``engine.with_options(compat="matlab")``."""
+        if "compat" in changes and "matlab" not in changes:
+            changes["matlab"] = None
+        if "matlab" in changes and "compat" not in changes:
+            changes["compat"] = "matlab" if changes["matlab"] else "exact"
         return replace(self, **changes)  # type: ignore[arg-type]
 
     # ------------------------------------------------------------------ evaluation
     def _check_inputs(self, X: NDArray[np.float64]) -> None:
-        if self.matlab:
+        if self.compat != "exact":
             return
         for i, var in enumerate(self.inputs):
             col = X[:, i]
             bad = ~np.isfinite(col)
             if bad.any():
-                v = col[bad][0]
+                v = float(col[bad][0])
                 raise ValueError(f"input {var.name!r} must be finite, got {v!r}")
             if self.on_out_of_range == "error":
                 lo, hi = var.range
                 out = (col < lo) | (col > hi)
                 if out.any():
-                    v = col[out][0]
+                    v = float(col[out][0])
                     raise ValueError(f"input {var.name!r} = {v!r} lies outside its range "
                                      f"[{lo!r}, {hi!r}]")
 
+    def _run(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
+        self._check_inputs(X)
+        if self._spec is not None:
+            Y = np.empty((X.shape[0], len(self.outputs)))
+            k.evaluate_into(X, Y, self._spec.fspec, self._spec.ispec)
+        else:
+            from fuzzycoupling.fuzzy import _general
+
+            Y = _general.evaluate(self, X)
+        for o, out in enumerate(self.outputs):
+            if out.lock_range:
+                np.clip(Y[:, o], out.range[0], out.range[1], out=Y[:, o])
+        return Y
+
     def evaluate_rows(self, X: ArrayLike) -> NDArray[np.float64]:
-        """Evaluate an (N, n_inputs) array of rows; returns an (N, n_outputs) array."""
+        """Evaluate an (N, n_inputs) array of rows; returns an (N, n_outputs) array.
+
+        In fuzzylite mode the rows are a sequence: ``lock_previous`` outputs repeat
+        the previous row's value when no rule fires.
+        """
         Xa = np.ascontiguousarray(X, dtype=np.float64)
         if Xa.ndim != 2 or Xa.shape[1] != len(self.inputs):
             raise ValueError(f"rows must have shape (N, {len(self.inputs)}), got {Xa.shape}")
-        self._check_inputs(Xa)
-        Y = np.empty((Xa.shape[0], len(self.outputs)))
-        k.evaluate_into(Xa, Y, self._spec.fspec, self._spec.ispec)
-        return Y
+        return self._run(Xa)
 
     def evaluate(self, *inputs: ArrayLike) -> float | tuple[float, ...] | NDArray[np.float64] \
             | tuple[NDArray[np.float64], ...]:
@@ -437,29 +650,14 @@ class Engine:
         if len(inputs) != n_in:
             names = [v.name for v in self.inputs]
             raise TypeError(f"evaluate() takes {n_in} inputs {names}, got {len(inputs)}")
-        scalar = all(isinstance(x, float | int) for x in inputs)
-        if scalar:
-            if not self.matlab:
-                for var, x in zip(self.inputs, (float(v) for v in inputs), strict=True):  # type: ignore[arg-type]
-                    if not math.isfinite(x):
-                        raise ValueError(f"input {var.name!r} must be finite, got {x!r}")
-                    if self.on_out_of_range == "error" and not (
-                            var.range[0] <= x <= var.range[1]):
-                        raise ValueError(f"input {var.name!r} = {x!r} lies outside its range "
-                                         f"[{var.range[0]!r}, {var.range[1]!r}]")
-            X = np.array([inputs], dtype=np.float64)
-            Y = np.empty((1, len(self.outputs)))
-            k.evaluate_into(X, Y, self._spec.fspec, self._spec.ispec)
+        if all(isinstance(x, float | int) for x in inputs):
+            Y = self._run(np.array([inputs], dtype=np.float64))
             if Y.shape[1] == 1:
                 return float(Y[0, 0])
             return tuple(float(v) for v in Y[0])
-        else:
-            arrs = np.broadcast_arrays(*[np.asarray(x, dtype=np.float64) for x in inputs])
-            shape = arrs[0].shape
-            X = np.stack([a.ravel() for a in arrs], axis=1)
-        self._check_inputs(X)
-        Y = np.empty((X.shape[0], len(self.outputs)))
-        k.evaluate_into(X, Y, self._spec.fspec, self._spec.ispec)
+        arrs = np.broadcast_arrays(*[np.asarray(x, dtype=np.float64) for x in inputs])
+        shape = arrs[0].shape
+        Y = self._run(np.stack([a.ravel() for a in arrs], axis=1))
         if not shape:
             vals = tuple(float(v) for v in Y[0])
             return vals[0] if len(vals) == 1 else vals

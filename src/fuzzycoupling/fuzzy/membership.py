@@ -24,7 +24,11 @@ from fuzzycoupling.fuzzy import _kernel as k
 
 __all__ = [
     "Bell",
+    "Binary",
+    "Concave",
     "Constant",
+    "Cosine",
+    "Discrete",
     "DeadZone",
     "DiffSigmoid",
     "Gaussian",
@@ -32,12 +36,17 @@ __all__ = [
     "Linear",
     "PiShape",
     "ProdSigmoid",
+    "Ramp",
+    "Rectangle",
     "SShape",
+    "SemiEllipse",
     "Sigmoid",
+    "Spike",
     "Term",
     "Trapezoid",
     "Triangle",
     "ZShape",
+    "term_membership",
 ]
 
 
@@ -409,3 +418,275 @@ class Linear(Term):
     def __call__(self, x: ArrayLike) -> NDArray[np.float64] | float:
         raise TypeError(f"Linear term {self.name!r} is a Sugeno output, not a membership "
                         "function; it has no membership degree")
+
+
+# --------------------------------------------------------------------------- fuzzylite terms
+# The shapes below come from fuzzylite's vocabulary.  They are evaluated by numpy
+# (``membership``), not by the compiled kernel, so an engine that uses one takes the
+# general evaluation path (:mod:`fuzzycoupling.fuzzy._general`).
+
+
+@dataclass(frozen=True)
+class _NumpyTerm(Term):
+    """A term evaluated by numpy: subclasses define :meth:`membership`."""
+
+    def membership(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Membership degrees of an array of points."""
+        raise NotImplementedError
+
+    def __call__(self, x: ArrayLike) -> NDArray[np.float64] | float:
+        arr = np.asarray(x, dtype=np.float64)
+        out = self.membership(arr.ravel()).reshape(arr.shape)
+        if arr.ndim == 0:
+            return float(out)
+        return out
+
+    def _set_finite(self, names: tuple[str, ...]) -> None:
+        self._check_name()
+        for n in names:
+            object.__setattr__(self, n, _finite(type(self).__name__, n, getattr(self, n)))
+
+
+@dataclass(frozen=True)
+class Ramp(_NumpyTerm):
+    """Ramp: 0 at ``start``, rising (or falling) linearly to 1 at ``end``."""
+
+    start: float = 0.0
+    end: float = 1.0
+    mf_type: ClassVar[str] = "rampmf"
+    piecewise_linear: ClassVar[bool] = True
+
+    def __post_init__(self) -> None:
+        self._set_finite(("start", "end"))
+
+    @property
+    def params(self) -> tuple[float, ...]:
+        return (self.start, self.end)
+
+    def vertices(self) -> tuple[float, ...]:
+        return (self.start, self.end)
+
+    def membership(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        s, e = self.start, self.end
+        if s == e:
+            return np.zeros_like(x)
+        return np.clip((x - s) / (e - s), 0.0, 1.0)
+
+    def tsukamoto(self, w: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The point where the ramp reaches degree ``w`` (Tsukamoto inference)."""
+        return self.start + w * (self.end - self.start)
+
+
+@dataclass(frozen=True)
+class Rectangle(_NumpyTerm):
+    """Rectangle: 1 on ``[start, end]``, 0 elsewhere."""
+
+    start: float = 0.0
+    end: float = 1.0
+    mf_type: ClassVar[str] = "rectmf"
+    piecewise_linear: ClassVar[bool] = True
+
+    def __post_init__(self) -> None:
+        self._set_finite(("start", "end"))
+        _ordered("Rectangle", ("start", "end"), (self.start, self.end))
+
+    @property
+    def params(self) -> tuple[float, ...]:
+        return (self.start, self.end)
+
+    def vertices(self) -> tuple[float, ...]:
+        return (self.start, self.end)
+
+    def membership(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        return ((x >= self.start) & (x <= self.end)).astype(np.float64)
+
+
+@dataclass(frozen=True)
+class Binary(_NumpyTerm):
+    """Binary step: 1 from ``start`` towards ``direction`` (either side), 0 elsewhere."""
+
+    start: float = 0.0
+    direction: float = math.inf
+    mf_type: ClassVar[str] = "binarymf"
+    piecewise_linear: ClassVar[bool] = True
+
+    def __post_init__(self) -> None:
+        self._check_name()
+        object.__setattr__(self, "start", _finite("Binary", "start", self.start))
+        d = float(self.direction)
+        if d != d or d == self.start:
+            raise ValueError(f"Binary.direction must differ from start={self.start!r}, "
+                             f"got {self.direction!r}")
+        object.__setattr__(self, "direction", d)
+
+    @property
+    def params(self) -> tuple[float, ...]:
+        return (self.start, self.direction)
+
+    def vertices(self) -> tuple[float, ...]:
+        return (self.start,)
+
+    def membership(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        up = self.direction > self.start
+        return ((x >= self.start) if up else (x <= self.start)).astype(np.float64)
+
+
+@dataclass(frozen=True)
+class Cosine(_NumpyTerm):
+    """Raised cosine of full ``width`` about ``center`` (0 outside), width > 0."""
+
+    center: float = 0.0
+    width: float = 1.0
+    mf_type: ClassVar[str] = "cosinemf"
+
+    def __post_init__(self) -> None:
+        self._set_finite(("center", "width"))
+        if self.width <= 0.0:
+            raise ValueError(f"Cosine.width must be > 0, got {self.width!r}")
+
+    @property
+    def params(self) -> tuple[float, ...]:
+        return (self.center, self.width)
+
+    def vertices(self) -> tuple[float, ...]:
+        return (self.center - 0.5 * self.width, self.center, self.center + 0.5 * self.width)
+
+    def membership(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        inside = np.abs(x - self.center) <= 0.5 * self.width
+        y = 0.5 * (1.0 + np.cos(2.0 * math.pi * (x - self.center) / self.width))
+        return np.where(inside, y, 0.0)
+
+
+@dataclass(frozen=True)
+class Spike(_NumpyTerm):
+    """Spike ``exp(-|10 (x - center) / width|)``, width > 0."""
+
+    center: float = 0.0
+    width: float = 1.0
+    mf_type: ClassVar[str] = "spikemf"
+
+    def __post_init__(self) -> None:
+        self._set_finite(("center", "width"))
+        if self.width <= 0.0:
+            raise ValueError(f"Spike.width must be > 0, got {self.width!r}")
+
+    @property
+    def params(self) -> tuple[float, ...]:
+        return (self.center, self.width)
+
+    def vertices(self) -> tuple[float, ...]:
+        return (self.center,)
+
+    def membership(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        return np.exp(-np.abs(10.0 * (x - self.center) / self.width))
+
+
+@dataclass(frozen=True)
+class Concave(_NumpyTerm):
+    """Concave: ``(e - i) / (2e - i - x)`` rising to 1 at ``end`` (or falling when
+    ``inflection > end``); 0.5 at the inflection point."""
+
+    inflection: float = 0.0
+    end: float = 1.0
+    mf_type: ClassVar[str] = "concavemf"
+
+    def __post_init__(self) -> None:
+        self._set_finite(("inflection", "end"))
+        if self.inflection == self.end:
+            raise ValueError(f"Concave.inflection must differ from end={self.end!r}")
+
+    @property
+    def params(self) -> tuple[float, ...]:
+        return (self.inflection, self.end)
+
+    def vertices(self) -> tuple[float, ...]:
+        return (self.end,)
+
+    def membership(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        i, e = self.inflection, self.end
+        with np.errstate(divide="ignore", invalid="ignore"):
+            if i < e:
+                return np.where(x < e, (e - i) / (2.0 * e - i - x), 1.0)
+            return np.where(x > e, (i - e) / (i - 2.0 * e + x), 1.0)
+
+    def tsukamoto(self, w: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The point where the concave term reaches degree ``w`` (``w > 0``)."""
+        i, e = self.inflection, self.end
+        with np.errstate(divide="ignore"):
+            if i < e:
+                return 2.0 * e - i - (e - i) / w
+            return i - 2.0 * e + (i - e) / w
+
+
+@dataclass(frozen=True)
+class SemiEllipse(_NumpyTerm):
+    """Upper half of the ellipse over ``[start, end]`` with height 1."""
+
+    start: float = 0.0
+    end: float = 1.0
+    mf_type: ClassVar[str] = "semiellipsemf"
+
+    def __post_init__(self) -> None:
+        self._set_finite(("start", "end"))
+        if not self.start < self.end:
+            raise ValueError(f"SemiEllipse parameters must satisfy start < end; got "
+                             f"start={self.start!r}, end={self.end!r}")
+
+    @property
+    def params(self) -> tuple[float, ...]:
+        return (self.start, self.end)
+
+    def vertices(self) -> tuple[float, ...]:
+        return (self.start, self.end)
+
+    def membership(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        c = 0.5 * (self.start + self.end)
+        r = 0.5 * (self.end - self.start)
+        z = (x - c) / r
+        return np.sqrt(np.clip(1.0 - z * z, 0.0, 1.0))
+
+
+@dataclass(frozen=True)
+class Discrete(_NumpyTerm):
+    """Piecewise-linear term through the points ``xy = (x0, y0, x1, y1, ...)``.
+
+    The x are non-decreasing and every y lies in [0, 1]; the end values are held
+    constant beyond the first and last points.
+    """
+
+    xy: tuple[float, ...] = (0.0, 0.0, 1.0, 1.0)
+    mf_type: ClassVar[str] = "discretemf"
+    piecewise_linear: ClassVar[bool] = True
+
+    def __post_init__(self) -> None:
+        self._check_name()
+        vals = tuple(_finite("Discrete", f"xy[{i}]", v) for i, v in enumerate(self.xy))
+        if len(vals) < 2 or len(vals) % 2:
+            raise ValueError(f"Discrete.xy must hold pairs x y (at least one), got "
+                             f"{len(vals)} numbers")
+        xs, ys = vals[0::2], vals[1::2]
+        if any(b < a for a, b in zip(xs, xs[1:], strict=False)):
+            raise ValueError(f"Discrete.xy x values must be non-decreasing, got {xs}")
+        if any(not 0.0 <= y <= 1.0 for y in ys):
+            raise ValueError(f"Discrete.xy y values must lie in [0, 1], got {ys}")
+        object.__setattr__(self, "xy", vals)
+
+    @property
+    def params(self) -> tuple[float, ...]:
+        return self.xy
+
+    def vertices(self) -> tuple[float, ...]:
+        return self.xy[0::2]
+
+    def membership(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        return np.interp(x, np.array(self.xy[0::2]), np.array(self.xy[1::2]))
+
+
+def term_membership(term: Term, x: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Membership of ``term`` on a 1-D array: the kernel for its shapes, numpy for the rest."""
+    if isinstance(term, _NumpyTerm):
+        return term.membership(x)
+    q = np.zeros(4)
+    p = np.asarray(term.params, dtype=np.float64)
+    q[: min(4, p.size)] = p[:4]
+    return np.asarray(k.mf_array(term.kind, q, np.ascontiguousarray(x, dtype=np.float64)))

@@ -1,0 +1,541 @@
+"""The numpy evaluation path: what the compiled kernel does not implement.
+
+:class:`~fuzzycoupling.fuzzy.engine.Engine` evaluates a system here when it uses
+fuzzylite's vocabulary (terms such as ``Ramp`` or ``Discrete``, the T-/S-norms
+beyond min/prod/max/probor/sum, hedges, Tsukamoto or hybrid systems) or runs in
+``compat="fuzzylite"`` mode.  Rows are evaluated as a batch: memberships, rule
+activations and implied sets are numpy arrays over the rows.
+
+Defuzzification by mode:
+
+* ``exact``: the centroid and bisector integrate the aggregated set by adaptive
+  Gauss-Kronrod (7-15) quadrature between the terms' vertices; the maxima
+  (mom/som/lom) are found among the vertices and clip points of piecewise-linear
+  sets, where a piecewise-linear envelope attains them, or on a 2**14-point grid
+  refined around the best sample for smooth sets.
+* ``fuzzylite``: fuzzylite 6's integral defuzzifiers: ``resolution`` samples at the
+  midpoints ``lo + (i + 1/2) dx`` of ``[lo, hi]``; rules fire when their degree is
+  at least fuzzylite's ``macheps`` (1e-6); an output with no fired rule takes its
+  default (NaN allowed) or, with ``lock_previous``, the previous row's value.
+* ``matlab``: 101 (``num_samples``) points ``linspace(lo, hi)``, as ``evalfis``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fuzzycoupling.fuzzy import _kernel as k
+from fuzzycoupling.fuzzy.membership import (
+    Concave,
+    Constant,
+    Linear,
+    Ramp,
+    Sigmoid,
+    SShape,
+    Term,
+    ZShape,
+    term_membership,
+)
+
+if TYPE_CHECKING:
+    from fuzzycoupling.fuzzy.engine import Engine
+
+Array = NDArray[np.float64]
+FUZZYLITE_MACHEPS = 1e-6
+"""fuzzylite's tolerance for equality (``fuzzylite::macheps``)."""
+FUZZYLITE_RESOLUTION = 1000
+"""fuzzylite's default resolution of integral defuzzifiers."""
+
+
+# --------------------------------------------------------------------------- operators
+def tnorm(name: str, a: Array, b: Array) -> Array:
+    """A T-norm of two arrays of degrees."""
+    if name == "min":
+        return np.minimum(a, b)
+    if name == "prod":
+        return a * b
+    if name == "bounded_difference":
+        return np.maximum(0.0, a + b - 1.0)
+    if name == "drastic_product":
+        return np.where(np.maximum(a, b) == 1.0, np.minimum(a, b), 0.0)
+    if name == "einstein_product":
+        return a * b / (2.0 - (a + b - a * b))
+    if name == "hamacher_product":
+        s = a + b - a * b
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(s == 0.0, 0.0, a * b / np.where(s == 0.0, 1.0, s))
+    if name == "nilpotent_minimum":
+        return np.where(a + b > 1.0, np.minimum(a, b), 0.0)
+    raise ValueError(f"unknown T-norm {name!r}")
+
+
+def snorm(name: str, a: Array, b: Array) -> Array:
+    """An S-norm of two arrays of degrees (``sum`` is the unbounded sum)."""
+    if name == "max":
+        return np.maximum(a, b)
+    if name == "probor":
+        return a + b - a * b
+    if name == "sum":
+        return a + b
+    if name == "bounded_sum":
+        return np.minimum(1.0, a + b)
+    if name == "normalized_sum":
+        return (a + b) / np.maximum(1.0, a + b)
+    if name == "drastic_sum":
+        return np.where(np.minimum(a, b) == 0.0, np.maximum(a, b), 1.0)
+    if name == "einstein_sum":
+        return (a + b) / (1.0 + a * b)
+    if name == "hamacher_sum":
+        p = a * b
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(p == 1.0, 1.0, (a + b - 2.0 * p) / np.where(p == 1.0, 2.0, 1.0 - p))
+    if name == "nilpotent_maximum":
+        return np.where(a + b < 1.0, np.maximum(a, b), 1.0)
+    raise ValueError(f"unknown S-norm {name!r}")
+
+
+def hedge(name: str, x: Array) -> Array:
+    """A hedge applied to an array of degrees."""
+    if name == "not":
+        return 1.0 - x
+    if name == "very":
+        return x * x
+    if name == "somewhat":
+        return np.sqrt(x)
+    if name == "extremely":
+        return np.where(x <= 0.5, 2.0 * x * x, 1.0 - 2.0 * (1.0 - x) ** 2)
+    if name == "seldom":
+        return np.where(x <= 0.5, np.sqrt(0.5 * x), 1.0 - np.sqrt(0.5 * (1.0 - x)))
+    if name == "any":
+        return np.ones_like(x)
+    raise ValueError(f"unknown hedge {name!r}")
+
+
+def _hedged(hs: tuple[str, ...], x: Array) -> Array:
+    for h in reversed(hs):  # the hedge nearest the term applies first
+        x = hedge(h, x)
+    return x
+
+
+# --------------------------------------------------------------------------- rules
+def _activations(engine: Engine, X: Array) -> Array:
+    """(n_rules, N) activation degrees (weight included)."""
+    N = X.shape[0]
+    cache: dict[tuple[int, int], Array] = {}
+
+    def mu(i: int, t: int) -> Array:
+        if (i, t) not in cache:
+            cache[i, t] = term_membership(engine.inputs[i].terms[t], X[:, i])
+        return cache[i, t]
+
+    out = np.empty((len(engine.rules), N))
+    for r, rule in enumerate(engine.rules):
+        is_or = rule.connective == "or"
+        acc: Array | None = None
+        for i, idx in enumerate(rule.antecedent):
+            hs = rule.hedges_of(i)
+            if idx == 0 and not hs:
+                continue
+            if hs and hs[-1] == "any":
+                m = _hedged(hs, np.zeros(N))
+            else:
+                m = _hedged(hs, mu(i, abs(idx) - 1))
+                if idx < 0:
+                    m = 1.0 - m
+            if acc is None:
+                acc = m
+            else:
+                acc = snorm(engine.or_method, acc, m) if is_or else \
+                    tnorm(engine.and_method, acc, m)
+        if acc is None:
+            acc = np.zeros(N) if is_or else np.ones(N)
+        out[r] = acc * rule.weight
+    return out
+
+
+def _output_degrees(engine: Engine, act: Array) -> list[list[tuple[int, bool, Array]]]:
+    """Per output: ``(term index, negated, degree per row)`` of every rule driving it.
+
+    Consequent hedges modify the degree; in fuzzylite mode each hedge carries over
+    to the later outputs of the same rule, as fuzzylite 6 does.  A degree is 0 on
+    rows where the rule did not fire.
+    """
+    fl = engine.compat == "fuzzylite"
+    fired = act >= FUZZYLITE_MACHEPS if fl else act > 0.0
+    n_in = len(engine.inputs)
+    sets: list[list[tuple[int, bool, Array]]] = [[] for _ in engine.outputs]
+    for r, rule in enumerate(engine.rules):
+        d = np.where(fired[r], act[r], 0.0)
+        for o, idx in enumerate(rule.consequent):
+            if idx == 0:
+                continue
+            hs = rule.hedges_of(n_in + o)
+            if fl:
+                d = np.where(fired[r], _hedged(hs, d), 0.0)
+                do = d
+            else:
+                do = np.where(fired[r], _hedged(hs, d), 0.0)
+            sets[o].append((abs(idx) - 1, idx < 0, do))
+    return sets
+
+
+# --------------------------------------------------------------------------- Tsukamoto
+def tsukamoto(term: Term, w: Array, lo: float, hi: float, fuzzylite: bool) -> Array:
+    """The output value at which monotonic ``term`` reaches degree ``w``.
+
+    ``fuzzylite=True`` reproduces fuzzylite 6's formulas, which for ``Concave``,
+    ``SShape`` and ``ZShape`` are not the inverse of the membership function.
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):
+        if isinstance(term, Ramp):
+            return term.tsukamoto(w)
+        if isinstance(term, Sigmoid):
+            inner = term.center - np.log(1.0 / w - 1.0) / term.slope
+            up = term.slope >= 0.0
+            one, zero = (hi, lo) if up else (lo, hi)
+            if fuzzylite:
+                return np.where(np.abs(w - 1.0) < FUZZYLITE_MACHEPS, one,
+                                np.where(np.abs(w) < FUZZYLITE_MACHEPS, zero, inner))
+            return np.where(w >= 1.0, one, np.where(w <= 0.0, zero, inner))
+        if isinstance(term, Concave):
+            return term.tsukamoto(term.membership(w) if fuzzylite else w)
+        if isinstance(term, SShape | ZShape):
+            return _spline_inverse(term, w, fuzzylite)
+    raise ValueError(f"term {term.name!r} ({term.mf_type}) has no Tsukamoto inverse")
+
+
+def _spline_inverse(term: SShape | ZShape, w: Array, fuzzylite: bool) -> Array:
+    a, b = term.a, term.b
+    d = b - a
+    rising = isinstance(term, SShape)
+    if fuzzylite:
+        # fuzzylite 6: two candidates, the one whose membership is closer to w
+        lo_w, hi_w = (w, 1.0 - w) if rising else (1.0 - w, w)
+        c1 = a + np.sqrt(0.5 * lo_w * d * d)
+        c2 = b + np.sqrt(0.5 * hi_w * d * d)
+        m1 = term_membership(term, c1)
+        m2 = term_membership(term, c2)
+        return np.where(np.abs(w - m1) < np.abs(w - m2), c1, c2)
+    v = w if rising else 1.0 - w  # the smf level
+    left = a + d * np.sqrt(np.clip(0.5 * v, 0.0, None))
+    right = b - d * np.sqrt(np.clip(0.5 * (1.0 - v), 0.0, None))
+    return np.where(v <= 0.5, left, right)
+
+
+# --------------------------------------------------------------------------- Mamdani
+def _aggregate(engine: Engine, o: int, sets: list[tuple[int, bool, Array]],
+               rows: Array | slice, y: Array, mus: dict[int, Array] | None = None) -> Array:
+    """Aggregated membership, shape (len(rows), len(y)), at the points ``y``."""
+    terms = engine.outputs[o].terms
+    G: Array | None = None
+    for t, neg, d in sets:
+        m = mus[t] if mus is not None else term_membership(terms[t], y)
+        if neg:
+            m = 1.0 - m
+        s = tnorm(engine.implication, d[rows][:, None], m[None, :])
+        G = s if G is None else snorm(engine.aggregation, G, s)
+    if G is None:
+        raise ValueError("no implied sets")
+    return G
+
+
+def _sampled(engine: Engine, o: int, sets: list[tuple[int, bool, Array]], N: int) -> Array:
+    """fuzzylite's or MATLAB's sampled defuzzification of every row."""
+    lo, hi = engine.outputs[o].range
+    if engine.compat == "fuzzylite":
+        res = engine.resolution or FUZZYLITE_RESOLUTION
+        y = lo + (np.arange(res) + 0.5) * ((hi - lo) / res)
+    else:
+        n1 = engine.num_samples - 1
+        y = lo + (np.arange(engine.num_samples) * (hi - lo)) / n1
+        y[-1] = hi
+    mus = {t: term_membership(engine.outputs[o].terms[t], y) for t, _, _ in sets}
+    out = np.empty(N)
+    chunk = max(1, 2_000_000 // y.size)
+    for s0 in range(0, N, chunk):
+        rows = slice(s0, min(N, s0 + chunk))
+        G = _aggregate(engine, o, sets, rows, y, mus)
+        for j, g in enumerate(G):
+            out[s0 + j] = _defuzz_samples(engine, y, g, lo, hi)
+    return out
+
+
+def _defuzz_samples(engine: Engine, y: Array, g: Array, lo: float, hi: float) -> float:
+    method = engine.defuzzifier
+    fl = engine.compat == "fuzzylite"
+    total = float(g.sum())
+    if method == "centroid":
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return float(np.dot(y, g) / total) if (fl or total > 0.0) else 0.5 * (lo + hi)
+    if not fl and total == 0.0:
+        return 0.5 * (lo + hi)
+    if method == "bisector":
+        if fl:
+            return _fl_bisector(y, g, lo, hi)
+        c = np.cumsum(g)
+        return float(y[int(np.argmax(c >= 0.5 * total))])
+    if fl:
+        return _fl_maxima(method, y, g)
+    best = g.max()
+    at = y[g == best]
+    if method == "mom":
+        return float(at.mean())
+    pick = np.argmin(np.abs(at)) if method == "som" else np.argmax(np.abs(at))
+    return float(at[pick])
+
+
+def _fl_bisector(y: Array, g: Array, lo: float, hi: float) -> float:
+    """fuzzylite 6's bisector: areas grown from both ends until they meet."""
+    n = y.size
+    left = right = 0
+    la = ra = 0.0
+    xl, xr = lo, hi
+    for _ in range(n):
+        if la <= ra or abs(la - ra) < FUZZYLITE_MACHEPS:
+            xl = float(y[left])
+            la += float(g[left])
+            left += 1
+        else:
+            xr = float(y[n - 1 - right])
+            ra += float(g[n - 1 - right])
+            right += 1
+    return (la * xr + ra * xl) / (la + ra) if la + ra > 0.0 else math.nan
+
+
+def _fl_maxima(method: str, y: Array, g: Array) -> float:
+    """fuzzylite 6's maxima: the first plateau of the largest sampled degree."""
+    eps = FUZZYLITE_MACHEPS
+    if method == "mom":
+        ymax = -1.0
+        xs = xl = float(y[0])
+        same = False
+        for x, v in zip(y.tolist(), g.tolist(), strict=True):
+            if v > ymax and abs(v - ymax) >= eps:
+                ymax, xs, xl, same = v, x, x, True
+            elif same and abs(v - ymax) < eps:
+                xl = x
+            elif v < ymax and abs(v - ymax) >= eps:
+                same = False
+        return 0.5 * (xs + xl)
+    best = g.max()
+    near = np.flatnonzero(np.abs(g - best) < eps)
+    return float(y[near[0]] if method == "som" else y[near[-1]])
+
+
+# exact integration ---------------------------------------------------------------
+_GK_NODES = np.concatenate([-k.GK_X[:-1], k.GK_X[::-1]])
+_GK_WK = np.concatenate([k.GK_WK[:-1], k.GK_WK[::-1]])
+_GK_WG = np.zeros(15)
+_GK_WG[1:15:2] = np.concatenate([k.GK_WG[:-1], k.GK_WG[::-1]])
+_MAX_INTERVALS = 4000
+
+
+def _breakpoints(engine: Engine, o: int, sets: list[tuple[int, bool, Array]], row: int
+                 ) -> Array:
+    out = engine.outputs[o]
+    lo, hi = out.range
+    pts = [lo, hi, 0.0]
+    for t, _, d in sets:
+        term = out.terms[t]
+        pts += list(term.vertices()) or list(term.params)
+        if term.piecewise_linear and 0.0 < d[row] < 1.0:
+            pts += _clip_points(term, float(d[row]), lo, hi)
+    a = np.unique(np.clip(np.array(pts, dtype=float), lo, hi))
+    return a
+
+
+def _clip_points(term: Term, level: float, lo: float, hi: float) -> list[float]:
+    """Where a piecewise-linear term crosses ``level`` (its kinks under min implication)."""
+    xs = np.unique(np.clip(np.array([lo, hi, *term.vertices()], dtype=float), lo, hi))
+    ys = term_membership(term, xs)
+    out = []
+    for x0, x1, y0, y1 in zip(xs[:-1], xs[1:], ys[:-1], ys[1:], strict=True):
+        if (y0 - level) * (y1 - level) < 0.0:
+            out.append(float(x0 + (level - y0) * (x1 - x0) / (y1 - y0)))
+    return out
+
+
+def _integrate(f: Callable[[Array], Array], breaks: Array) -> tuple[Array, Array, Array]:
+    """Adaptive Gauss-Kronrod of ``f`` and ``y f`` over the intervals of ``breaks``.
+
+    Returns the final intervals' left ends, right ends and integrals of ``f``.
+    """
+    a, b = breaks[:-1], breaks[1:]
+    done_a: list[Array] = []
+    done_b: list[Array] = []
+    done_i: list[Array] = []
+    scale = None
+    while a.size:
+        c, h = 0.5 * (a + b), 0.5 * (b - a)
+        x = c[:, None] + h[:, None] * _GK_NODES[None, :]
+        fx = f(x.ravel()).reshape(x.shape)
+        ik = h * (fx @ _GK_WK)
+        ig = h * (fx @ _GK_WG)
+        if scale is None:
+            scale = max(float(np.abs(ik).sum()), 1e-300)
+        ok = np.abs(ik - ig) <= 1e-14 * scale + 1e-300
+        too_many = sum(map(len, done_a)) + a.size > _MAX_INTERVALS
+        if too_many or bool(ok.all()):
+            ok[:] = True
+        done_a.append(a[ok])
+        done_b.append(b[ok])
+        done_i.append(ik[ok])
+        a, b = a[~ok], b[~ok]
+        m = 0.5 * (a + b)
+        a, b = np.concatenate([a, m]), np.concatenate([m, b])
+    return np.concatenate(done_a), np.concatenate(done_b), np.concatenate(done_i)
+
+
+def _exact_row(engine: Engine, o: int, sets: list[tuple[int, bool, Array]], row: int
+               ) -> float:
+    lo, hi = engine.outputs[o].range
+    method = engine.defuzzifier
+    rows = np.array([row])
+
+    def g(y: Array) -> Array:
+        return _aggregate(engine, o, sets, rows, y)[0]
+
+    breaks = _breakpoints(engine, o, sets, row)
+    if method in ("centroid", "bisector"):
+        a, b, i0 = _integrate(g, breaks)
+        area = float(i0.sum())
+        if not area > 0.0:
+            return math.nan
+        if method == "centroid":
+            _, _, i1 = _integrate(lambda y: y * g(y), breaks)
+            return min(max(float(i1.sum()) / area, lo), hi)
+        return _bisect(g, a, b, i0, area)
+    return _exact_maxima(engine, o, sets, row, g, breaks)
+
+
+def _bisect(g: Callable[[Array], Array], a: Array, b: Array, i0: Array, area: float) -> float:
+    order = np.argsort(a)
+    a, b, i0 = a[order], b[order], i0[order]
+    c = np.cumsum(i0)
+    j = int(np.searchsorted(c, 0.5 * area))
+    j = min(j, a.size - 1)
+    need = 0.5 * area - (c[j - 1] if j > 0 else 0.0)
+    u, v = float(a[j]), float(b[j])
+    x0, x1 = u, v
+    for _ in range(80):  # bisection on the within-interval integral
+        m = 0.5 * (x0 + x1)
+        h = 0.5 * (m - u)
+        val = h * float(g(0.5 * (u + m) + h * _GK_NODES) @ _GK_WK)
+        if val < need:
+            x0 = m
+        else:
+            x1 = m
+    return 0.5 * (x0 + x1)
+
+
+def _exact_maxima(engine: Engine, o: int, sets: list[tuple[int, bool, Array]], row: int,
+                  g: Callable[[Array], Array], breaks: Array) -> float:
+    lo, hi = engine.outputs[o].range
+    pl = all(engine.outputs[o].terms[t].piecewise_linear for t, _, _ in sets)
+    cand = breaks if pl else np.union1d(breaks, np.linspace(lo, hi, 2**14 + 1))
+    gv = g(cand)
+    best = float(gv.max())
+    if not best > 0.0:
+        return math.nan
+    top = np.isclose(gv, best, rtol=0.0, atol=1e-12)
+    # plateaus: consecutive candidates at the maximum with the maximum between them
+    mids = 0.5 * (cand[:-1] + cand[1:])
+    flat = top[:-1] & top[1:] & np.isclose(g(mids), best, rtol=0.0, atol=1e-12)
+    at = cand[top]
+    method = engine.defuzzifier
+    if method == "som":
+        return float(at.min())
+    if method == "lom":
+        return float(at.max())
+    if flat.any():
+        u, v = cand[:-1][flat], cand[1:][flat]
+        w = v - u
+        return float(np.sum(w * 0.5 * (u + v)) / np.sum(w))
+    return float(at.mean())
+
+
+# --------------------------------------------------------------------------- outputs
+def _weighted(engine: Engine, o: int, sets: list[tuple[int, bool, Array]], X: Array
+              ) -> tuple[Array, Array]:
+    out = engine.outputs[o]
+    num = np.zeros(X.shape[0])
+    den = np.zeros(X.shape[0])
+    kind = engine.output_kind(o)
+    fl = engine.compat == "fuzzylite"
+    for t, _, d in sets:
+        term = out.terms[t]
+        if isinstance(term, Constant):
+            z = np.full(X.shape[0], term.value)
+        elif isinstance(term, Linear):
+            z = X @ np.asarray(term.coefficients[:-1]) + term.coefficients[-1]
+        elif kind == "tsukamoto":
+            z = tsukamoto(term, d, out.range[0], out.range[1], fl)
+        else:
+            raise ValueError(f"output {out.name!r}: term {term.name!r} cannot be averaged")
+        on = d > 0.0
+        num += np.where(on, d * z, 0.0)
+        den += d
+    return num, den
+
+
+def _no_rule_value(engine: Engine, o: int) -> float:
+    out = engine.outputs[o]
+    if engine.compat == "matlab":
+        return 0.5 * (out.range[0] + out.range[1])
+    return out.default_value
+
+
+def evaluate(engine: Engine, X: Array) -> Array:
+    """Evaluate (N, n_in) rows into an (N, n_out) array."""
+    X = np.array(X, dtype=np.float64)
+    N = X.shape[0]
+    for i, var in enumerate(engine.inputs):
+        if engine.compat == "exact" or (engine.compat == "fuzzylite" and var.lock_range):
+            np.clip(X[:, i], var.range[0], var.range[1], out=X[:, i])
+    nan_rows = np.isnan(X).any(axis=1)
+    act = _activations(engine, X)
+    sets = _output_degrees(engine, act)
+    Y = np.empty((N, len(engine.outputs)))
+    for o in range(len(engine.outputs)):
+        s = sets[o]
+        empty = np.ones(N, dtype=bool)
+        for _, _, d in s:
+            empty &= ~(d > 0.0)
+        y = np.full(N, math.nan)
+        if engine.output_kind(o) == "mamdani":
+            live = np.flatnonzero(~empty)
+            if live.size and engine.compat != "exact":
+                y = _sampled(engine, o, s, N)
+            else:
+                for row in live:
+                    y[row] = _exact_row(engine, o, s, int(row))
+                bad = ~empty & np.isnan(y)
+                y[bad] = engine.outputs[o].default_value
+        else:
+            num, den = _weighted(engine, o, s, X)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                y = num if engine.defuzzifier == "wtsum" else num / den
+        y[empty] = _no_rule_value(engine, o)
+        if engine.compat == "matlab":
+            y[nan_rows] = 0.5 * sum(engine.outputs[o].range)
+        if engine.compat == "fuzzylite" and engine.outputs[o].lock_previous:
+            y = _lock_previous(y, empty)
+        Y[:, o] = y
+    return Y
+
+
+def _lock_previous(y: Array, empty: NDArray[np.bool_]) -> Array:
+    """fuzzylite's lock-previous: an output with no fired rule keeps the last finite value."""
+    prev = math.nan
+    out = y.copy()
+    for n in range(y.size):
+        if empty[n] and prev == prev:
+            out[n] = prev
+        if math.isfinite(out[n]):
+            prev = float(out[n])
+    return out
