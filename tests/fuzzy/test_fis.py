@@ -345,7 +345,6 @@ MALFORMED = [
     # (old line, new line, line number of the error, what the message says)
     ("Name='t'", "Name=t", 3, "expected a quoted string"),
     ("Type='mamdani'", "Type='tsk'", 4, "Type 'tsk' is not supported"),
-    ("Version=2.0", "Version=1.5", 5, "Version=1.5 is not supported"),
     ("Version=2.0", "Version=3.0", 5, "type-2 fuzzy systems are not supported"),
     ("Version=2.0", "TypeReductionMethod='karnikmendel'", 5, "type-2"),
     ("NumInputs=1", "NumInputs=x", 6, "expected a non-negative integer"),
@@ -361,7 +360,6 @@ MALFORMED = [
     ("MF1='lo':'trimf',[0 0 1]", "MF1='lo':'trimf',[0 x 1]", 19, "'x' is not a number"),
     ("MF1='lo':'trimf',[0 0 1]", "MF1='lo':'trimf',[0 0 1],[0.2],[0 0]", 19, "type-2"),
     ("MF1='lo':'trimf',[0 0 1]", "MF1='lo' 'trimf' [0 0 1]", 19, "expected MF<k>="),
-    ("MF2='hi':'trimf',[0 1 1]", "MF2='lo':'trimf',[0 1 1]", 20, "used twice"),
     ("MF1='mid':'trimf',[0 0.5 1]", "MF1='mid':'constant',[0.5]", 26,
      "cannot be used for a mamdani output"),
     ("Name='y'", "Name='x'", 23, "variable name 'x' is used by [Input1] and [Output1]"),

@@ -110,15 +110,19 @@ def _check_terms(owner: str, terms: Sequence[Term]) -> tuple[Term, ...]:
                 raise ValueError(f"{owner}: term {t.name!r} parameter {p!r} must lie in "
                                  f"[-{MAX_MAGNITUDE:g}, {MAX_MAGNITUDE:g}] (beyond, its "
                                  "arithmetic overflows)")
-    dup = _duplicates([t.name for t in terms])
-    if dup:
-        raise ValueError(f"{owner}.terms has duplicate names {dup}")
+    # duplicate term names are allowed, as in MATLAB (rules index terms); a rule's
+    # text names the first term of that name, as in fuzzylite
     return terms
 
 
 @dataclass(frozen=True)
 class InputVariable:
-    """An input with a range ``(lo, hi)`` and named terms."""
+    """An input with a range ``(lo, hi)`` and named terms.
+
+    Term names may repeat (MATLAB files do this); rule text then names the first.
+    ``lock_range`` (fuzzylite) clamps the input to its range in fuzzylite mode; the
+    exact mode always clamps (or refuses, see ``Engine.on_out_of_range``).
+    """
 
     name: str
     range: tuple[float, float]

@@ -63,17 +63,36 @@ from os import PathLike
 from pathlib import Path
 from typing import Literal, cast
 
-from fuzzycoupling.fuzzy.engine import Engine, InputVariable, OutputVariable, Rule
+from fuzzycoupling.fuzzy.engine import (
+    SNORMS,
+    TNORMS,
+    AndMethod,
+    Defuzzifier,
+    Engine,
+    InputVariable,
+    OrMethod,
+    OutputVariable,
+    Rule,
+    SystemType,
+)
 from fuzzycoupling.fuzzy.membership import (
     Bell,
+    Binary,
+    Concave,
     Constant,
+    Cosine,
+    Discrete,
     DiffSigmoid,
     Gaussian,
     Gaussian2,
     Linear,
     PiShape,
     ProdSigmoid,
+    Ramp,
+    Rectangle,
+    SemiEllipse,
     Sigmoid,
+    Spike,
     SShape,
     Term,
     Trapezoid,
@@ -130,8 +149,23 @@ _SHAPES: dict[str, tuple[type[Term], int]] = {
     "smf": (SShape, 2),
     "pimf": (PiShape, 4),
     "constant": (Constant, 1),
+    # fuzzylite's terms, in fuzzylite's parameter order
+    "rampmf": (Ramp, 2),
+    "cosinemf": (Cosine, 2),
+    "spikemf": (Spike, 2),
+    "concavemf": (Concave, 2),
+    "rectmf": (Rectangle, 2),
+    "binarymf": (Binary, 2),
+    "semiellipsemf": (SemiEllipse, 2),
 }
 _SUGENO_MF = ("constant", "linear")
+_REFUSED_MF = {"function": "fuzzylite Function terms (expressions) are not supported"}
+MAX_FILE_BYTES = 64 * 2**20
+"""Largest fuzzy-system file the readers accept (64 MiB)."""
+# fuzzylite's (and Octave's) rule-index fractions for hedges
+_HEDGE_CODES = {1: ("seldom",), 5: ("somewhat",), 20: ("very",), 30: ("extremely",),
+                40: ("very", "very"), 99: ("any",)}
+_CODE_OF_HEDGES = {v: k for k, v in _HEDGE_CODES.items()}
 
 
 def _with_extra_params(base: type[Term]) -> type[Term]:
@@ -151,12 +185,14 @@ def _with_extra_params(base: type[Term]) -> type[Term]:
 
 
 _EXTRA: dict[type[Term], type[Term]] = {cls: _with_extra_params(cls) for cls, _ in
-                                        _SHAPES.values()}
+                                        _SHAPES.values() if cls.kind != 0}
 # module-level names, so that the generated classes pickle
 globals().update({cls.__name__: cls for cls in _EXTRA.values()})
 
 
 def _make_term(mf_type: str, name: str, params: Sequence[float], n_inputs: int) -> Term:
+    if mf_type == "discretemf":
+        return Discrete(name, tuple(params))
     if mf_type == "linear":
         if len(params) != n_inputs + 1:
             raise ValueError(f"a linear output term needs {n_inputs + 1} coefficients (one per "
@@ -165,6 +201,8 @@ def _make_term(mf_type: str, name: str, params: Sequence[float], n_inputs: int) 
     cls, n = _SHAPES[mf_type]
     if len(params) < n:
         raise ValueError(f"{mf_type} needs {n} parameters, got {len(params)}")
+    if len(params) > n and cls not in _EXTRA:
+        raise ValueError(f"{mf_type} takes {n} parameters, got {len(params)}")
     if len(params) > n:
         return _EXTRA[cls](name, *params[:n], extra_params=tuple(params[n:]))  # type: ignore[call-arg]
     return cls(name, *params)  # type: ignore[call-arg]
@@ -177,25 +215,27 @@ def _file_params(term: Term) -> tuple[float, ...]:
 
 # --------------------------------------------------------------------------- reading
 _METHODS: dict[str, tuple[str, ...]] = {
-    "AndMethod": ("min", "prod"),
-    "OrMethod": ("max", "probor"),
-    "ImpMethod": ("min", "prod"),
-    "AggMethod": ("max", "sum", "probor"),
+    "AndMethod": TNORMS,
+    "OrMethod": SNORMS,
+    "ImpMethod": TNORMS,
+    "AggMethod": SNORMS,
     "DefuzzMethod": ("centroid", "bisector", "mom", "som", "lom", "wtaver", "wtsum"),
 }
 _SYSTEM_KEYS = ("Name", "Type", "Version", "NumInputs", "NumOutputs", "NumRules",
                 *_METHODS)
 _TYPE2 = ("type-2 fuzzy systems are not supported: this reader handles type-1 files "
-          "(no Version line, or Version=2.0)")
+          "(no Version line, or any Version but 3.x)")
+_KNOWN_VERSIONS = ("1.0", "2.0", "2", "6.0")  # 6.0: fuzzylite's export
 
 _SECTION = re.compile(r"\[\s*(System|Input(\d+)|Output(\d+)|Rules)\s*\]")
+_MF_KEY = re.compile(r"MF(\d+)")
 _KEY_VALUE = re.compile(r"([A-Za-z]+\d*)\s*=\s*(.*)")
 _QUOTED = re.compile(r"'(.*)'")
 _VECTOR = re.compile(r"\[([^\]]*)\]")
 _MF = re.compile(r"'(?P<name>.*)'\s*:\s*'(?P<type>[^']*)'\s*,\s*\[(?P<params>[^\]]*)\]"
                  r"(?P<rest>.*)")
 _RULE = re.compile(r"(?P<idx>[^()]*?)\s*\(\s*(?P<w>[^)]*?)\s*\)\s*:\s*(?P<conn>\S+)")
-_INT = re.compile(r"[-+]?\d+")
+_INDEX = re.compile(r"[-+]?\d{1,9}(\.\d*)?")
 
 
 @dataclass
@@ -210,6 +250,8 @@ class _Section:
     line: int
     entries: dict[str, _Entry] = field(default_factory=dict)
     rules: list[_Entry] = field(default_factory=list)
+    mfs: list[_Entry] = field(default_factory=list)
+    mf_duplicates: bool = False
 
 
 def _decode(data: bytes) -> str:
@@ -238,11 +280,16 @@ class _Reader:
         text = self.text[1:] if self.text.startswith("\ufeff") else self.text
         for no, raw in enumerate(re.split(r"\r\n|\r|\n", text), start=1):
             s = raw.strip()
-            if not s or s.startswith("%"):
+            if not s or s.startswith(("%", "#")):
                 continue
             m = _SECTION.fullmatch(s)
             if m:
                 name = m.group(1)
+                number = m.group(2) or m.group(3)
+                if number is not None and str(int(number)) != number:
+                    raise self.error(f"section [{name}]: write the number without leading "
+                                     f"zeros, e.g. [{name.rstrip('0123456789')}"
+                                     f"{int(number)}]", no)
                 if name in sections:
                     raise self.error(f"duplicate section [{name}] (first at line "
                                      f"{sections[name].line})", no)
@@ -254,16 +301,29 @@ class _Reader:
             if current is None:
                 raise self.error(f"expected the [System] section, got {s!r}", no)
             if current.name == "Rules":
-                current.rules.append(_Entry(s.split("%", 1)[0].strip(), no))
+                current.rules.append(_Entry(re.split(r"[%#]", s, maxsplit=1)[0].strip(), no))
                 continue
             kv = _KEY_VALUE.fullmatch(s)
             if not kv:
                 raise self.error(f"expected 'Key=value' in [{current.name}], got {s!r}", no)
             key, value = kv.group(1), kv.group(2).strip()
+            mf = _MF_KEY.fullmatch(key)
+            if mf and str(int(mf.group(1))) != mf.group(1):
+                raise self.error(f"{key}: write the MF number without leading zeros, "
+                                 f"e.g. MF{int(mf.group(1))}", no)
             if key in current.entries:
-                raise self.error(f"duplicate key {key!r} in [{current.name}] (first at line "
-                                 f"{current.entries[key].line})", no)
-            current.entries[key] = _Entry(value, no)
+                if not mf:
+                    raise self.error(f"duplicate key {key!r} in [{current.name}] (first at "
+                                     f"line {current.entries[key].line})", no)
+                current.mf_duplicates = True
+                self.warnings.append(
+                    f"{self.path or '.fis text'}, line {no}: duplicate key {key} in "
+                    f"[{current.name}] (first at line {current.entries[key].line}); the MF "
+                    "lines are read in file order, as MATLAB does")
+            else:
+                current.entries[key] = _Entry(value, no)
+            if mf:
+                current.mfs.append(_Entry(value, no))
         return sections
 
     # ---------------------------------------------------------------- values
@@ -277,15 +337,22 @@ class _Reader:
     def integer(self, e: _Entry, key: str) -> int:
         if not re.fullmatch(r"\d+", e.value):
             raise self.error(f"{key}: expected a non-negative integer, got {e.value!r}", e.line)
+        if len(e.value) > 9:
+            raise self.error(f"{key}: {e.value[:20]}... has {len(e.value)} digits; allowed: "
+                             "at most 9", e.line)
         return int(e.value)
 
     def numbers(self, text: str, what: str, line: int) -> list[float]:
         out = []
         for tok in (t for t in re.split(r"[\s,]+", text.strip()) if t):
             try:
-                out.append(float(tok))
+                v = float(tok)
             except ValueError:
-                raise self.error(f"{what}: {tok!r} is not a number", line) from None
+                raise self.error(f"{what}: {tok[:40]!r} is not a number", line) from None
+            if not math.isfinite(v) and tok.lower().lstrip("+-") not in ("inf", "infinity"):
+                raise self.error(f"{what}: {tok[:40]!r} overflows a float; allowed: finite "
+                                 "numbers", line)
+            out.append(v)
         return out
 
     def require(self, sec: _Section, key: str) -> _Entry:
@@ -319,29 +386,41 @@ class _Reader:
         if len(rng) != 2:
             raise self.error(f"Range: expected [lo hi], got {range_e.value!r}", range_e.line)
         lo, hi = rng
-        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-            raise self.error(f"Range: expected finite lo < hi, got {range_e.value!r}",
+        sugeno_out = kind == "output" and system_type == "sugeno"
+        if not (math.isfinite(lo) and math.isfinite(hi) and (lo <= hi if sugeno_out else lo < hi)):
+            rel = "<=" if sugeno_out else "<"
+            raise self.error(f"Range: expected finite lo {rel} hi, got {range_e.value!r}",
                              range_e.line)
         n_mf_e = self.require(sec, "NumMFs")
         n_mf = self.integer(n_mf_e, "NumMFs")
         for key, e in sec.entries.items():
             if key.startswith("MF") and not 1 <= int(key[2:]) <= n_mf:
                 raise self.error(f"{key} is beyond NumMFs={n_mf}", e.line)
-        terms = []
-        for j in range(1, n_mf + 1):
-            key = f"MF{j}"
-            if key not in sec.entries:
-                raise self.error(f"[{sec.name}] has NumMFs={n_mf} but no {key}= line",
+        if sec.mf_duplicates:
+            if len(sec.mfs) != n_mf:
+                raise self.error(f"[{sec.name}] has NumMFs={n_mf} but {len(sec.mfs)} MF lines",
                                  n_mf_e.line)
-            terms.append(self.term(sec.entries[key], kind, system_type, n_inputs))
-        names = [t.name for t in terms]
-        for j, t in enumerate(terms):
-            if names.index(t.name) != j:
-                raise self.error(f"MF name {t.name!r} is used twice in [{sec.name}]",
-                                 sec.entries[f"MF{j + 1}"].line)
-        if kind == "input":
-            return InputVariable(name, (lo, hi), tuple(terms))
-        return OutputVariable(name, (lo, hi), tuple(terms))
+        else:
+            for j in range(1, n_mf + 1):
+                if f"MF{j}" not in sec.entries:
+                    raise self.error(f"[{sec.name}] has NumMFs={n_mf} but no MF{j}= line",
+                                     n_mf_e.line)
+        entries = sec.mfs if sec.mf_duplicates else [sec.entries[f"MF{j}"]
+                                                     for j in range(1, n_mf + 1)]
+        terms = [self.term(e, kind, system_type, n_inputs) for e in entries]
+        first: dict[str, int] = {}
+        for e, t in zip(entries, terms, strict=True):
+            if t.name in first:
+                self.warnings.append(f"{self.path or '.fis text'}, line {e.line}: MF name "
+                                     f"{t.name!r} is used twice in [{sec.name}] (first at line "
+                                     f"{first[t.name]}); rules index MFs, so both are kept")
+            first.setdefault(t.name, e.line)
+        try:
+            if kind == "input":
+                return InputVariable(name, (lo, hi), tuple(terms))
+            return OutputVariable(name, (lo, hi), tuple(terms))
+        except (TypeError, ValueError) as exc:
+            raise self.error(str(exc), range_e.line) from None
 
     def term(self, e: _Entry, kind: str, system_type: str, n_inputs: int) -> Term:
         m = _MF.fullmatch(e.value)
@@ -355,13 +434,20 @@ class _Reader:
         if rest:
             raise self.error(f"unexpected text {rest!r} after the MF parameters", e.line)
         name, mf_type = m.group("name"), m.group("type")
+        if mf_type in _REFUSED_MF:
+            raise self.error(f"MF type {mf_type!r}: {_REFUSED_MF[mf_type]}", e.line)
         params = self.numbers(m.group("params"), "MF parameters", e.line)
         sugeno_out = kind == "output" and system_type == "sugeno"
-        allowed = _SUGENO_MF if sugeno_out else tuple(t for t in _SHAPES if t != "constant")
+        shapes = (*_SHAPES, "discretemf")
+        allowed = _SUGENO_MF if sugeno_out else tuple(t for t in shapes if t != "constant")
+        if kind == "output" and system_type == "hybrid":
+            allowed = (*allowed, *_SUGENO_MF)
+        if mf_type in _REFUSED_MF:
+            raise self.error(f"MF type {mf_type!r}: {_REFUSED_MF[mf_type]}", e.line)
         if mf_type not in allowed:
             what = ("a sugeno output" if sugeno_out else
                     "a mamdani output" if kind == "output" else "an input")
-            known = mf_type in _SHAPES or mf_type == "linear"
+            known = mf_type in shapes or mf_type == "linear"
             raise self.error(
                 f"MF type {mf_type!r} {'cannot be used for' if known else 'is not supported for'}"
                 f" {what}; expected one of {list(allowed)}", e.line)
@@ -394,15 +480,19 @@ class _Reader:
         if len(ante_t) != n_in or len(cons_t) != n_out:
             raise self.error(f"{form}, got {len(ante_t)} and {len(cons_t)} in {e.value!r}",
                              e.line)
-        bad = [t for t in ante_t + cons_t if not _INT.fullmatch(t)]
+        bad = [t for t in ante_t + cons_t if not _INDEX.fullmatch(t)]
         if bad:
-            raise self.error(f"MF index {bad[0]!r} is not an integer ({form})", e.line)
-        ante, cons = [int(t) for t in ante_t], [int(t) for t in cons_t]
+            raise self.error(f"MF index {bad[0][:40]!r} is not an integer ({form})", e.line)
+        codes = [self.index_code(t, e.line, form) for t in ante_t + cons_t]
+        ante, cons = [c[0] for c in codes[:n_in]], [c[0] for c in codes[n_in:]]
+        hedges = tuple(c[1] for c in codes)
         for idx, var, what in [(i, v, "input") for i, v in zip(ante, inputs, strict=True)] + [
                 (i, v, "output") for i, v in zip(cons, outputs, strict=True)]:
             if abs(idx) > len(var.terms):
                 raise self.error(f"index {idx} refers to MF {abs(idx)} of {what} {var.name!r}, "
                                  f"which has {len(var.terms)} MFs", e.line)
+        if any("any" in h for h in hedges[n_in:]):
+            raise self.error("the hedge code .99 ('any') cannot be used on an output", e.line)
         try:
             weight = float(m.group("w"))
         except ValueError:
@@ -412,9 +502,29 @@ class _Reader:
         conn = m.group("conn")
         if conn not in ("1", "2"):
             raise self.error(f"connective {conn!r}: expected 1 (AND) or 2 (OR)", e.line)
-        if system_type == "sugeno" and any(i < 0 for i in cons):
+        if system_type in ("sugeno", "tsukamoto") and any(i < 0 for i in cons):
             self.not_consequents.append(e.line)
-        return Rule(tuple(ante), tuple(cons), weight, "and" if conn == "1" else "or")
+        return Rule(tuple(ante), tuple(cons), weight, "and" if conn == "1" else "or", hedges)
+
+    def index_code(self, tok: str, line: int, form: str) -> tuple[int, tuple[str, ...]]:
+        """An MF index, possibly a float: ``2.000`` is 2; fuzzylite's and Octave's
+        fractions are hedges (``.2`` very, ``.3`` extremely, ``-2.3`` not extremely)."""
+        v = float(tok)
+        whole = math.floor(abs(v))
+        frac = round((abs(v) - whole) * 100)
+        if abs((abs(v) - whole) * 100 - frac) > 1e-6 or frac not in (0, *_HEDGE_CODES):
+            raise self.error(f"MF index {tok!r} is not an integer, nor an integer plus a hedge "
+                             f"code .01/.05/.2/.3/.4/.99 ({form})", line)
+        hs = _HEDGE_CODES.get(frac, ())
+        sign = -1 if v < 0 else 1
+        if hs == ("any",):
+            if whole != 0:
+                raise self.error(f"MF index {tok!r}: the hedge code .99 ('any') stands for "
+                                 "the term, so its index must be 0", line)
+            return 0, (("not",) if sign < 0 else ()) + hs
+        if whole == 0 and hs:
+            raise self.error(f"MF index {tok!r}: a hedge needs a term index", line)
+        return sign * whole, hs
 
     # ---------------------------------------------------------------- system
     def engine(self) -> Engine:
@@ -427,9 +537,10 @@ class _Reader:
             ve = system.entries["Version"]
             if ve.value.startswith("3"):
                 raise self.error(f"{_TYPE2}; this file has Version={ve.value}", ve.line)
-            if ve.value not in ("2.0", "2"):
-                raise self.error(f"Version={ve.value} is not supported; expected no Version "
-                                 "line or Version=2.0", ve.line)
+            if ve.value not in _KNOWN_VERSIONS:
+                self.warnings.append(f"{self.path or '.fis text'}, line {ve.line}: "
+                                     f"Version={ve.value} is unknown (known: "
+                                     f"{', '.join(_KNOWN_VERSIONS)}); read as Version=2.0")
         if "TypeReductionMethod" in system.entries:
             raise self.error(f"{_TYPE2}; this file has a TypeReductionMethod",
                              system.entries["TypeReductionMethod"].line)
@@ -440,16 +551,16 @@ class _Reader:
         name = self.string(self.require(system, "Name"), "Name")
         type_e = self.require(system, "Type")
         system_type = self.string(type_e, "Type")
-        if system_type not in ("mamdani", "sugeno"):
-            raise self.error(f"Type {system_type!r} is not supported; expected 'mamdani' or "
-                             "'sugeno'", type_e.line)
+        if system_type not in ("mamdani", "sugeno", "tsukamoto", "hybrid"):
+            raise self.error(f"Type {system_type!r} is not supported; expected 'mamdani', "
+                             "'sugeno', 'tsukamoto' or 'hybrid'", type_e.line)
         n_in = self.integer(self.require(system, "NumInputs"), "NumInputs")
         n_out = self.integer(self.require(system, "NumOutputs"), "NumOutputs")
         methods = {key: self.choice(system, key) for key in _METHODS}
         defuzz_e = system.entries["DefuzzMethod"]
         sugeno_defuzz = methods["DefuzzMethod"] in ("wtaver", "wtsum")
-        if (system_type == "sugeno") != sugeno_defuzz:
-            allowed = "'wtaver' or 'wtsum'" if system_type == "sugeno" else \
+        if (system_type in ("sugeno", "tsukamoto")) != sugeno_defuzz:
+            allowed = "'wtaver' or 'wtsum'" if system_type in ("sugeno", "tsukamoto") else \
                 "'centroid', 'bisector', 'mom', 'som' or 'lom'"
             raise self.error(f"DefuzzMethod {methods['DefuzzMethod']!r} does not suit a "
                              f"{system_type} system; expected {allowed}", defuzz_e.line)
@@ -493,13 +604,12 @@ class _Reader:
         try:
             return Engine(
                 inputs=tuple(inputs), outputs=tuple(outputs), rules=tuple(rules), name=name,
-                type=cast(Literal["mamdani", "sugeno"], system_type),
-                and_method=cast(Literal["min", "prod"], methods["AndMethod"]),
-                or_method=cast(Literal["max", "probor"], methods["OrMethod"]),
-                implication=cast(Literal["min", "prod"], methods["ImpMethod"]),
-                aggregation=cast(Literal["max", "sum", "probor"], methods["AggMethod"]),
-                defuzzifier=cast(Literal["centroid", "bisector", "mom", "som", "lom",
-                                         "wtaver", "wtsum"], methods["DefuzzMethod"]),
+                type=cast(SystemType, system_type),
+                and_method=cast(AndMethod, methods["AndMethod"]),
+                or_method=cast(OrMethod, methods["OrMethod"]),
+                implication=cast(AndMethod, methods["ImpMethod"]),
+                aggregation=cast(OrMethod, methods["AggMethod"]),
+                defuzzifier=cast(Defuzzifier, methods["DefuzzMethod"]),
             )
         except (TypeError, ValueError) as exc:  # checked above; kept as a safety net
             raise self.error(str(exc), system.line) from None
@@ -518,13 +628,28 @@ def loads_fis(text: str, *, path: str | PathLike[str] | None = None) -> Engine:
     return engine
 
 
+def read_text(path: str | PathLike[str]) -> str:
+    """The decoded text of a fuzzy-system file, at most :data:`MAX_FILE_BYTES` long.
+
+    UTF-8 (a BOM is dropped), else cp1252, else Latin-1, which decodes any bytes.
+    """
+    with Path(path).open("rb") as fh:
+        data = fh.read(MAX_FILE_BYTES + 1)
+    if len(data) > MAX_FILE_BYTES:
+        raise FisFormatError(f"the file is larger than {MAX_FILE_BYTES} bytes; allowed: at "
+                             "most that", None, path)
+    if b"\x00" in data:
+        raise FisFormatError("the file holds NUL bytes: it is not a text file", None, path)
+    return _decode(data)
+
+
 def read_fis(path: str | PathLike[str]) -> Engine:
     """Read a type-1 fuzzy system from a MATLAB ``.fis`` file (UTF-8, cp1252 or Latin-1).
 
     Raises :class:`FisFormatError` as :func:`loads_fis` does, and ``OSError`` when
     the file cannot be read.
     """
-    reader = _Reader(_decode(Path(path).read_bytes()), path)
+    reader = _Reader(read_text(path), path)
     engine = reader.engine()
     for message in reader.warnings:
         warnings.warn(message, FisWarning, stacklevel=2)
@@ -549,6 +674,10 @@ def _quoted(what: str, name: str) -> str:
 
 def dumps_fis(engine: Engine) -> str:
     """The ``Version=2.0`` ``.fis`` text of ``engine``, with ``repr``-exact numbers."""
+    if any(r.hedges and any(h and h[0] == "not" for h in r.hedges[len(engine.inputs):])
+           for r in engine.rules):
+        raise ValueError("a consequent hedge 'not' (fuzzylite) has no .fis code: a negative "
+                         ".fis consequent is MATLAB's complement of the output term")
     out = [
         "[System]",
         f"Name={_quoted('system name', engine.name)}",
@@ -578,11 +707,30 @@ def dumps_fis(engine: Engine) -> str:
             out.append(f"MF{j}={_quoted('MF name', t.name)}:'{t.mf_type}',"
                        f"{_vector(_file_params(t))}")
     out += ["", "[Rules]"]
-    for r in engine.rules:
-        ante = " ".join(str(i) for i in r.antecedent)
-        cons = " ".join(str(i) for i in r.consequent)
+    n_in = len(engine.inputs)
+    for no, r in enumerate(engine.rules):
+        codes = [_index_code(i, r.hedges_of(p), no) for p, i in
+                 enumerate(r.antecedent + r.consequent)]
+        ante = " ".join(codes[:n_in])
+        cons = " ".join(codes[n_in:])
         out.append(f"{ante}, {cons} ({_num(r.weight)}) : {1 if r.connective == 'and' else 2}")
     return "\n".join(out) + "\n"
+
+
+def _index_code(index: int, hedges: tuple[str, ...], rule: int) -> str:
+    if not hedges:
+        return str(index)
+    if hedges[0] == "not" and index == 0:
+        index, hedges = -0, hedges[1:]
+        sign = "-"
+    else:
+        sign = "-" if index < 0 else ""
+    code = _CODE_OF_HEDGES.get(hedges)
+    if code is None:
+        raise ValueError(f"rule {rule + 1}: hedges {list(hedges)} have no .fis code; a .fis "
+                         "file can hold one of seldom, somewhat, very, extremely, 'very very' "
+                         "or any per index")
+    return f"{sign}{abs(index)}.{code:02d}" if code != 99 else f"{sign}0.99"
 
 
 def write_fis(engine: Engine, path: str | PathLike[str], *, encoding: str = "utf-8") -> None:
