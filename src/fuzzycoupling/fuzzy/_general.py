@@ -123,20 +123,40 @@ def _hedged(hs: tuple[str, ...], x: Array) -> Array:
 
 
 # --------------------------------------------------------------------------- rules
-def _activations(engine: Engine, X: Array) -> Array:
-    """(n_rules, N) activation degrees (weight included)."""
+Sets = list[list[tuple[int, bool, Array]]]
+
+
+def _rule_sets(engine: Engine, X: Array) -> Sets:
+    """Per output: ``(term index, negated, degree per row)`` of every rule driving it.
+
+    Rules are taken in order, so a chained clause (an output in an antecedent) sees
+    what the earlier rules gave its output term.  Consequent hedges modify the
+    degree; in fuzzylite mode each hedge carries over to the later outputs of the
+    same rule, as fuzzylite 6 does.  A degree is 0 on rows where the rule did not
+    fire (fuzzylite mode: degree below ``macheps``).
+    """
     N = X.shape[0]
     cache: dict[tuple[int, int], Array] = {}
+    fl = engine.compat == "fuzzylite"
+    n_in = len(engine.inputs)
+    sets: Sets = [[] for _ in engine.outputs]
 
     def mu(i: int, t: int) -> Array:
         if (i, t) not in cache:
             cache[i, t] = term_membership(engine.inputs[i].terms[t], X[:, i])
         return cache[i, t]
 
-    out = np.empty((len(engine.rules), N))
-    for r, rule in enumerate(engine.rules):
+    def activation(o: int, t: int) -> Array:
+        acc = np.zeros(N)
+        agg = engine.aggregation if engine.output_kind(o) == "mamdani" else "sum"
+        for tt, neg, d in sets[o]:
+            if tt == t and not neg:
+                acc = snorm(agg, acc, d)
+        return acc
+
+    for rule in engine.rules:
         is_or = rule.connective == "or"
-        acc: Array | None = None
+        clauses: list[Array] = []
         for i, idx in enumerate(rule.antecedent):
             hs = rule.hedges_of(i)
             if idx == 0 and not hs:
@@ -145,41 +165,25 @@ def _activations(engine: Engine, X: Array) -> Array:
                 m = _hedged(hs, np.zeros(N))
             else:
                 m = _hedged(hs, mu(i, abs(idx) - 1))
-                if idx < 0:
-                    m = 1.0 - m
-            if acc is None:
-                acc = m
-            else:
-                acc = snorm(engine.or_method, acc, m) if is_or else \
-                    tnorm(engine.and_method, acc, m)
-        if acc is None:
-            acc = np.zeros(N) if is_or else np.ones(N)
-        out[r] = acc * rule.weight
-    return out
-
-
-def _output_degrees(engine: Engine, act: Array) -> list[list[tuple[int, bool, Array]]]:
-    """Per output: ``(term index, negated, degree per row)`` of every rule driving it.
-
-    Consequent hedges modify the degree; in fuzzylite mode each hedge carries over
-    to the later outputs of the same rule, as fuzzylite 6 does.  A degree is 0 on
-    rows where the rule did not fire.
-    """
-    fl = engine.compat == "fuzzylite"
-    fired = act >= FUZZYLITE_MACHEPS if fl else act > 0.0
-    n_in = len(engine.inputs)
-    sets: list[list[tuple[int, bool, Array]]] = [[] for _ in engine.outputs]
-    for r, rule in enumerate(engine.rules):
-        d = np.where(fired[r], act[r], 0.0)
+            clauses.append(1.0 - m if idx < 0 else m)
+        for o, t, hs in rule.chained:
+            m = _hedged(hs, activation(o, abs(t) - 1))
+            clauses.append(1.0 - m if t < 0 else m)
+        acc = clauses[0] if clauses else (np.zeros(N) if is_or else np.ones(N))
+        for m in clauses[1:]:
+            acc = snorm(engine.or_method, acc, m) if is_or else tnorm(engine.and_method, acc, m)
+        act = acc * rule.weight
+        fired = act >= FUZZYLITE_MACHEPS if fl else act > 0.0
+        d = np.where(fired, act, 0.0)
         for o, idx in enumerate(rule.consequent):
             if idx == 0:
                 continue
             hs = rule.hedges_of(n_in + o)
             if fl:
-                d = np.where(fired[r], _hedged(hs, d), 0.0)
+                d = np.where(fired, _hedged(hs, d), 0.0)
                 do = d
             else:
-                do = np.where(fired[r], _hedged(hs, d), 0.0)
+                do = np.where(fired, _hedged(hs, d), 0.0)
             sets[o].append((abs(idx) - 1, idx < 0, do))
     return sets
 
@@ -248,7 +252,7 @@ def _sampled(engine: Engine, o: int, sets: list[tuple[int, bool, Array]], N: int
     """fuzzylite's or MATLAB's sampled defuzzification of every row."""
     lo, hi = engine.outputs[o].range
     if engine.compat == "fuzzylite":
-        res = engine.resolution or FUZZYLITE_RESOLUTION
+        res = engine.outputs[o].resolution or FUZZYLITE_RESOLUTION
         y = lo + (np.arange(res) + 0.5) * ((hi - lo) / res)
     else:
         n1 = engine.num_samples - 1
@@ -498,8 +502,7 @@ def evaluate(engine: Engine, X: Array) -> Array:
         if engine.compat == "exact" or (engine.compat == "fuzzylite" and var.lock_range):
             np.clip(X[:, i], var.range[0], var.range[1], out=X[:, i])
     nan_rows = np.isnan(X).any(axis=1)
-    act = _activations(engine, X)
-    sets = _output_degrees(engine, act)
+    sets = _rule_sets(engine, X)
     Y = np.empty((N, len(engine.outputs)))
     for o in range(len(engine.outputs)):
         s = sets[o]

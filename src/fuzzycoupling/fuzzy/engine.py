@@ -161,12 +161,15 @@ class OutputVariable(InputVariable):
     ``default=None`` means the middle of the range; ``default=nan`` (fuzzylite's
     ``default: nan``) returns NaN when no rule fires.  ``lock_range`` clamps the
     output to its range; ``lock_previous`` (fuzzylite mode only) repeats the
-    previous row's value when no rule fires.  A Sugeno output (constant/linear
+    previous row's value when no rule fires; ``resolution`` is the number of
+    samples of fuzzylite's integral defuzzifiers (``None``: fuzzylite's default,
+    1000).  A Sugeno output (constant/linear
     terms only) may have a degenerate range ``lo == hi``: it is unused.
     """
 
     default: float | None = None
     lock_previous: bool = False
+    resolution: int | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -182,6 +185,10 @@ class OutputVariable(InputVariable):
                 raise ValueError(f"{owner}.default must be finite (|default| <= "
                                  f"{MAX_MAGNITUDE:g}) or nan, got {self.default!r}")
             object.__setattr__(self, "default", d)
+        if self.resolution is not None and (
+                not isinstance(self.resolution, int) or not 1 <= self.resolution <= 10**7):
+            raise ValueError(f"{owner}.resolution must be None or an integer in [1, 10**7], "
+                             f"got {self.resolution!r}")
 
     @property
     def default_value(self) -> float:
@@ -207,6 +214,10 @@ class Rule:
     membership degree; on an output they modify the rule's activation degree, as in
     fuzzylite.  ``("any",)`` on an input with index 0 is fuzzylite's ``x is any``:
     degree 1, which counts in an OR rule.
+
+    ``chained`` holds antecedent clauses on outputs, ``(output, signed term index,
+    hedges)``: fuzzylite's chained rules, whose degree is the activation that the
+    earlier rules gave that output term (aggregated by the engine's aggregation).
     """
 
     antecedent: tuple[int, ...]
@@ -214,6 +225,7 @@ class Rule:
     weight: float = 1.0
     connective: Literal["and", "or"] = "and"
     hedges: tuple[tuple[str, ...], ...] = ()
+    chained: tuple[tuple[int, int, tuple[str, ...]], ...] = ()
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "antecedent", tuple(int(i) for i in self.antecedent))
@@ -242,6 +254,13 @@ class Rule:
             if "any" in hs:
                 raise ValueError("Rule.hedges: 'any' cannot modify an output")
         object.__setattr__(self, "hedges", hedges if any(hedges) else ())
+        chained = tuple((int(o), int(t), tuple(h)) for o, t, h in self.chained)
+        for o, t, hs in chained:
+            if t == 0 or o < 0 or o >= len(self.consequent) or not set(hs) <= set(HEDGES) - {
+                    "any"}:
+                raise ValueError(f"Rule.chained entry {(o, t, hs)!r}: expected (output index, "
+                                 "non-zero term index, hedges)")
+        object.__setattr__(self, "chained", chained)
 
     def hedges_of(self, position: int) -> tuple[str, ...]:
         """The hedges of input ``position`` (outputs follow the inputs)."""
@@ -274,6 +293,7 @@ class Rule:
         positions = {v.name: i for i, v in enumerate(inputs)}
         positions.update({v.name: n_in + o for o, v in enumerate(outputs)})
         variables = [*inputs, *outputs]
+        chained: list[tuple[int, int, tuple[str, ...]]] = []
 
         def clause(p: str, output: bool) -> None:
             words = p.split()
@@ -281,6 +301,17 @@ class Rule:
                 raise ValueError(f"rule {text!r}: cannot read clause {p!r}; "
                                  "expected '<variable> is [hedges] <term>'")
             pos = positions.get(words[0], -1)
+            if pos >= n_in and not output:
+                var = variables[pos]
+                *raw_c, term_c = words[2:]
+                hs_c = [h.lower() for h in raw_c]
+                sign = 1
+                if hs_c and hs_c[0] == "not":
+                    hs_c, sign = hs_c[1:], -1
+                if any(h not in HEDGES or h == "any" for h in hs_c):
+                    raise ValueError(f"rule {text!r}: unknown hedge in {p!r}")
+                chained.append((pos - n_in, sign * (var.term_index(term_c) + 1), tuple(hs_c)))
+                return
             if (pos >= n_in) != output or pos < 0:
                 kind = "output" if output else "input"
                 raise ValueError(f"rule {text!r}: unknown variable {words[0]!r} (an {kind}); "
@@ -311,7 +342,8 @@ class Rule:
             w = float(weight) if weight else 1.0
         except ValueError:
             raise ValueError(f"rule {text!r}: weight {weight!r} is not a number") from None
-        return cls(tuple(idx[:n_in]), tuple(idx[n_in:]), w, connective, tuple(hedges))
+        return cls(tuple(idx[:n_in]), tuple(idx[n_in:]), w, connective, tuple(hedges),
+                   tuple(chained))
 
     def text(self, inputs: Sequence[InputVariable], outputs: Sequence[OutputVariable]) -> str:
         """The rule as ``if ... then ... [with w]`` text (what :meth:`parse` reads)."""
@@ -331,6 +363,7 @@ class Rule:
         ante = [clause(v, i, self.hedges_of(p), False) for p, (v, i) in
                 enumerate(zip(inputs, self.antecedent, strict=True))
                 if i != 0 or self.hedges_of(p)]
+        ante += [clause(outputs[o], t, hs, False) for o, t, hs in self.chained]
         cons = [clause(v, i, self.hedges_of(n_in + p), True) for p, (v, i) in
                 enumerate(zip(outputs, self.consequent, strict=True)) if i != 0]
         out = f"if {f' {self.connective} '.join(ante)} then {' and '.join(cons)}"
@@ -393,14 +426,12 @@ class Engine:
         ``"clamp"`` (default) clamps an input to its range; ``"error"`` raises.
     compat
         ``"exact"`` (default), ``"matlab"`` (MATLAB's ``evalfis``) or
-        ``"fuzzylite"`` (fuzzylite 6: integral defuzzifiers sampled at
-        ``resolution`` midpoints, ``default: nan``, lock-previous).
+        ``"fuzzylite"`` (fuzzylite 6: integral defuzzifiers sampled at each
+        output's ``resolution`` midpoints, ``default: nan``, lock-previous).
     matlab
         The older spelling of ``compat="matlab"``; kept in step with ``compat``.
     num_samples
         Output-range samples in MATLAB mode (``evalfis``'s ``NumSamplePoints``).
-    resolution
-        fuzzylite's integral-defuzzifier resolution (``None``: its default, 1000).
     """
 
     inputs: tuple[InputVariable, ...]
@@ -417,7 +448,6 @@ class Engine:
     matlab: bool | None = None
     num_samples: int = 101
     compat: Compat = "exact"
-    resolution: int | None = None
     _spec: CompiledSpec | None = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -454,10 +484,6 @@ class Engine:
         if not isinstance(self.num_samples, int) or self.num_samples < 2:
             raise ValueError(f"Engine.num_samples must be an integer >= 2, "
                              f"got {self.num_samples!r}")
-        if self.resolution is not None and (
-                not isinstance(self.resolution, int) or not 1 <= self.resolution <= 10**7):
-            raise ValueError(f"Engine.resolution must be None or an integer in [1, 10**7], "
-                             f"got {self.resolution!r}")
 
     def _check_variables(self) -> None:
         if not self.inputs:
@@ -528,6 +554,10 @@ class Engine:
                     raise ValueError(
                         f"Engine.rules[{r}] refers to term {idx} of {var.name!r}, which has "
                         f"{len(var.terms)} terms (allowed: -{len(var.terms)}..{len(var.terms)})")
+            for o, t, _ in rule.chained:
+                if o >= n_out or abs(t) > len(self.outputs[o].terms):
+                    raise ValueError(f"Engine.rules[{r}].chained refers to term {t} of output "
+                                     f"{o}, which does not exist")
 
     @property
     def compiled(self) -> bool:
@@ -538,7 +568,7 @@ class Engine:
         if (self.and_method not in _AND or self.or_method not in _OR
                 or self.implication not in _IMP or self.aggregation not in _AGG):
             return False
-        if any(r.hedges for r in self.rules):
+        if any(r.hedges or r.chained for r in self.rules):
             return False
         return all(t.kind != 0 for v in self.inputs + self.outputs for t in v.terms)
 
