@@ -192,8 +192,8 @@ def _rule_sets(engine: Engine, X: Array) -> Sets:
 def tsukamoto(term: Term, w: Array, lo: float, hi: float, fuzzylite: bool) -> Array:
     """The output value at which monotonic ``term`` reaches degree ``w``.
 
-    ``fuzzylite=True`` reproduces fuzzylite 6's formulas, which for ``Concave``,
-    ``SShape`` and ``ZShape`` are not the inverse of the membership function.
+    ``fuzzylite=True`` reproduces fuzzylite's sigmoid at degrees 0 and 1 (its
+    datasets show infinite outputs there); exact mode takes the range's end.
     """
     with np.errstate(divide="ignore", invalid="ignore"):
         if isinstance(term, Ramp):
@@ -203,29 +203,21 @@ def tsukamoto(term: Term, w: Array, lo: float, hi: float, fuzzylite: bool) -> Ar
             up = term.slope >= 0.0
             one, zero = (hi, lo) if up else (lo, hi)
             if fuzzylite:
-                return np.where(np.abs(w - 1.0) < FUZZYLITE_MACHEPS, one,
-                                np.where(np.abs(w) < FUZZYLITE_MACHEPS, zero, inner))
+                # fuzzylite's datasets come from the plain formula: a degree of exactly
+                # 1 gives an infinite output
+                return inner
             return np.where(w >= 1.0, one, np.where(w <= 0.0, zero, inner))
         if isinstance(term, Concave):
-            return term.tsukamoto(term.membership(w) if fuzzylite else w)
+            return term.tsukamoto(w)
         if isinstance(term, SShape | ZShape):
-            return _spline_inverse(term, w, fuzzylite)
+            return _spline_inverse(term, w)
     raise ValueError(f"term {term.name!r} ({term.mf_type}) has no Tsukamoto inverse")
 
 
-def _spline_inverse(term: SShape | ZShape, w: Array, fuzzylite: bool) -> Array:
+def _spline_inverse(term: SShape | ZShape, w: Array) -> Array:
     a, b = term.a, term.b
     d = b - a
-    rising = isinstance(term, SShape)
-    if fuzzylite:
-        # fuzzylite 6: two candidates, the one whose membership is closer to w
-        lo_w, hi_w = (w, 1.0 - w) if rising else (1.0 - w, w)
-        c1 = a + np.sqrt(0.5 * lo_w * d * d)
-        c2 = b + np.sqrt(0.5 * hi_w * d * d)
-        m1 = term_membership(term, c1)
-        m2 = term_membership(term, c2)
-        return np.where(np.abs(w - m1) < np.abs(w - m2), c1, c2)
-    v = w if rising else 1.0 - w  # the smf level
+    v = w if isinstance(term, SShape) else 1.0 - w  # the smf level
     left = a + d * np.sqrt(np.clip(0.5 * v, 0.0, None))
     right = b - d * np.sqrt(np.clip(0.5 * (1.0 - v), 0.0, None))
     return np.where(v <= 0.5, left, right)

@@ -613,9 +613,7 @@ class Concave(_NumpyTerm):
         """The point where the concave term reaches degree ``w`` (``w > 0``)."""
         i, e = self.inflection, self.end
         with np.errstate(divide="ignore"):
-            if i < e:
-                return 2.0 * e - i - (e - i) / w
-            return i - 2.0 * e + (i - e) / w
+            return (i - e) / w + 2.0 * e - i
 
 
 @dataclass(frozen=True)
