@@ -165,7 +165,9 @@ def term_to_fuzzylite(term: Term) -> tuple[str, tuple[float, ...]]:
 
 # --------------------------------------------------------------------------- reading
 @dataclass
-class _Block:
+class Block:
+    """One section of a fuzzylite-style file: its kind, name, keys, terms and rules."""
+
     kind: str
     name: str
     line: int
@@ -189,7 +191,9 @@ def _num(tok: str, what: str, line: int, path: str | PathLike[str] | None) -> fl
     return v
 
 
-class _FllReader:
+class FllReader:
+    """Builds an engine from FLL text (or from :class:`Block` objects)."""
+
     def __init__(self, text: str, path: str | PathLike[str] | None) -> None:
         self.text = text
         self.path = path
@@ -197,15 +201,15 @@ class _FllReader:
     def error(self, message: str, line: int | None) -> FisFormatError:
         return FisFormatError(message, line, self.path)
 
-    def blocks(self) -> list[_Block]:
-        out: list[_Block] = []
+    def blocks(self) -> list[Block]:
+        out: list[Block] = []
         for no, raw in enumerate(re.split(r"\r\n|\r|\n", self.text.lstrip("\ufeff")), start=1):
             s = raw.strip()
             if not s or s.startswith("#"):
                 continue
             m = _HEAD.fullmatch(s)
             if m:
-                out.append(_Block(m.group(1), m.group(2).strip(), no))
+                out.append(Block(m.group(1), m.group(2).strip(), no))
                 continue
             kv = _KEY.fullmatch(s)
             if not kv:
@@ -226,13 +230,13 @@ class _FllReader:
             raise self.error("expected 'Engine: <name>' first", 1)
         return out
 
-    def flag(self, b: _Block, key: str) -> bool:
+    def flag(self, b: Block, key: str) -> bool:
         value, no = b.keys.get(key, ("false" if key != "enabled" else "true", b.line))
         if value not in ("true", "false"):
             raise self.error(f"{key}: expected true or false, got {value!r}", no)
         return value == "true"
 
-    def variable(self, b: _Block, n_inputs: int) -> InputVariable:
+    def variable(self, b: Block, n_inputs: int) -> InputVariable:
         allowed = {"enabled", "range", "lock-range"} | (
             {"aggregation", "defuzzifier", "default", "lock-previous", "lock-valid"}
             if b.kind == "OutputVariable" else set())
@@ -274,7 +278,10 @@ class _FllReader:
             raise self.error(str(exc), rno) from None
 
     def engine(self) -> Engine:
-        blocks = self.blocks()
+        return self.engine_from(self.blocks())
+
+    def engine_from(self, blocks: list[Block]) -> Engine:
+        """The engine of parsed blocks (the FCL reader builds them too)."""
         head = blocks[0]
         for key, (_, no) in head.keys.items():
             raise self.error(f"unknown key {key!r} in Engine; allowed: description", no)
@@ -305,7 +312,7 @@ class _FllReader:
         except (KeyError, ValueError) as exc:
             raise self.error(str(exc).strip('"'), no) from None
 
-    def output_options(self, blocks: list[_Block], outputs: list[OutputVariable]
+    def output_options(self, blocks: list[Block], outputs: list[OutputVariable]
                        ) -> dict[str, object]:
         mamdani: dict[str, tuple[str, int]] = {}
         weighted: dict[str, tuple[str, int]] = {}
@@ -360,7 +367,7 @@ class _FllReader:
         return {"type": kind, "defuzzifier": cast(Defuzzifier, defuzz),
                 "aggregation": cast(OrMethod, next(iter(aggregations), "max"))}
 
-    def rule_options(self, blocks: list[_Block]) -> dict[str, object]:
+    def rule_options(self, blocks: list[Block]) -> dict[str, object]:
         chosen: dict[str, tuple[str, str, int]] = {}
         for b in blocks:
             for key, (value, no) in b.keys.items():
@@ -396,12 +403,12 @@ def loads_fll(text: str, *, path: str | PathLike[str] | None = None) -> Engine:
 
     Raises :class:`~fuzzycoupling.fuzzy.FisFormatError` naming the line.
     """
-    return _FllReader(text, path).engine()
+    return FllReader(text, path).engine()
 
 
 def read_fll(path: str | PathLike[str]) -> Engine:
     """Read a fuzzy system from a ``.fll`` file (decoded as :func:`read_fis` does)."""
-    return _FllReader(read_text(path), path).engine()
+    return FllReader(read_text(path), path).engine()
 
 
 # --------------------------------------------------------------------------- writing
