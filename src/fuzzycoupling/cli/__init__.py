@@ -7,7 +7,9 @@ area registers its commands from a sibling module (``runtime``, ``analysis``,
 from __future__ import annotations
 
 import csv
+import io
 import math
+from collections import Counter
 from pathlib import Path
 from typing import Annotated
 
@@ -15,7 +17,7 @@ import numpy as np
 import typer
 
 from fuzzycoupling import __version__
-from fuzzycoupling.fuzzy.fis import read_fis
+from fuzzycoupling.fuzzy import dumps_fld, read_system, write_system
 
 app = typer.Typer(
     name="fuzzycoupling",
@@ -31,20 +33,32 @@ def version() -> None:
     typer.echo(__version__)
 
 
-fis_app = typer.Typer(help="MATLAB .fis fuzzy systems.", no_args_is_help=True)
+fis_app = typer.Typer(help="Fuzzy systems: MATLAB .fis, fuzzylite .fll, IEC 61131-7 .fcl.",
+                      no_args_is_help=True)
 app.add_typer(fis_app, name="fis")
 
+MAX_POINTS_BYTES = 256 * 2**20
+"""Largest points CSV ``fis eval`` reads (256 MiB)."""
 
-def _read_points(path: Path, names: list[str]) -> tuple[list[str], list[list[float]]]:
-    """Header and rows of a CSV of input points; raises ``ValueError`` with a clear message."""
-    with path.open(newline="", encoding="utf-8-sig") as fh:
-        table = list(csv.reader(fh))
-    if not table:
-        raise ValueError(f"{path}: empty file; expected a header row of input names {names}")
-    header = [h.strip() for h in table[0]]
-    missing = [n for n in names if n not in header]
-    unknown = [h for h in header if h not in names]
-    dup = sorted({h for h in header if header.count(h) > 1})
+
+def _match_columns(path: Path, header: list[str], names: list[str]) -> list[str]:
+    """Header cells as input names: exact, as MATLAB compares names, else the one name
+    equal to the cell once both are stripped of surrounding white space."""
+    stripped: dict[str, list[str]] = {}
+    for n in names:
+        stripped.setdefault(n.strip(), []).append(n)
+    out = []
+    for h in header:
+        if h in names:
+            out.append(h)
+        elif len(stripped.get(h.strip(), [])) == 1 and stripped[h.strip()][0] not in header:
+            out.append(stripped[h.strip()][0])
+        else:
+            out.append(h)
+    missing = [n for n in names if n not in out]
+    unknown = [h for h, m in zip(header, out, strict=True) if m not in names]
+    counts = Counter(out)
+    dup = sorted(h for h, c in counts.items() if c > 1)
     if missing or unknown or dup:
         parts = []
         if missing:
@@ -54,6 +68,30 @@ def _read_points(path: Path, names: list[str]) -> tuple[list[str], list[list[flo
         if dup:
             parts.append(f"repeated columns {dup}")
         raise ValueError(f"{path}: {'; '.join(parts)}; the system's inputs are {names}")
+    return out
+
+
+def _read_points(path: Path, names: list[str]) -> tuple[list[str], list[list[float]]]:
+    """Header and rows of a CSV of input points; raises ``ValueError`` naming the file
+    and line for anything it cannot read."""
+    with path.open("rb") as fh:
+        data = fh.read(MAX_POINTS_BYTES + 1)
+    if len(data) > MAX_POINTS_BYTES:
+        raise ValueError(f"{path}: larger than {MAX_POINTS_BYTES} bytes; allowed: at most that")
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = data[: exc.start].count(b"\n") + 1
+        raise ValueError(f"{path}, line {line}: not UTF-8 text ({exc.reason} at byte "
+                         f"{exc.start})") from None
+    reader = csv.reader(io.StringIO(text, newline=""))
+    try:
+        table = list(reader)
+    except csv.Error as exc:
+        raise ValueError(f"{path}, line {reader.line_num}: {exc}") from None
+    if not table:
+        raise ValueError(f"{path}: empty file; expected a header row of input names {names}")
+    header = _match_columns(path, table[0], names)
     rows = []
     for line_no, row in enumerate(table[1:], start=2):
         if not any(cell.strip() for cell in row):
@@ -66,38 +104,68 @@ def _read_points(path: Path, names: list[str]) -> tuple[list[str], list[list[flo
             try:
                 values.append(float(text) if text else math.nan)
             except ValueError:
-                raise ValueError(f"{path}, line {line_no}, column {col!r}: {cell!r} is not a "
-                                 "number") from None
+                raise ValueError(f"{path}, line {line_no}, column {col!r}: {cell[:40]!r} is "
+                                 "not a number") from None
         rows.append(values)
     return header, rows
 
 
+def _fail(exc: BaseException) -> typer.Exit:
+    typer.echo(f"error: {exc}", err=True)
+    return typer.Exit(code=2)
+
+
 @fis_app.command("eval")
 def fis_eval(
-    fis_file: Annotated[Path, typer.Argument(metavar="FILE.fis", help="MATLAB .fis file.")],
+    fis_file: Annotated[Path, typer.Argument(metavar="FILE",
+                                             help="A .fis, .fll or .fcl fuzzy system.")],
     points: Annotated[Path, typer.Option("--points",
                                          help="CSV of inputs; header = input names.")],
-    out: Annotated[Path, typer.Option("--out",
-                                      help="CSV to write: the inputs, then the outputs.")],
+    out: Annotated[Path, typer.Option(
+        "--out", help="Output: CSV (the inputs, then the outputs), or fuzzylite's .fld "
+                      "dataset by extension.")],
     matlab: Annotated[bool, typer.Option("--matlab",
                                          help="Reproduce MATLAB's evalfis.")] = False,
+    compat: Annotated[str, typer.Option(
+        "--compat", help="Evaluation mode: exact, matlab or fuzzylite.")] = "exact",
 ) -> None:
-    """Evaluate a .fis system at the points of a CSV file (an empty cell is NaN)."""
+    """Evaluate a fuzzy system at the points of a CSV file (an empty cell is NaN)."""
     try:
-        engine = read_fis(fis_file).with_options(matlab=matlab)
+        mode = "matlab" if matlab else compat
+        engine = read_system(fis_file).with_options(compat=mode)
         names = [v.name for v in engine.inputs]
         header, rows = _read_points(points, names)
-        X = np.array([[row[header.index(n)] for n in names] for row in rows], dtype=float)
-        Y = engine.evaluate_rows(X.reshape(len(rows), len(names)))
-        with out.open("w", newline="", encoding="utf-8") as fh:
-            writer = csv.writer(fh, lineterminator="\n")
-            writer.writerow(header + [v.name for v in engine.outputs])
-            for row, y in zip(rows, Y, strict=True):
-                writer.writerow([repr(v) for v in row] + [repr(float(v)) for v in y])
+        col = {h: j for j, h in enumerate(header)}
+        X = np.array([[row[col[n]] for n in names] for row in rows], dtype=float)
+        X = X.reshape(len(rows), len(names))
+        Y = engine.evaluate_rows(X)
+        if out.suffix.lower() == ".fld":
+            out.write_text(dumps_fld(engine, X, Y), encoding="utf-8", newline="\n")
+        else:
+            with out.open("w", newline="", encoding="utf-8") as fh:
+                writer = csv.writer(fh, lineterminator="\n")
+                writer.writerow(header + [v.name for v in engine.outputs])
+                for row, y in zip(rows, Y, strict=True):
+                    writer.writerow([repr(v) for v in row] + [repr(float(v)) for v in y])
     except (OSError, ValueError) as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(code=1) from None
+        raise _fail(exc) from None
     typer.echo(f"wrote {len(rows)} rows to {out}")
+
+
+@fis_app.command("convert")
+def fis_convert(
+    source: Annotated[Path, typer.Argument(metavar="IN", help="A .fis, .fll or .fcl file.")],
+    target: Annotated[Path, typer.Argument(metavar="OUT", help="A .fis, .fll or .fcl file.")],
+) -> None:
+    """Convert a fuzzy system between .fis, .fll and .fcl (chosen by extension).
+
+    Numbers are written exactly; what the target format cannot hold is refused.
+    """
+    try:
+        write_system(read_system(source), target)
+    except (OSError, ValueError) as exc:
+        raise _fail(exc) from None
+    typer.echo(f"wrote {target}")
 
 
 # --------------------------------------------------------------------------- simulation

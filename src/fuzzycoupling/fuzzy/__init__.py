@@ -1,7 +1,10 @@
-"""Fuzzy inference: membership functions, variables, rules, an exact Mamdani/Sugeno
-engine, MATLAB ``.fis`` files, and the paper's rule base (Fig. 3, Fig. 4)."""
+"""Fuzzy inference: membership functions, variables, rules, an exact Mamdani/Sugeno/
+Tsukamoto/hybrid engine, MATLAB ``.fis``, fuzzylite ``.fll`` and IEC 61131-7 ``.fcl``
+files, and the paper's rule base (Fig. 3, Fig. 4)."""
 
 from fuzzycoupling.fuzzy.engine import Engine, InputVariable, OutputVariable, Rule, rule_table
+from fuzzycoupling.fuzzy.fcl import dumps_fcl, loads_fcl, read_fcl, write_fcl
+from fuzzycoupling.fuzzy.files import FORMATS, dumps_fld, read_system, write_system
 from fuzzycoupling.fuzzy.fis import (
     FisFormatError,
     FisWarning,
@@ -10,9 +13,14 @@ from fuzzycoupling.fuzzy.fis import (
     read_fis,
     write_fis,
 )
+from fuzzycoupling.fuzzy.fll import dumps_fll, loads_fll, read_fll, write_fll
 from fuzzycoupling.fuzzy.membership import (
     Bell,
+    Binary,
+    Concave,
     Constant,
+    Cosine,
+    Discrete,
     DeadZone,
     DiffSigmoid,
     Gaussian,
@@ -20,7 +28,11 @@ from fuzzycoupling.fuzzy.membership import (
     Linear,
     PiShape,
     ProdSigmoid,
+    Ramp,
+    Rectangle,
+    SemiEllipse,
     Sigmoid,
+    Spike,
     SShape,
     Term,
     Trapezoid,
@@ -34,12 +46,17 @@ from fuzzycoupling.fuzzy.paper import (
 )
 
 __all__ = [
+    "FORMATS",
     "RULES_NEGATIVE_REFERENCE",
     "RULES_POSITIVE_REFERENCE",
     "Bell",
+    "Binary",
+    "Concave",
     "Constant",
+    "Cosine",
     "DeadZone",
     "DiffSigmoid",
+    "Discrete",
     "Engine",
     "FisFormatError",
     "FisWarning",
@@ -50,17 +67,32 @@ __all__ = [
     "OutputVariable",
     "PiShape",
     "ProdSigmoid",
+    "Ramp",
+    "Rectangle",
     "Rule",
     "SShape",
+    "SemiEllipse",
     "Sigmoid",
+    "Spike",
     "Term",
     "Trapezoid",
     "Triangle",
     "ZShape",
+    "dumps_fcl",
     "dumps_fis",
+    "dumps_fld",
+    "dumps_fll",
+    "loads_fcl",
     "loads_fis",
+    "loads_fll",
     "paper_engine",
+    "read_fcl",
     "read_fis",
+    "read_fll",
+    "read_system",
     "rule_table",
+    "write_fcl",
     "write_fis",
+    "write_fll",
+    "write_system",
 ]
