@@ -64,6 +64,7 @@ from pathlib import Path
 from typing import Literal, cast
 
 from fuzzycoupling.fuzzy.engine import (
+    MAX_MAGNITUDE,
     SNORMS,
     TNORMS,
     AndMethod,
@@ -229,7 +230,7 @@ _KNOWN_VERSIONS = ("1.0", "2.0", "2", "6.0")  # 6.0: fuzzylite's export
 
 _SECTION = re.compile(r"\[\s*(System|Input(\d+)|Output(\d+)|Rules)\s*\]")
 _MF_KEY = re.compile(r"MF(\d+)")
-_KEY_VALUE = re.compile(r"([A-Za-z]+\d*)\s*=\s*(.*)")
+_KEY_VALUE = re.compile(r"([A-Za-z]+\d*)\s*=\s*(.*)", re.S)
 _QUOTED = re.compile(r"'(.*)'")
 _VECTOR = re.compile(r"\[([^\]]*)\]")
 _MF = re.compile(r"'(?P<name>.*)'\s*:\s*'(?P<type>[^']*)'\s*,\s*\[(?P<params>[^\]]*)\]"
@@ -286,6 +287,9 @@ class _Reader:
             if m:
                 name = m.group(1)
                 number = m.group(2) or m.group(3)
+                if number is not None and len(number) > 9:
+                    raise self.error(f"section [{name[:20]}...]: the number has {len(number)} "
+                                     "digits; allowed: at most 9", no)
                 if number is not None and str(int(number)) != number:
                     raise self.error(f"section [{name}]: write the number without leading "
                                      f"zeros, e.g. [{name.rstrip('0123456789')}"
@@ -308,6 +312,9 @@ class _Reader:
                 raise self.error(f"expected 'Key=value' in [{current.name}], got {s!r}", no)
             key, value = kv.group(1), kv.group(2).strip()
             mf = _MF_KEY.fullmatch(key)
+            if mf and len(mf.group(1)) > 9:
+                raise self.error(f"{key[:20]}...: the MF number has {len(mf.group(1))} digits; "
+                                 "allowed: at most 9", no)
             if mf and str(int(mf.group(1))) != mf.group(1):
                 raise self.error(f"{key}: write the MF number without leading zeros, "
                                  f"e.g. MF{int(mf.group(1))}", no)
@@ -391,6 +398,10 @@ class _Reader:
             rel = "<=" if sugeno_out else "<"
             raise self.error(f"Range: expected finite lo {rel} hi, got {range_e.value!r}",
                              range_e.line)
+        if max(abs(lo), abs(hi)) > MAX_MAGNITUDE:
+            raise self.error(f"Range={range_e.value}: both ends must lie in "
+                             f"[-{MAX_MAGNITUDE:g}, {MAX_MAGNITUDE:g}] (beyond, the centroid's "
+                             "moments overflow)", range_e.line)
         n_mf_e = self.require(sec, "NumMFs")
         n_mf = self.integer(n_mf_e, "NumMFs")
         for key, e in sec.entries.items():
@@ -454,9 +465,15 @@ class _Reader:
         if not name:
             raise self.error("an MF needs a non-empty name", e.line)
         try:
-            return _make_term(mf_type, name, params, n_inputs)
+            term = _make_term(mf_type, name, params, n_inputs)
         except (TypeError, ValueError) as exc:
             raise self.error(f"MF {name!r} ({mf_type}): {exc}", e.line) from None
+        for p in term.params:
+            if abs(p) > MAX_MAGNITUDE and not math.isinf(p):
+                raise self.error(f"MF {name!r} ({mf_type}): parameter {p!r} must lie in "
+                                 f"[-{MAX_MAGNITUDE:g}, {MAX_MAGNITUDE:g}] (beyond, its "
+                                 "arithmetic overflows)", e.line)
+        return term
 
     # ---------------------------------------------------------------- rules
     def rule(self, e: _Entry, inputs: Sequence[InputVariable],
