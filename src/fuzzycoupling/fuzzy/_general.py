@@ -356,35 +356,42 @@ def _clip_points(term: Term, level: float, lo: float, hi: float) -> list[float]:
     return out
 
 
-def _integrate(f: Callable[[Array], Array], breaks: Array) -> tuple[Array, Array, Array]:
-    """Adaptive Gauss-Kronrod of ``f`` and ``y f`` over the intervals of ``breaks``.
+def _integrate(f: Callable[[Array], Array], breaks: Array, moment: bool
+               ) -> tuple[Array, Array, Array, float]:
+    """Adaptive Gauss-Kronrod of ``f`` (and of ``y f`` if ``moment``) over ``breaks``.
 
-    Returns the final intervals' left ends, right ends and integrals of ``f``.
+    An interval is accepted when the Kronrod and Gauss estimates of both integrals
+    agree to 1e-14 of the total.  Returns the accepted intervals' left and right
+    ends, their integrals of ``f``, and the total integral of ``y f`` (0 if not
+    ``moment``).
     """
     a, b = breaks[:-1], breaks[1:]
-    done_a: list[Array] = []
-    done_b: list[Array] = []
-    done_i: list[Array] = []
-    scale = None
+    done: list[tuple[Array, Array, Array]] = []
+    total_m = 0.0
+    scale = scale_m = 0.0
+    count = 0
     while a.size:
         c, h = 0.5 * (a + b), 0.5 * (b - a)
         x = c[:, None] + h[:, None] * _GK_NODES[None, :]
         fx = f(x.ravel()).reshape(x.shape)
-        ik = h * (fx @ _GK_WK)
-        ig = h * (fx @ _GK_WG)
-        if scale is None:
+        ik, ig = h * (fx @ _GK_WK), h * (fx @ _GK_WG)
+        yf = fx * x
+        mk, mg = (h * (yf @ _GK_WK), h * (yf @ _GK_WG)) if moment else (ik, ig)
+        if not count:
             scale = max(float(np.abs(ik).sum()), 1e-300)
-        ok = np.abs(ik - ig) <= 1e-14 * scale + 1e-300
-        too_many = sum(map(len, done_a)) + a.size > _MAX_INTERVALS
-        if too_many or bool(ok.all()):
+            scale_m = max(float(np.abs(mk).sum()), 1e-300)
+        ok = (np.abs(ik - ig) <= 1e-14 * scale) & (np.abs(mk - mg) <= 1e-14 * scale_m)
+        count += a.size
+        if count > _MAX_INTERVALS:
             ok[:] = True
-        done_a.append(a[ok])
-        done_b.append(b[ok])
-        done_i.append(ik[ok])
+        done.append((a[ok], b[ok], ik[ok]))
+        if moment:
+            total_m += float(mk[ok].sum())
         a, b = a[~ok], b[~ok]
         m = 0.5 * (a + b)
         a, b = np.concatenate([a, m]), np.concatenate([m, b])
-    return np.concatenate(done_a), np.concatenate(done_b), np.concatenate(done_i)
+    return (np.concatenate([d[0] for d in done]), np.concatenate([d[1] for d in done]),
+            np.concatenate([d[2] for d in done]), total_m)
 
 
 def _exact_row(engine: Engine, o: int, sets: list[tuple[int, bool, Array]], row: int
@@ -398,13 +405,12 @@ def _exact_row(engine: Engine, o: int, sets: list[tuple[int, bool, Array]], row:
 
     breaks = _breakpoints(engine, o, sets, row)
     if method in ("centroid", "bisector"):
-        a, b, i0 = _integrate(g, breaks)
+        a, b, i0, m1 = _integrate(g, breaks, method == "centroid")
         area = float(i0.sum())
         if not area > 0.0:
             return math.nan
         if method == "centroid":
-            _, _, i1 = _integrate(lambda y: y * g(y), breaks)
-            return min(max(float(i1.sum()) / area, lo), hi)
+            return min(max(m1 / area, lo), hi)
         return _bisect(g, a, b, i0, area)
     return _exact_maxima(engine, o, sets, row, g, breaks)
 
