@@ -2,13 +2,19 @@
 
 from __future__ import annotations
 
+import math
+
 from hypothesis import strategies as st
 
 from fuzzycoupling.fuzzy import (
     Bell,
+    Binary,
+    Concave,
     Constant,
+    Cosine,
     DeadZone,
     DiffSigmoid,
+    Discrete,
     Engine,
     Gaussian,
     Gaussian2,
@@ -17,8 +23,12 @@ from fuzzycoupling.fuzzy import (
     OutputVariable,
     PiShape,
     ProdSigmoid,
+    Ramp,
+    Rectangle,
     Rule,
+    SemiEllipse,
     Sigmoid,
+    Spike,
     SShape,
     Term,
     Trapezoid,
@@ -195,4 +205,106 @@ def piecewise_linear_mamdani_engines(draw: st.DrawFn) -> Engine:
         implication=draw(st.sampled_from(["min", "prod"])),
         aggregation=draw(st.sampled_from(["max", "sum", "probor"])),
         defuzzifier=draw(st.sampled_from(["centroid", "bisector", "mom", "som", "lom"])),
+    )
+
+
+# --------------------------------------------------------------------------- .fll / .fcl engines
+_KEYWORDS = {"if", "then", "and", "or", "with", "is", "not", "very", "somewhat", "extremely",
+             "seldom", "any", "nan", "inf", "none"}
+_FL_FLOAT = st.floats(min_value=-1e6, max_value=1e6, allow_nan=False, allow_infinity=False)
+
+
+def fuzzylite_names() -> st.SearchStrategy[str]:
+    """Identifiers that FLL and FCL both hold and that are no rule keyword or hedge."""
+    return st.from_regex(r"[A-Za-z][A-Za-z0-9_]{0,7}", fullmatch=True).filter(
+        lambda n: n.lower() not in _KEYWORDS and not n.upper().startswith(
+            ("END_", "RULE", "TERM", "RANGE", "FUZZIFY", "DEFUZZIFY", "VAR_", "FUNCTION")))
+
+
+@st.composite
+def fuzzylite_terms(draw: st.DrawFn, name: str) -> Term:
+    """Any membership term of fuzzylite's vocabulary, with valid parameters."""
+    kind = draw(st.sampled_from(["tri", "trap", "gauss", "gauss2", "bell", "sig", "dsig",
+                                 "psig", "s", "z", "pi", "ramp", "rect", "binary", "cos",
+                                 "spike", "concave", "ellipse", "discrete"]))
+    xs = sorted(draw(st.lists(_FL_FLOAT, min_size=4, max_size=4)))
+    w = draw(st.floats(1e-3, 1e3))
+    simple = {"tri": lambda: Triangle(name, xs[0], xs[1], xs[2]),
+              "trap": lambda: Trapezoid(name, *xs),
+              "gauss": lambda: Gaussian(name, w, xs[0]),
+              "gauss2": lambda: Gaussian2(name, w, xs[0], w * 2, xs[1]),
+              "bell": lambda: Bell(name, w, 2.0, xs[0]),
+              "sig": lambda: Sigmoid(name, xs[0] / 1e3, xs[1]),
+              "dsig": lambda: DiffSigmoid(name, 1.0, xs[0], 2.0, xs[1]),
+              "psig": lambda: ProdSigmoid(name, 1.0, xs[0], -2.0, xs[1]),
+              "s": lambda: SShape(name, xs[0], xs[1]),
+              "z": lambda: ZShape(name, xs[0], xs[1]),
+              "pi": lambda: PiShape(name, *xs),
+              "ramp": lambda: Ramp(name, xs[1], xs[0]),
+              "rect": lambda: Rectangle(name, xs[0], xs[2]),
+              "cos": lambda: Cosine(name, xs[0], w),
+              "spike": lambda: Spike(name, xs[0], w),
+              "ellipse": lambda: SemiEllipse(name, xs[0], xs[0] + w)}
+    if kind in simple:
+        return simple[kind]()
+    if kind == "binary":
+        return Binary(name, xs[0], draw(st.sampled_from([xs[0] + w, xs[0] - w])))
+    if kind == "concave":
+        return Concave(name, xs[0], xs[0] + draw(st.sampled_from([w, -w])))
+    n = draw(st.integers(1, 4))
+    pts = sorted(draw(st.lists(_FL_FLOAT, min_size=n, max_size=n)))
+    ys = draw(st.lists(st.floats(0.0, 1.0), min_size=n, max_size=n))
+    return Discrete(name, tuple(v for xy in zip(pts, ys, strict=True) for v in xy))
+
+
+@st.composite
+def fuzzylite_engines(draw: st.DrawFn, resolution: bool = True) -> Engine:
+    """Random engines of fuzzylite's vocabulary that ``.fll`` (and, without a
+    ``resolution``, ``.fcl``) hold exactly: Mamdani, Sugeno or hybrid; any T-/S-norm;
+    hedges; weights; ``default`` nan or a number; lock flags."""
+    kind = draw(st.sampled_from(["mamdani", "sugeno", "hybrid"]))
+    n_in, n_out = draw(st.integers(1, 3)), draw(st.integers(1, 2))
+    names = draw(st.lists(fuzzylite_names(), min_size=n_in + n_out, max_size=n_in + n_out,
+                          unique_by=str.lower))
+
+    def term_names() -> list[str]:
+        return draw(st.lists(fuzzylite_names(), min_size=1, max_size=3, unique=True))
+
+    inputs = tuple(InputVariable(names[i], draw(fis_ranges()),
+                                 tuple(draw(fuzzylite_terms(n)) for n in term_names()),
+                                 lock_range=draw(st.booleans())) for i in range(n_in))
+    outputs = []
+    for o in range(n_out):
+        sugeno = kind == "sugeno" or (kind == "hybrid" and o == 0)
+        terms: list[Term] = [
+            (Constant(n, draw(_FL_FLOAT)) if draw(st.booleans()) else
+             Linear(n, tuple(draw(st.lists(_FL_FLOAT, min_size=n_in + 1, max_size=n_in + 1)))))
+            if sugeno else draw(fuzzylite_terms(n)) for n in term_names()]
+        default = draw(st.sampled_from([math.nan, None, 0.5]))
+        outputs.append(OutputVariable(
+            names[n_in + o], draw(fis_ranges()), tuple(terms), default=default,
+            lock_range=draw(st.booleans()), lock_previous=draw(st.booleans()),
+            resolution=draw(st.sampled_from([None, 200])) if resolution and not sugeno
+            else None))
+    hedge_lists = st.lists(st.sampled_from(["very", "somewhat", "extremely", "seldom"]),
+                           max_size=2).map(tuple)
+    rules = []
+    for _ in range(draw(st.integers(1, 5))):
+        ante = [draw(st.integers(-len(v.terms), len(v.terms))) for v in inputs]
+        ante[0] = ante[0] or 1
+        cons = [draw(st.integers(0, len(v.terms))) for v in outputs]
+        cons[-1] = cons[-1] or 1
+        hedges = [draw(hedge_lists) if i else () for i in ante] + [
+            draw(hedge_lists) if c else () for c in cons]
+        rules.append(Rule(tuple(ante), tuple(cons), draw(st.floats(0.0, 1.0)),
+                          draw(st.sampled_from(["and", "or"])), tuple(hedges)))
+    from fuzzycoupling.fuzzy.engine import SNORMS, TNORMS
+
+    return Engine(
+        inputs, tuple(outputs), tuple(rules), name=draw(fuzzylite_names()), type=kind,
+        and_method=draw(st.sampled_from(TNORMS)), or_method=draw(st.sampled_from(SNORMS)),
+        implication=draw(st.sampled_from(TNORMS)),
+        aggregation=draw(st.sampled_from(SNORMS)),
+        defuzzifier="wtaver" if kind == "sugeno" else draw(st.sampled_from(
+            ["centroid", "bisector", "mom", "som", "lom"])),
     )

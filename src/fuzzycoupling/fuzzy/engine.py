@@ -206,7 +206,8 @@ class Rule:
     and negative for NOT; ``consequent[o]`` likewise for output ``o`` (0 = this rule
     does not drive that output; negative = the complement of the output term, as in
     MATLAB).  ``connective`` is ``"and"`` or ``"or"``, and the firing strength is
-    multiplied by ``weight`` (0 <= weight <= 1).
+    multiplied by ``weight`` (0 <= weight <= 1).  A rule with a single condition
+    is stored with ``"and"``: both connectives give that condition's degree.
 
     ``hedges`` is empty or holds one tuple per input then per output: the hedges
     written between ``is`` and the term, outermost first (an antecedent's leading
@@ -261,6 +262,9 @@ class Rule:
                 raise ValueError(f"Rule.chained entry {(o, t, hs)!r}: expected (output index, "
                                  "non-zero term index, hedges)")
         object.__setattr__(self, "chained", chained)
+        clauses = sum(1 for p, i in enumerate(self.antecedent) if i or self.hedges_of(p))
+        if clauses + len(chained) == 1:
+            object.__setattr__(self, "connective", "and")  # one clause: AND and OR agree
 
     def hedges_of(self, position: int) -> tuple[str, ...]:
         """The hedges of input ``position`` (outputs follow the inputs)."""
