@@ -27,6 +27,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 
+from conftest import fuzzylite_testdata_dir
 from fuzzycoupling.fuzzy import (
     Engine,
     FisFormatError,
@@ -38,7 +39,6 @@ from fuzzycoupling.fuzzy import (
     read_fis,
     read_fll,
 )
-from conftest import fuzzylite_testdata_dir
 from strategies import fuzzylite_engines
 
 SYSTEMS = sorted(str(p.relative_to(fuzzylite_testdata_dir()).with_suffix(""))
@@ -94,7 +94,7 @@ def test_every_system_loads_or_is_refused_clearly(fuzzylite_dir: Path, system: s
         assert info.value.line is not None
         return
     engine = load(fuzzylite_dir / system, ext)
-    X, Y = dataset(fuzzylite_dir / system, len(engine.inputs))
+    _, Y = dataset(fuzzylite_dir / system, len(engine.inputs))
     assert Y.shape[1] == len(engine.outputs)
 
 

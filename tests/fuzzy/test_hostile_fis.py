@@ -92,8 +92,8 @@ def test_huge_integer_fields_are_format_errors(where: str) -> None:
             "section": text.replace("[Input1]", f"[Input{digits}]")}[where]
     with pytest.raises(FisFormatError) as info:
         loads_fis(text)
-    assert info.value.line is not None and "digits" in info.value.message or \
-        "not an integer" in info.value.message
+    assert info.value.line is not None
+    assert "digits" in info.value.message or "not an integer" in info.value.message
 
 
 @pytest.mark.parametrize(("old", "new"), [("[Input1]", "[Input01]"),

@@ -245,10 +245,10 @@ def _sampled(engine: Engine, o: int, sets: list[tuple[int, bool, Array]], N: int
     lo, hi = engine.outputs[o].range
     if engine.compat == "fuzzylite":
         res = engine.outputs[o].resolution or FUZZYLITE_RESOLUTION
-        y = lo + (np.arange(res) + 0.5) * ((hi - lo) / res)
+        y: Array = np.asarray(lo + (np.arange(res) + 0.5) * ((hi - lo) / res), dtype=np.float64)
     else:
         n1 = engine.num_samples - 1
-        y = lo + (np.arange(engine.num_samples) * (hi - lo)) / n1
+        y = np.asarray(lo + (np.arange(engine.num_samples) * (hi - lo)) / n1, dtype=np.float64)
         y[-1] = hi
     mus = {t: term_membership(engine.outputs[o].terms[t], y) for t, _, _ in sets}
     out = np.empty(N)
@@ -401,7 +401,7 @@ def _exact_row(engine: Engine, o: int, sets: list[tuple[int, bool, Array]], row:
     rows = np.array([row])
 
     def g(y: Array) -> Array:
-        return _aggregate(engine, o, sets, rows, y)[0]
+        return np.asarray(_aggregate(engine, o, sets, rows, y)[0], dtype=np.float64)
 
     breaks = _breakpoints(engine, o, sets, row)
     if method in ("centroid", "bisector"):

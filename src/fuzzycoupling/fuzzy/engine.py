@@ -25,7 +25,7 @@ import re
 from collections import Counter
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from typing import Literal, cast
+from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -318,8 +318,9 @@ class Rule:
                 return
             if (pos >= n_in) != output or pos < 0:
                 kind = "output" if output else "input"
+                known = [v.name for v in (outputs if output else inputs)]
                 raise ValueError(f"rule {text!r}: unknown variable {words[0]!r} (an {kind}); "
-                                 f"expected one of {[v.name for v in (outputs if output else inputs)]}")
+                                 f"expected one of {known}")
             if idx[pos] != 0 or hedges[pos]:
                 raise ValueError(f"rule {text!r}: variable {words[0]!r} appears twice")
             var = variables[pos]
@@ -510,7 +511,7 @@ class Engine:
             terms = self.outputs[o].terms
             sugeno = bool(terms) and all(isinstance(t, Constant | Linear) for t in terms)
             return "sugeno" if sugeno else "mamdani"
-        return cast(Literal["mamdani", "sugeno", "tsukamoto"], self.type)
+        return self.type
 
     def _check_outputs(self) -> None:
         weighted = self.defuzzifier in ("wtaver", "wtsum")

@@ -450,8 +450,7 @@ def dumps_fll(engine: Engine) -> str:
             defuzz = d if v.resolution is None else f"{d} {v.resolution}"
             agg = SNORM_NAMES[engine.aggregation]
         else:
-            wt = engine.defuzzifier if kind != "hybrid" and engine.defuzzifier in (
-                "wtaver", "wtsum") else "wtaver"
+            wt = engine.defuzzifier if engine.defuzzifier in ("wtaver", "wtsum") else "wtaver"
             defuzz = f"{DEFUZZ_NAMES[wt]} {'Tsukamoto' if kind == 'tsukamoto' else 'TakagiSugeno'}"
             agg = "none"
         out += [f"OutputVariable: {_check_name('variable name', v.name)}", "  enabled: true",

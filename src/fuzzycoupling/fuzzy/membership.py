@@ -13,6 +13,7 @@ The boundary conventions follow MATLAB exactly, including degenerate shapes:
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass, field
 from typing import ClassVar
@@ -28,9 +29,9 @@ __all__ = [
     "Concave",
     "Constant",
     "Cosine",
-    "Discrete",
     "DeadZone",
     "DiffSigmoid",
+    "Discrete",
     "Gaussian",
     "Gaussian2",
     "Linear",
@@ -663,7 +664,7 @@ class Discrete(_NumpyTerm):
             raise ValueError(f"Discrete.xy must hold pairs x y (at least one), got "
                              f"{len(vals)} numbers")
         xs, ys = vals[0::2], vals[1::2]
-        if any(b < a for a, b in zip(xs, xs[1:], strict=False)):
+        if any(b < a for a, b in itertools.pairwise(xs)):
             raise ValueError(f"Discrete.xy x values must be non-decreasing, got {xs}")
         if any(not 0.0 <= y <= 1.0 for y in ys):
             raise ValueError(f"Discrete.xy y values must lie in [0, 1], got {ys}")
@@ -677,7 +678,8 @@ class Discrete(_NumpyTerm):
         return self.xy[0::2]
 
     def membership(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
-        return np.interp(x, np.array(self.xy[0::2]), np.array(self.xy[1::2]))
+        return np.asarray(np.interp(x, np.array(self.xy[0::2]), np.array(self.xy[1::2])),
+                          dtype=np.float64)
 
 
 def term_membership(term: Term, x: NDArray[np.float64]) -> NDArray[np.float64]:
