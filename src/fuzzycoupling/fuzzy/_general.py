@@ -10,9 +10,10 @@ Defuzzification by mode:
 
 * ``exact``: the centroid and bisector integrate the aggregated set by adaptive
   Gauss-Kronrod (7-15) quadrature between the terms' vertices; the maxima
-  (mom/som/lom) are found among the vertices and clip points of piecewise-linear
-  sets, where a piecewise-linear envelope attains them, or on a 2**14-point grid
-  refined around the best sample for smooth sets.
+  (mom/som/lom) are found among the vertices, clip points and crossings of
+  piecewise-linear sets, where a piecewise-linear envelope attains them, or, for
+  smooth sets, on a 2**14-point grid refined by golden-section search around each
+  best sample.
 * ``fuzzylite``: fuzzylite 6's integral defuzzifiers: ``resolution`` samples at the
   midpoints ``lo + (i + 1/2) dx`` of ``[lo, hi]``; rules fire when their degree is
   at least fuzzylite's ``macheps`` (1e-6); an output with no fired rule takes its
@@ -342,7 +343,26 @@ def _breakpoints(engine: Engine, o: int, sets: list[tuple[int, bool, Array]], ro
         if term.piecewise_linear and 0.0 < d[row] < 1.0:
             pts += _clip_points(term, float(d[row]), lo, hi)
     a = np.unique(np.clip(np.array(pts, dtype=float), lo, hi))
-    return a
+    return _with_crossings(engine, o, sets, row, a)
+
+
+def _with_crossings(engine: Engine, o: int, sets: list[tuple[int, bool, Array]], row: int,
+                    breaks: Array) -> Array:
+    """``breaks`` plus where two implied sets cross (a kink of a max/min envelope),
+    located by linear interpolation between breaks: exact for linear pieces."""
+    live = [s for s in sets if s[2][row] > 0.0]
+    if len(live) < 2 or breaks.size < 2:
+        return breaks
+    V = np.stack([_aggregate(engine, o, [s], np.array([row]), breaks)[0] for s in live])
+    d = V[:, None, :] - V[None, :, :]  # pairwise differences at the breaks
+    d0, d1 = d[..., :-1], d[..., 1:]
+    cross = (d0 * d1) < 0.0
+    if not cross.any():
+        return breaks
+    u, v = breaks[:-1], breaks[1:]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        x = u + (v - u) * d0 / (d0 - d1)
+    return np.unique(np.concatenate([breaks, x[cross]]))
 
 
 def _clip_points(term: Term, level: float, lo: float, hi: float) -> list[float]:
@@ -444,11 +464,17 @@ def _exact_maxima(engine: Engine, o: int, sets: list[tuple[int, bool, Array]], r
     best = float(gv.max())
     if not best > 0.0:
         return math.nan
-    top = np.isclose(gv, best, rtol=0.0, atol=1e-12)
+    tol = 1e-12 * best
+    top = np.abs(gv - best) <= tol
     # plateaus: consecutive candidates at the maximum with the maximum between them
     mids = 0.5 * (cand[:-1] + cand[1:])
-    flat = top[:-1] & top[1:] & np.isclose(g(mids), best, rtol=0.0, atol=1e-12)
-    at = cand[top]
+    flat = top[:-1] & top[1:] & (np.abs(g(mids) - best) <= tol)
+    if not pl and not flat.any():  # isolated maxima of smooth sets: refine each one
+        idx = np.flatnonzero(top)
+        at = np.array([_refine_max(g, cand[max(i - 1, 0)], cand[min(i + 1, cand.size - 1)])
+                       for i in idx])
+    else:
+        at = cand[top]
     method = engine.defuzzifier
     if method == "som":
         return float(at.min())
@@ -459,6 +485,25 @@ def _exact_maxima(engine: Engine, o: int, sets: list[tuple[int, bool, Array]], r
         w = v - u
         return float(np.sum(w * 0.5 * (u + v)) / np.sum(w))
     return float(at.mean())
+
+
+def _refine_max(g: Callable[[Array], Array], a: float, b: float) -> float:
+    """Golden-section search for the maximum of ``g`` on ``[a, b]`` (unimodal there)."""
+    r = 0.5 * (math.sqrt(5.0) - 1.0)
+    c, d = b - r * (b - a), a + r * (b - a)
+    gc, gd = g(np.array([c, d]))
+    for _ in range(200):
+        if not b - a > 4e-16 * max(1.0, abs(a), abs(b)):
+            break
+        if gc >= gd:
+            b, d, gd = d, c, gc
+            c = b - r * (b - a)
+            gc = g(np.array([c]))[0]
+        else:
+            a, c, gc = c, d, gd
+            d = a + r * (b - a)
+            gd = g(np.array([d]))[0]
+    return 0.5 * (a + b)
 
 
 # --------------------------------------------------------------------------- outputs
