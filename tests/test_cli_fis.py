@@ -6,11 +6,12 @@ import csv
 import warnings
 from pathlib import Path
 
+import numpy as np
 import pytest
 from typer.testing import CliRunner
 
 from fuzzycoupling.cli import app
-from fuzzycoupling.fuzzy import read_fis
+from fuzzycoupling.fuzzy import read_fis, read_system
 
 runner = CliRunner()
 TIPPER = "01_tipper_mathworks_old.fis"
@@ -92,3 +93,43 @@ def test_eval_passes_reader_warnings_through(fis_dir: Path, tmp_path: Path) -> N
         code, text = run("fis", "eval", fis_dir / "22_sugeno_neg_singletons.fis", "--points",
                          points, "--out", tmp_path / "o.csv")
     assert code == 0, text
+
+
+def test_convert_between_the_three_formats(fis_dir: Path, tmp_path: Path) -> None:
+    src = fis_dir / TIPPER
+    engine = read_fis(src)
+    for ext in (".fll", ".fcl", ".fis"):
+        out = tmp_path / f"t{ext}"
+        code, text = run("fis", "convert", src, out)
+        assert code == 0, text
+        back = read_system(out)
+        assert back.rules == engine.rules and back.inputs == engine.inputs
+        X = np.array([[2.0, 1.0], [7.0, 8.0], [4.0, 5.0]])
+        assert np.array_equal(back.evaluate_rows(X), engine.evaluate_rows(X))
+
+
+def test_convert_refuses_what_the_target_cannot_hold(fuzzylite_dir: Path,
+                                                     tmp_path: Path) -> None:
+    code, text = run("fis", "convert", fuzzylite_dir / "mamdani" / "SimpleDimmer.fll",
+                     tmp_path / "x.fcl")
+    assert code == 2 and "no field for the integral resolution 200" in text
+    code, text = run("fis", "convert", fuzzylite_dir / "mamdani" / "SimpleDimmer.fll",
+                     tmp_path / "x.txt")
+    assert code == 2 and "unknown extension '.txt'" in text
+
+
+def test_eval_fll_in_fuzzylite_mode_writes_a_dataset(fuzzylite_dir: Path,
+                                                    tmp_path: Path) -> None:
+    base = fuzzylite_dir / "mamdani" / "SimpleDimmer"
+    ref = np.loadtxt(base.with_suffix(".fld"), skiprows=1)
+    points = write_csv(tmp_path / "in.csv", [["Ambient"]] + [[repr(float(x))] for x in ref[:50, 0]])
+    out = tmp_path / "out.fld"
+    code, text = run("fis", "eval", base.with_suffix(".fll"), "--points", points, "--out",
+                     out, "--compat", "fuzzylite")
+    assert code == 0, text
+    lines = out.read_text().splitlines()
+    assert lines[0] == "Ambient Power"
+    got = np.loadtxt(out, skiprows=1)
+    assert np.array_equal(np.isnan(got[:, 1]), np.isnan(ref[:50, 1]))
+    # 9 printed decimals (5e-10) plus the inputs' rounding times the slope (<= 4 here)
+    np.testing.assert_allclose(got[:, 1], ref[:50, 1], rtol=0, atol=5e-9)
