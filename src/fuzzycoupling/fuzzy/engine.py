@@ -454,6 +454,7 @@ class Engine:
     num_samples: int = 101
     compat: Compat = "exact"
     _spec: CompiledSpec | None = field(init=False, repr=False, compare=False)
+    _locked: bool = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "inputs", tuple(self.inputs))
@@ -464,6 +465,7 @@ class Engine:
         self._check_outputs()
         self._check_rules()
         object.__setattr__(self, "_spec", self._compile() if self.compiled else None)
+        object.__setattr__(self, "_locked", any(o.lock_range for o in self.outputs))
 
     def _check_options(self) -> None:
         _choice("Engine.type", self.type, _ALL_TYPES)
@@ -690,7 +692,20 @@ class Engine:
             names = [v.name for v in self.inputs]
             raise TypeError(f"evaluate() takes {n_in} inputs {names}, got {len(inputs)}")
         if all(isinstance(x, float | int) for x in inputs):
-            Y = self._run(np.array([inputs], dtype=np.float64))
+            if self.compat == "exact":  # the checks of _check_inputs, without numpy's cost
+                for var, x in zip(self.inputs, (float(v) for v in inputs), strict=True):  # type: ignore[arg-type]
+                    if not math.isfinite(x):
+                        raise ValueError(f"input {var.name!r} must be finite, got {x!r}")
+                    if self.on_out_of_range == "error" and not (
+                            var.range[0] <= x <= var.range[1]):
+                        raise ValueError(f"input {var.name!r} = {x!r} lies outside its range "
+                                         f"[{var.range[0]!r}, {var.range[1]!r}]")
+            X = np.array([inputs], dtype=np.float64)
+            if self._spec is not None and not self._locked:
+                Y = np.empty((1, len(self.outputs)))
+                k.evaluate_into(X, Y, self._spec.fspec, self._spec.ispec)
+            else:
+                Y = self._run(X)
             if Y.shape[1] == 1:
                 return float(Y[0, 0])
             return tuple(float(v) for v in Y[0])

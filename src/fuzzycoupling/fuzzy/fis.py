@@ -691,6 +691,18 @@ def _quoted(what: str, name: str) -> str:
 
 def dumps_fis(engine: Engine) -> str:
     """The ``Version=2.0`` ``.fis`` text of ``engine``, with ``repr``-exact numbers."""
+    for no, r in enumerate(engine.rules, start=1):
+        if r.chained:
+            raise ValueError(f"rule {no}: a condition on an output (a chained rule) has no "
+                             ".fis form; write .fll or .fcl")
+    lost = [f"{v.name!r}: {what}" for v in engine.inputs + engine.outputs
+            for what, on in (("lock_range", v.lock_range),
+                             ("lock_previous", getattr(v, "lock_previous", False)),
+                             (f"resolution={getattr(v, 'resolution', None)}",
+                              getattr(v, "resolution", None) is not None)) if on]
+    if lost:
+        warnings.warn(f"a .fis file cannot hold {', '.join(lost)} (evaluation options of "
+                      "fuzzylite mode); they are not written", FisWarning, stacklevel=2)
     if any(r.hedges and any(h and h[0] == "not" for h in r.hedges[len(engine.inputs):])
            for r in engine.rules):
         raise ValueError("a consequent hedge 'not' (fuzzylite) has no .fis code: a negative "
