@@ -470,9 +470,9 @@ def _exact_maxima(engine: Engine, o: int, sets: list[tuple[int, bool, Array]], r
     mids = 0.5 * (cand[:-1] + cand[1:])
     flat = top[:-1] & top[1:] & (np.abs(g(mids) - best) <= tol)
     if not pl and not flat.any():  # isolated maxima of smooth sets: refine each one
-        idx = np.flatnonzero(top)
-        at = np.array([_refine_max(g, cand[max(i - 1, 0)], cand[min(i + 1, cand.size - 1)])
-                       for i in idx])
+        last = cand.size - 1
+        at = np.array([_refine_max(g, float(cand[max(i - 1, 0)]), float(cand[min(i + 1, last)]))
+                       for i in np.flatnonzero(top).tolist()])
     else:
         at = cand[top]
     method = engine.defuzzifier

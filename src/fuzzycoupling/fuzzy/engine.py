@@ -721,7 +721,12 @@ class Engine:
     __call__ = evaluate
 
     def __str__(self) -> str:
-        """The system as MATLAB ``.fis`` text (see :func:`fuzzycoupling.fuzzy.dumps_fis`)."""
+        """The system as MATLAB ``.fis`` text, or as ``.fll`` text when a ``.fis`` file
+        cannot hold it (see :func:`fuzzycoupling.fuzzy.dumps_fis`)."""
         from fuzzycoupling.fuzzy.fis import dumps_fis  # fis builds on engine, not vice versa
+        from fuzzycoupling.fuzzy.fll import dumps_fll
 
-        return dumps_fis(self)
+        try:
+            return dumps_fis(self)
+        except ValueError:
+            return dumps_fll(self)

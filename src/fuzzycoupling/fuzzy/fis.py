@@ -8,19 +8,33 @@ round trip keeps every number bit for bit.
 
 What the reader accepts
 -----------------------
-* Both layouts MATLAB writes: the old toolbox format (no ``Version`` line,
-  ``% $Revision`` comment first, ``Key = value`` with spaces) and
-  ``Version=2.0``.  Lines whose first non-blank character is ``%`` are comments;
-  LF, CRLF and CR line ends are all accepted.
+* The layouts MATLAB writes (the old toolbox format without a ``Version`` line,
+  ``Version=2.0``) and the dialects of Octave and fuzzylite (``Version=6.0``):
+  any ``Version`` but the type-2 ``3.x`` (an unknown one gives a
+  :class:`FisWarning`).  Lines whose first non-blank character is ``%`` or ``#``
+  are comments, anywhere; LF, CRLF and CR line ends are all accepted.
 * Bytes are decoded as UTF-8 (a BOM is dropped), else cp1252, else Latin-1;
   names are kept exactly, including spaces, braces, ``=``, ``+`` and ``;``.
-* Mamdani and Sugeno systems; MFs ``trimf trapmf gaussmf gauss2mf gbellmf sigmf
-  dsigmf psigmf zmf smf pimf`` and the Sugeno ``constant`` and ``linear``; the
-  methods min/prod, max/probor, min/prod, max/sum/probor and
+  Files over :data:`MAX_FILE_BYTES` or holding NUL bytes are refused.
+* Mamdani, Sugeno, Tsukamoto and hybrid systems; MFs ``trimf trapmf gaussmf
+  gauss2mf gbellmf sigmf dsigmf psigmf zmf smf pimf``, fuzzylite's ``rampmf
+  cosinemf spikemf concavemf rectmf binarymf semiellipsemf discretemf`` (in
+  fuzzylite's parameter order) and the Sugeno ``constant`` and ``linear``;
+  fuzzylite's ``function`` is refused.  Methods: any T-norm of
+  :data:`~fuzzycoupling.fuzzy.engine.TNORMS` (AND, implication), S-norm of
+  :data:`~fuzzycoupling.fuzzy.engine.SNORMS` (OR, aggregation), and
   centroid/bisector/mom/som/lom/wtaver/wtsum.
 * Rule lines ``1 -2 0, 3 (0.5) : 2`` (antecedent indices, consequent indices,
   weight, connective 1 = AND / 2 = OR); a one-input line is ``1, 1 (1) : 1``.
-  A trailing ``% comment`` on a rule line is ignored.
+  Indices may be written as floats (``1.000``); a fraction is a hedge, as in
+  Octave and fuzzylite (``.01`` seldom, ``.05`` somewhat, ``.2`` very, ``.3``
+  extremely, ``.4`` very very, ``0.99`` any).  A trailing ``%`` or ``#`` comment
+  on a rule line is ignored.
+* MF lines are read in file order, as MATLAB does; a repeated ``MF<k>=`` key or a
+  repeated MF name gives a :class:`FisWarning`.  Section and MF numbers must be
+  written without leading zeros (``[Input01]`` is an error), integer fields have
+  at most 9 digits, and ranges and parameters must lie within
+  ``±MAX_MAGNITUDE`` (1e150), beyond which the centroid's arithmetic overflows.
 
 Decisions on imperfect files
 ----------------------------
@@ -45,7 +59,10 @@ Decisions on imperfect files
 What a ``.fis`` file cannot hold
 --------------------------------
 ``OutputVariable.default`` (a file's no-rule-fired value is always the middle
-of the range), ``on_out_of_range``, ``matlab`` and ``num_samples``.  Reading
+of the range), ``on_out_of_range``, ``compat``, ``num_samples``, fuzzylite's
+``lock_range``, ``lock_previous`` and ``resolution`` (written with a
+:class:`FisWarning`), chained rules and hedge combinations without a code
+(refused with ``ValueError``).  Reading
 gives ``default=None`` and the engine defaults; writing an output whose default
 is not the middle of its range gives a :class:`FisWarning`.  A
 :class:`~fuzzycoupling.fuzzy.membership.DeadZone` term is written as the
