@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from conftest import fuzzylite_testdata_dir
 from fuzzycoupling.fuzzy import (
@@ -34,6 +35,7 @@ from fuzzycoupling.fuzzy import (
     dumps_fcl,
     dumps_fll,
     loads_fcl,
+    loads_fis,
     loads_fll,
     read_fcl,
     read_fis,
@@ -192,3 +194,24 @@ def test_random_engines_round_trip_through_fcl(engine: Engine) -> None:
     back = loads_fcl(dumps_fcl(engine))
     _same(back, _as_read(engine))
     assert back.rules == engine.rules
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.data())
+def test_mangled_files_give_format_errors_only(fuzzylite_dir: Path, data: st.DataObject) -> None:
+    # hostile input: any edit of a real file either reads or raises FisFormatError
+    ext = data.draw(st.sampled_from([".fis", ".fll", ".fcl"]))
+    base = fuzzylite_dir / data.draw(st.sampled_from(["hybrid/tipper", "mamdani/AllTerms",
+                                                      "tsukamoto/tsukamoto"]))
+    text = base.with_suffix(ext).read_text()
+    for _ in range(data.draw(st.integers(1, 4))):
+        i = data.draw(st.integers(0, len(text)))
+        j = data.draw(st.integers(i, min(len(text), i + 12)))
+        text = text[:i] + data.draw(st.text("x1.-:=;()[], \n'#%", max_size=6)) + text[j:]
+    loads = {".fis": loads_fis, ".fll": loads_fll, ".fcl": loads_fcl}[ext]
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            loads(text)
+    except FisFormatError:
+        pass

@@ -41,6 +41,10 @@ MAX_POINTS_BYTES = 256 * 2**20
 """Largest points CSV ``fis eval`` reads (256 MiB)."""
 
 
+class PointsError(ValueError):
+    """A points CSV cannot be read; the message names the file (and line)."""
+
+
 def _match_columns(path: Path, header: list[str], names: list[str]) -> list[str]:
     """Header cells as input names: exact, as MATLAB compares names, else the one name
     equal to the cell once both are stripped of surrounding white space."""
@@ -67,44 +71,44 @@ def _match_columns(path: Path, header: list[str], names: list[str]) -> list[str]
             parts.append(f"unknown columns {unknown}")
         if dup:
             parts.append(f"repeated columns {dup}")
-        raise ValueError(f"{path}: {'; '.join(parts)}; the system's inputs are {names}")
+        raise PointsError(f"{path}: {'; '.join(parts)}; the system's inputs are {names}")
     return out
 
 
 def _read_points(path: Path, names: list[str]) -> tuple[list[str], list[list[float]]]:
-    """Header and rows of a CSV of input points; raises ``ValueError`` naming the file
-    and line for anything it cannot read."""
+    """Header and rows of a CSV of input points; raises :class:`PointsError` naming
+    the file and line for anything it cannot read."""
     with path.open("rb") as fh:
         data = fh.read(MAX_POINTS_BYTES + 1)
     if len(data) > MAX_POINTS_BYTES:
-        raise ValueError(f"{path}: larger than {MAX_POINTS_BYTES} bytes; allowed: at most that")
+        raise PointsError(f"{path}: larger than {MAX_POINTS_BYTES} bytes; allowed: at most that")
     try:
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         line = data[: exc.start].count(b"\n") + 1
-        raise ValueError(f"{path}, line {line}: not UTF-8 text ({exc.reason} at byte "
+        raise PointsError(f"{path}, line {line}: not UTF-8 text ({exc.reason} at byte "
                          f"{exc.start})") from None
     reader = csv.reader(io.StringIO(text, newline=""))
     try:
         table = list(reader)
     except csv.Error as exc:
-        raise ValueError(f"{path}, line {reader.line_num}: {exc}") from None
+        raise PointsError(f"{path}, line {reader.line_num}: {exc}") from None
     if not table:
-        raise ValueError(f"{path}: empty file; expected a header row of input names {names}")
+        raise PointsError(f"{path}: empty file; expected a header row of input names {names}")
     header = _match_columns(path, table[0], names)
     rows = []
     for line_no, row in enumerate(table[1:], start=2):
         if not any(cell.strip() for cell in row):
             continue
         if len(row) != len(header):
-            raise ValueError(f"{path}, line {line_no}: {len(row)} cells, expected {len(header)}")
+            raise PointsError(f"{path}, line {line_no}: {len(row)} cells, expected {len(header)}")
         values = []
         for col, cell in zip(header, row, strict=True):
             text = cell.strip()
             try:
                 values.append(float(text) if text else math.nan)
             except ValueError:
-                raise ValueError(f"{path}, line {line_no}, column {col!r}: {cell[:40]!r} is "
+                raise PointsError(f"{path}, line {line_no}, column {col!r}: {cell[:40]!r} is "
                                  "not a number") from None
         rows.append(values)
     return header, rows

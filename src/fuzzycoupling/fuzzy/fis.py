@@ -561,12 +561,9 @@ class _Reader:
         return sign * whole, hs
 
     # ---------------------------------------------------------------- system
-    def engine(self) -> Engine:
-        secs = self.sections()
-        if "System" not in secs:
-            raise self.error("no [System] section", None)
-        system = secs["System"]
-        # type-2 first: its other content would give less helpful errors
+    def check_version(self, system: _Section) -> None:
+        """Refuse type-2 files first (their other content gives less helpful errors);
+        note an unknown Version."""
         if "Version" in system.entries:
             ve = system.entries["Version"]
             if ve.value.startswith("3"):
@@ -578,6 +575,13 @@ class _Reader:
         if "TypeReductionMethod" in system.entries:
             raise self.error(f"{_TYPE2}; this file has a TypeReductionMethod",
                              system.entries["TypeReductionMethod"].line)
+
+    def engine(self) -> Engine:
+        secs = self.sections()
+        if "System" not in secs:
+            raise self.error("no [System] section", None)
+        system = secs["System"]
+        self.check_version(system)
         for key, e in system.entries.items():
             if key not in _SYSTEM_KEYS:
                 raise self.error(f"unknown key {key!r} in [System]; expected one of "

@@ -320,7 +320,7 @@ class FllReader:
         tsukamoto = False
         for j, (b, var) in enumerate(zip(blocks, list(outputs), strict=True)):
             dtext, dno = b.keys.get("defuzzifier", ("none", b.line))
-            words = dtext.split()
+            words = dtext.split() or ["none"]
             if words[0] not in _D_OF:
                 raise self.error(f"defuzzifier: {words[0]!r} is not supported; allowed: "
                                  f"{sorted(_D_OF)}", dno)
