@@ -135,6 +135,8 @@ def fis_eval(
 ) -> None:
     """Evaluate a fuzzy system at the points of a CSV file (an empty cell is NaN)."""
     try:
+        if matlab and compat not in ("exact", "matlab"):
+            raise ValueError(f"--matlab contradicts --compat {compat}; give one of them")
         mode = "matlab" if matlab else compat
         engine = read_system(fis_file).with_options(compat=mode)
         names = [v.name for v in engine.inputs]
