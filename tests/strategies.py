@@ -196,3 +196,62 @@ def piecewise_linear_mamdani_engines(draw: st.DrawFn) -> Engine:
         aggregation=draw(st.sampled_from(["max", "sum", "probor"])),
         defuzzifier=draw(st.sampled_from(["centroid", "bisector", "mom", "som", "lom"])),
     )
+
+
+# --------------------------------------------------------------------------- hostile inputs
+#: The largest finite float and its neighbours: sums and products of these overflow.
+HUGE = (1.7976931348623157e308, 1e308, 1e300, 1e200, 5e-324, 2.2250738585072014e-308)
+
+
+def huge_finite_floats() -> st.SearchStrategy[float]:
+    """Finite floats weighted towards the overflow edge (±1e300 .. ±1.8e308) and the
+    subnormal end, beside ordinary values."""
+    edge = st.sampled_from(HUGE + tuple(-h for h in HUGE))
+    big = st.floats(min_value=1e250, max_value=1.7976931348623157e308)
+    return st.one_of(edge, big, big.map(lambda v: -v),
+                     st.floats(allow_nan=False, allow_infinity=False))
+
+
+def huge_numbers() -> st.SearchStrategy[float | int]:
+    """:func:`huge_finite_floats` and Python ints too large for a float (``10**400``)."""
+    return st.one_of(huge_finite_floats(),
+                     st.integers(min_value=309, max_value=2000).map(lambda e: 10**e),
+                     st.integers(min_value=309, max_value=2000).map(lambda e: -(10**e)))
+
+
+@st.composite
+def damaged_bytes(draw: st.DrawFn, good: bytes) -> bytes:
+    """``good`` after one or more typical damages: cut short, emptied, bytes flipped,
+    garbage or NUL bytes inserted, a line repeated or dropped, re-encoded as UTF-16,
+    or a huge number written into it."""
+    data = bytearray(good)
+    for _ in range(draw(st.integers(1, 3))):
+        kind = draw(st.sampled_from(["cut", "empty", "flip", "insert", "nul", "line",
+                                     "utf16", "huge"]))
+        n = len(data)
+        if kind == "cut":
+            del data[draw(st.integers(0, n)):]
+        elif kind == "empty":
+            data.clear()
+        elif kind == "flip" and n:
+            i = draw(st.integers(0, n - 1))
+            data[i] ^= draw(st.integers(1, 255))
+        elif kind in ("insert", "nul"):
+            blob = draw(st.binary(min_size=1, max_size=16)) if kind == "insert" else b"\0"
+            i = draw(st.integers(0, n))
+            data[i:i] = blob
+        elif kind == "line":
+            lines = bytes(data).split(b"\n")
+            i = draw(st.integers(0, len(lines) - 1))
+            if draw(st.booleans()):
+                lines.insert(i, lines[i])
+            else:
+                del lines[i]
+            data = bytearray(b"\n".join(lines))
+        elif kind == "utf16":
+            data = bytearray(bytes(data).decode("utf-8", "replace").encode("utf-16"))
+        elif kind == "huge":
+            i = draw(st.integers(0, n))
+            data[i:i] = draw(st.sampled_from([b"1e309", b"1e308", b"5e-324", b"9" * 400,
+                                              b"-1.8e308", b"nan", b"inf"]))
+    return bytes(data)

@@ -2,10 +2,21 @@
 
 from __future__ import annotations
 
+import math
 from typing import ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
+
+
+def step_input(value: object) -> float:
+    """A measurement as the kernels take it: ``float(value)``, except that a number too
+    large for a float (an ``int`` beyond ±1.8e308) becomes NaN, so the kernel latches
+    a fault instead of the caller seeing ``OverflowError``."""
+    try:
+        return float(value)  # type: ignore[arg-type]
+    except OverflowError:
+        return math.nan
 
 
 class KernelCoupling:

@@ -38,8 +38,10 @@ X, Y, fwork, iwork) -> F_i``
 
 Units: positions in the device's unit (rad or m), forces in N·m or N, T in s.
 
-Bad input policy (every kernel): a non-finite input, or a non-finite result,
-latches ``state[fault slot] = 1``; from then on the kernel returns the safe
+Bad input policy (every kernel): a non-finite input, or a non-finite intermediate
+(error, rate, each term, the unclipped command, the new state: an overflow of huge
+finite inputs), latches ``state[fault slot] = 1`` on that same tick, before any
+clip could turn it into a full-scale command; from then on the kernel returns the safe
 command (0.0 force; for admittance position output the last valid position,
 0.0 for velocity output) without touching the rest of the state, until the
 owner resets the state.  No kernel ever returns NaN or inf.
@@ -87,15 +89,30 @@ STATE_SIZE = 12
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
+def _pid_fault(state: np.ndarray) -> float:
+    """Latch the fault and give the safe command (0 force)."""
+    state[S_FAULT] = 1.0
+    state[S_OUT] = 0.0
+    return 0.0
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
 def _pid_tail(params: np.ndarray, state: np.ndarray, e: float, rate: float,
               p: float) -> float:
-    """I and D terms of eq. (3), saturation with integrator clamping, commit."""
+    """I and D terms of eq. (3), saturation with integrator clamping, commit.
+
+    Every intermediate (Δx, Δẋ, P, I, D and the unclipped command) is checked before
+    the clip: a clip would otherwise turn an overflow into a full-scale command.
+    """
     T = params[P_T]
     e_prev = state[S_E_PREV]
     i_prev = state[S_I]
     i_new = i_prev + params[P_KI] * (0.5 * T) * (e + e_prev)
     d = params[P_B] * rate
     u = p + i_new + d
+    if not (math.isfinite(e) and math.isfinite(rate) and math.isfinite(p)
+            and math.isfinite(i_new) and math.isfinite(d) and math.isfinite(u)):
+        return _pid_fault(state)
     lo = params[P_OUT_MIN]
     hi = params[P_OUT_MAX]
     sat = 0.0
@@ -111,10 +128,8 @@ def _pid_tail(params: np.ndarray, state: np.ndarray, e: float, rate: float,
             i_new = min(i_prev, lo - p - d)
             u = p + i_new + d
         out = hi if u > hi else (lo if u < lo else u)
-    if not math.isfinite(out) or not math.isfinite(i_new):
-        state[S_FAULT] = 1.0
-        state[S_OUT] = 0.0
-        return 0.0
+    if not (math.isfinite(out) and math.isfinite(i_new) and math.isfinite(u)):
+        return _pid_fault(state)
     state[S_E_PREV] = e
     state[S_I] = i_new
     state[S_P] = p
@@ -138,11 +153,10 @@ def _error_and_rate(params: np.ndarray, state: np.ndarray, e: float) -> float:
 @nb.njit(cache=True, nogil=True, error_model="numpy")
 def pid_step(params: np.ndarray, state: np.ndarray, x_r: float, x_i: float) -> float:
     """One tick of eq. (3): f_i(nT) from x_r(nT) and x_i(nT); returns the command."""
-    if state[S_FAULT] != 0.0 or not (math.isfinite(x_r) and math.isfinite(x_i)):
-        state[S_FAULT] = 1.0
-        state[S_OUT] = 0.0
-        return 0.0
     e = x_r - x_i
+    if state[S_FAULT] != 0.0 or not (math.isfinite(x_r) and math.isfinite(x_i)
+                                     and math.isfinite(e)):
+        return _pid_fault(state)
     rate = _error_and_rate(params, state, e)
     state[S_DELTA] = 1.0
     state[S_F] = 0.0
@@ -160,14 +174,15 @@ def fuzzy_step(params: np.ndarray, state: np.ndarray, x_r: float, x_i: float,
     lower) x_r < 0; at x_r == 0 the engine is not evaluated, f = 0 and δ = 1
     (δ multiplies x_r = 0, so F_i does not depend on f there).
     """
-    if state[S_FAULT] != 0.0 or not (math.isfinite(x_r) and math.isfinite(x_i)):
-        state[S_FAULT] = 1.0
-        state[S_OUT] = 0.0
-        return 0.0
     e = x_r - x_i
+    if state[S_FAULT] != 0.0 or not (math.isfinite(x_r) and math.isfinite(x_i)
+                                     and math.isfinite(e)):
+        return _pid_fault(state)
     rate = _error_and_rate(params, state, e)
     u_e = e / params[P_ERROR_SCALE]
     u_de = rate / params[P_RATE_SCALE]
+    if not (math.isfinite(u_e) and math.isfinite(u_de)):
+        return _pid_fault(state)
     f = 0.0
     if x_r > 0.0:
         X[0, 0] = u_e
@@ -184,6 +199,8 @@ def fuzzy_step(params: np.ndarray, state: np.ndarray, x_r: float, x_i: float,
         infer_row(X, Y, 0, neg_fspec, neg_ispec, fwork, iwork)
         f = Y[0, 0]
     delta = 1.0 + params[P_WEIGHT_GAIN] * f
+    if not math.isfinite(delta):
+        return _pid_fault(state)
     state[S_DELTA] = delta
     state[S_F] = f
     return _pid_tail(params, state, e, rate, params[P_K] * (delta * x_r - x_i))
@@ -249,7 +266,8 @@ def spring_damper_step(params: np.ndarray, state: np.ndarray, a: float, b: float
     p = params[SD_K] * dx
     d = params[SD_B] * dv
     force = p + d
-    if not math.isfinite(force):
+    if not (math.isfinite(dx) and math.isfinite(dv) and math.isfinite(p)
+            and math.isfinite(d) and math.isfinite(force)):
         return _sd_fault(params, state, False)
     state[SD_DX] = dx
     state[SD_DV] = dv
@@ -282,12 +300,15 @@ def spring_damper_admittance_step(params: np.ndarray, state: np.ndarray, f: floa
     dv = (f - K * dx_prev) / (B + K * T)
     dx = dx_prev + T * dv
     out = a - dv if params[SD_VELOCITY_PORTS] != 0.0 else a - dx
-    if not (math.isfinite(out) and math.isfinite(dx)):
+    p = K * dx
+    d = B * dv
+    if not (math.isfinite(out) and math.isfinite(dx) and math.isfinite(dv)
+            and math.isfinite(p) and math.isfinite(d)):
         return _sd_fault(params, state, True)
     state[SD_DX] = dx
     state[SD_DV] = dv
-    state[SD_P] = K * dx
-    state[SD_D] = B * dv
+    state[SD_P] = p
+    state[SD_D] = d
     state[SD_FORCE] = f
     state[SD_OUT] = out
     state[SD_STARTED] = 1.0
@@ -329,14 +350,12 @@ def passivity_step(params: np.ndarray, state: np.ndarray, f: float, a: float,
         state[PC_OUT] = 0.0
         return 0.0
     T = params[PC_T]
+    x = a - b
     if params[PC_VELOCITY_PORTS] != 0.0:
-        v = a - b
+        v = x
     else:
-        x = a - b
-        if state[PC_STARTED] == 0.0:
-            state[PC_X_PREV] = x
-        v = (x - state[PC_X_PREV]) / T
-        state[PC_X_PREV] = x
+        x_prev = x if state[PC_STARTED] == 0.0 else state[PC_X_PREV]
+        v = (x - x_prev) / T
     energy = state[PC_ENERGY] + T * f * v
     observed = energy
     alpha = 0.0
@@ -348,10 +367,13 @@ def passivity_step(params: np.ndarray, state: np.ndarray, f: float, a: float,
             alpha = params[PC_ALPHA_MAX]
         energy = energy + T * alpha * v2
     out = f + alpha * v
-    if not (math.isfinite(out) and math.isfinite(energy)):
+    if not (math.isfinite(v) and math.isfinite(observed) and math.isfinite(alpha)
+            and math.isfinite(out) and math.isfinite(energy)):
         state[PC_FAULT] = 1.0
         state[PC_OUT] = 0.0
         return 0.0
+    if params[PC_VELOCITY_PORTS] == 0.0:
+        state[PC_X_PREV] = x
     state[PC_ENERGY] = energy
     state[PC_OBSERVED] = observed
     state[PC_ALPHA] = alpha

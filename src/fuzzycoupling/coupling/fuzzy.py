@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzycoupling.coupling import _kernels as k
-from fuzzycoupling.coupling._base import KernelCoupling
+from fuzzycoupling.coupling._base import KernelCoupling, step_input
 from fuzzycoupling.coupling._validate import check_gain, check_positive
 from fuzzycoupling.coupling.pid import FirstSample, _pid_params
 from fuzzycoupling.fuzzy import Engine, paper_engine
@@ -123,7 +123,7 @@ class FuzzyCoupling(KernelCoupling):
     def step(self, x_r: float, x_i: float) -> float:
         """Command F_i(nT) (N·m) from x_r and x_i (rad).  A non-finite input returns 0.0
         and latches :attr:`fault`."""
-        return self._kernel(self._params, self._state, float(x_r), float(x_i),  # type: ignore[no-any-return]
+        return self._kernel(self._params, self._state, step_input(x_r), step_input(x_i),  # type: ignore[no-any-return]
                             *self._args)
 
     @property

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fuzzycoupling.coupling import _kernels as k
-from fuzzycoupling.coupling._base import KernelCoupling
+from fuzzycoupling.coupling._base import KernelCoupling, step_input
 from fuzzycoupling.coupling._validate import check_positive
 from fuzzycoupling.coupling.protocol import Coupling
 
@@ -95,8 +95,8 @@ class PassivityController(KernelCoupling):
 
     def step(self, a: float, b: float) -> float:
         """Corrected force from the wrapped coupling's ``step(a, b)`` (same arguments)."""
-        a = float(a)
-        b = float(b)
+        a = step_input(a)
+        b = step_input(b)
         f = self._coupling.step(a, b)
         return self._kernel(self._params, self._state, f, a, b)  # type: ignore[no-any-return]
 

@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzycoupling.coupling import _kernels as k
-from fuzzycoupling.coupling._base import KernelCoupling
+from fuzzycoupling.coupling._base import KernelCoupling, step_input
 from fuzzycoupling.coupling._validate import (
     check_choice,
     check_gain,
@@ -107,7 +107,7 @@ class PIDCoupling(KernelCoupling):
     def step(self, x_r: float, x_i: float) -> float:
         """Command f_i(nT) (N·m) from the VE displacement x_r and device displacement x_i
         (rad).  A non-finite input returns 0.0 and latches :attr:`fault`."""
-        return self._kernel(self._params, self._state, float(x_r), float(x_i))  # type: ignore[no-any-return]
+        return self._kernel(self._params, self._state, step_input(x_r), step_input(x_i))  # type: ignore[no-any-return]
 
     @property
     def components(self) -> PIDComponents:

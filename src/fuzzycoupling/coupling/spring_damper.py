@@ -8,7 +8,7 @@ from typing import Literal
 import numpy as np
 
 from fuzzycoupling.coupling import _kernels as k
-from fuzzycoupling.coupling._base import KernelCoupling
+from fuzzycoupling.coupling._base import KernelCoupling, step_input
 from fuzzycoupling.coupling._validate import check_choice, check_gain, check_period
 
 __all__ = ["AdamsHannafordCoupling", "SpringDamperComponents", "SpringDamperCoupling"]
@@ -96,7 +96,7 @@ class SpringDamperCoupling(_SpringDamper):
 
     def step(self, a: float, b: float) -> float:
         """Impedance: ``step(x_r, x_i) -> force``; admittance: ``step(f, x_r) -> x_i``."""
-        return self._kernel(self._params, self._state, float(a), float(b))  # type: ignore[no-any-return]
+        return self._kernel(self._params, self._state, step_input(a), step_input(b))  # type: ignore[no-any-return]
 
 
 class AdamsHannafordCoupling(_SpringDamper):
@@ -127,4 +127,4 @@ class AdamsHannafordCoupling(_SpringDamper):
 
     def step(self, a: float, b: float) -> float:
         """Impedance: ``step(v_r, v_i) -> force``; admittance: ``step(f, v_r) -> v_i``."""
-        return self._kernel(self._params, self._state, float(a), float(b))  # type: ignore[no-any-return]
+        return self._kernel(self._params, self._state, step_input(a), step_input(b))  # type: ignore[no-any-return]
