@@ -1,6 +1,7 @@
 """The package's shape: data flows one way, and each package's public names are listed.
 
-Layers (lower never imports higher): fuzzy and models at the bottom; coupling on
+Layers (lower never imports higher): ``files`` (reading and writing files) under
+everything; fuzzy and models at the bottom; coupling on
 fuzzy; sim composes them; analysis, runtime and experiments call the simulator; the
 CLI calls everything.
 """
@@ -17,13 +18,14 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "fuzzycoupling"
 
 #: what each package may import from fuzzycoupling
 ALLOWED = {
-    "fuzzy": set(),
-    "models": set(),
-    "coupling": {"fuzzy"},
-    "sim": {"fuzzy", "models", "coupling"},
-    "analysis": {"fuzzy", "models", "coupling", "sim"},
-    "runtime": {"fuzzy", "models", "coupling", "sim"},
-    "experiments": {"fuzzy", "models", "coupling", "sim", "analysis"},
+    "files": set(),
+    "fuzzy": {"files"},
+    "models": {"files"},
+    "coupling": {"files", "fuzzy"},
+    "sim": {"files", "fuzzy", "models", "coupling"},
+    "analysis": {"files", "fuzzy", "models", "coupling", "sim"},
+    "runtime": {"files", "fuzzy", "models", "coupling", "sim"},
+    "experiments": {"files", "fuzzy", "models", "coupling", "sim", "analysis"},
 }
 PACKAGES = tuple(ALLOWED)
 

@@ -30,6 +30,7 @@ from fuzzycoupling.analysis._evaluate import evaluate_points
 from fuzzycoupling.analysis._execute import Scheduler, execute
 from fuzzycoupling.analysis.criterion import STATUSES, StabilityCriterion
 from fuzzycoupling.analysis.wall import passivity_boundary_stiffness
+from fuzzycoupling.files import atomic_write
 from fuzzycoupling.models import Delays, Device, NoOperator, Sensors, Step
 from fuzzycoupling.sim import CouplingSpec, Scenario, SimSettings
 
@@ -90,7 +91,7 @@ class ZWidthMap:
     def to_csv(self, path: str | Path) -> None:
         """One row per grid point: stiffness, damping, status, stable, growth,
         analytic passive (K below the boundary)."""
-        with Path(path).open("w", newline="", encoding="utf-8") as fh:
+        with atomic_write(path) as fh:
             w = csv.writer(fh, lineterminator="\n")
             w.writerow([self.stiffness_key, self.damping_key, "status", "stable", "growth",
                         "analytic_passive"])

@@ -2,14 +2,21 @@
 
 This module holds the app and the fuzzy-system and simulation commands; each other
 area registers its commands from a sibling module (``runtime``, ``analysis``,
-``experiments``)."""
+``experiments``).
+
+Exit codes of every command: 0 success; 2 bad input or usage (a file that does not
+load, a value out of range, an unknown option), with a one-line ``error:`` message
+naming the file or field; 1 a failure during the run (a simulation that overflows or
+runs out of memory, an output that cannot be written).  ``servo`` adds 3 (a fault
+latched), 4 (device lost) and 128 + signal.
+"""
 
 from __future__ import annotations
 
 import csv
 import math
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, NoReturn
 
 import numpy as np
 import typer
@@ -96,11 +103,18 @@ def fis_eval(
                 writer.writerow([repr(v) for v in row] + [repr(float(v)) for v in y])
     except (OSError, ValueError) as exc:
         typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(code=1) from None
+        raise typer.Exit(code=2) from None
     typer.echo(f"wrote {len(rows)} rows to {out}")
 
 
 # --------------------------------------------------------------------------- simulation
+def _fail(message: str, code: int) -> NoReturn:
+    """Print ``error: message`` to stderr and exit with ``code`` (2: bad input or usage;
+    1: a failure during the run)."""
+    typer.echo(f"error: {message}", err=True)
+    raise typer.Exit(code)
+
+
 scenarios_app = typer.Typer(help="Shipped example scenarios.", no_args_is_help=True)
 app.add_typer(scenarios_app, name="scenarios")
 
@@ -110,25 +124,30 @@ def run(
     scenario: Annotated[str, typer.Argument(help="Scenario TOML file or shipped name.")],
     out: Annotated[Path, typer.Option("--out", help="Directory for trace.csv, metrics.json.")],
 ) -> None:
-    """Simulate a scenario; write DIR/trace.csv and DIR/metrics.json."""
-    import json
-
+    """Simulate a scenario; write DIR/trace.csv and DIR/metrics.json (each atomically;
+    a metric that does not exist, e.g. the settling time of a run that never settles,
+    is ``null``)."""
     from rich.console import Console
     from rich.table import Table
 
+    from fuzzycoupling.files import write_json
     from fuzzycoupling.sim import ScenarioError, compute_metrics, load_scenario, simulate
 
     try:
         sc = load_scenario(scenario)
     except ScenarioError as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2) from None
-    trace = simulate(sc)
-    metrics = compute_metrics(trace)
-    out.mkdir(parents=True, exist_ok=True)
-    trace.to_csv(out / "trace.csv")
-    (out / "metrics.json").write_text(json.dumps(metrics.as_dict(), indent=2) + "\n",
-                                      encoding="utf-8")
+        _fail(str(exc), 2)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        _fail(f"--out {str(out)!r}: cannot create the folder: {exc.strerror or exc}", 2)
+    try:
+        trace = simulate(sc)
+        metrics = compute_metrics(trace)
+        trace.to_csv(out / "trace.csv")
+        write_json(out / "metrics.json", metrics.as_dict())
+    except (ArithmeticError, MemoryError, ValueError, OSError) as exc:
+        _fail(f"run of {sc.name!r} failed: {type(exc).__name__}: {exc}", 1)
     table = Table(title=f"{sc.name}: {sc.coupling.type} coupling, {sc.sim.duration:g} s")
     table.add_column("metric")
     table.add_column("value", justify="right")

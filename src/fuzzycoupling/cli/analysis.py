@@ -3,11 +3,12 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Annotated
 
 import typer
+
+from fuzzycoupling.files import json_text, write_text
 
 __all__ = ["register"]
 
@@ -33,7 +34,7 @@ def stability_wall(
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(2) from None
     if as_json:
-        typer.echo(json.dumps(r.as_dict()))
+        typer.echo(json_text(r.as_dict(), indent=None), nl=False)
         return
     word = "passive" if r.passive else "NOT passive"
     typer.echo(f"{word}: margin b − K·T/2 − |B| = {r.margin:.6g} N·m·s/rad; "
@@ -79,7 +80,7 @@ def stability_twoport(
          "omega_worst": r.omega_worst, "min_re_p11": r.min_re_p11,
          "omega_p11": r.omega_p11, "min_re_p22": r.min_re_p22, "omega_p22": r.omega_p22}
     if as_json:
-        typer.echo(json.dumps(d))
+        typer.echo(json_text(d, indent=None), nl=False)
     else:
         for k, v in d.items():
             typer.echo(f"{k}: {v}")
@@ -108,11 +109,15 @@ def zwidth(
     except (TypeError, ValueError) as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(2) from None
-    z = zwidth_map(base, np.linspace(k_max / n, k_max, n), np.linspace(0.0, b_max, n),
-                   scheduler=scheduler)
-    out.mkdir(parents=True, exist_ok=True)
-    z.to_csv(out / "zwidth.csv")
-    plot_zwidth(z, out / "zwidth.png")
+    try:
+        z = zwidth_map(base, np.linspace(k_max / n, k_max, n), np.linspace(0.0, b_max, n),
+                       scheduler=scheduler)
+        out.mkdir(parents=True, exist_ok=True)
+        z.to_csv(out / "zwidth.csv")
+        plot_zwidth(z, out / "zwidth.png")
+    except (ArithmeticError, MemoryError, OSError) as exc:
+        typer.echo(f"error: z-width map failed: {type(exc).__name__}: {exc}", err=True)
+        raise typer.Exit(1) from None
     typer.echo(f"{int(z.stable.sum())} of {z.stable.size} points renderable; wrote "
                f"{out / 'zwidth.csv'} and {out / 'zwidth.png'}")
 
@@ -157,7 +162,7 @@ def tune(
     tuned = r.scenario.replace(name=f"{sc.name}_tuned",
                                description=f"{sc.description} Tuned for IAE "
                                            f"(fuzzycoupling tune).")
-    path.write_text(scenario_to_toml(tuned), encoding="utf-8")
+    write_text(path, scenario_to_toml(tuned))
     typer.echo(f"wrote {path}")
 
 
@@ -178,6 +183,9 @@ def sweep(
     except (SweepError, ScenarioError) as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(2) from None
+    except (ArithmeticError, MemoryError, OSError) as exc:
+        typer.echo(f"error: sweep failed: {type(exc).__name__}: {exc}", err=True)
+        raise typer.Exit(1) from None
     typer.echo(f"{r.n_points} points in {r.n_chunks} chunks ({r.resumed_chunks} resumed); "
                f"wrote {r.results}" + "".join(f", {m}" for m in r.maps))
 

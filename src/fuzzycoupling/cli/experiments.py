@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import time
 from pathlib import Path
 from typing import Annotated
@@ -78,6 +77,7 @@ def _calibrate(
         scenario_name,
         scenario_toml,
     )
+    from fuzzycoupling.files import write_json, write_text
 
     console = Console()
     t0 = time.perf_counter()
@@ -88,13 +88,11 @@ def _calibrate(
 
         record = calibrate(progress)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "calibration.json").write_text(json.dumps(record, indent=2) + "\n",
-                                          encoding="utf-8")
+    write_json(out / "calibration.json", record)
     cal = Calibration.from_record(record)
     for e in EXPERIMENTS:
         for c in COUPLINGS:
-            (out / f"{scenario_name(e, c)}.toml").write_text(scenario_toml(e, c, cal),
-                                                            encoding="utf-8")
+            write_text(out / f"{scenario_name(e, c)}.toml", scenario_toml(e, c, cal))
     console.print(f"actuator_gain = {cal.actuator_gain:.6g} N·m/unit, coulomb_friction = "
                   f"{cal.coulomb_friction:.6g} N·m, Ki = {cal.Ki:g}, error_scale = "
                   f"{cal.error_scale:.6g} rad, rate_scale = {cal.rate_scale:.6g} rad/s, "

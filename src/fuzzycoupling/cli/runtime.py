@@ -2,7 +2,8 @@
 
 A thin layer: parse options, call the library, print.  Exit codes of ``servo``: 0 the
 run completed without a fault latched at its end (faults cleared by SIGUSR1 are listed
-in the summary's ``fault_resets``); 1 bad input; 3 a fault latched; 4 the device was
+in the summary's ``fault_resets``); 2 bad input or usage; 1 a failure during the run;
+3 a fault latched; 4 the device was
 lost or never answered; 128 + signal number after SIGINT/SIGTERM (E-stop).
 
 Signals of ``servo``: SIGINT/SIGTERM end the run with an E-stop; SIGUSR1 resets a
@@ -11,7 +12,6 @@ latched fault (``kill -USR1 PID``): the torque ramps up from zero again.
 
 from __future__ import annotations
 
-import json
 import signal
 import sys
 import threading
@@ -20,6 +20,8 @@ from types import FrameType
 from typing import Annotated, Any
 
 import typer
+
+from fuzzycoupling.files import write_json
 
 __all__ = ["register"]
 
@@ -163,7 +165,7 @@ def servo(
         dev = open_device(device, cfg.scenario)
     except (ScenarioError, SafetyError, ValueError, OSError) as exc:
         typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(1) from None
+        raise typer.Exit(2) from None
     eff_rate = rate if rate is not None else 1.0 / cfg.scenario.sim.period
     recorder = None
     if record is not None:
@@ -202,7 +204,7 @@ def servo(
     out = json_out if json_out is not None else (
         record.with_suffix(".json") if record is not None else None)
     if out is not None:
-        out.write_text(json.dumps(summary, indent=2, default=str) + "\n", encoding="utf-8")
+        write_json(out, summary, default=str)
     if seen:
         raise typer.Exit(128 + seen[0])
     if result.ended == "device lost":
@@ -276,11 +278,11 @@ def replay(
         trace, filled = recording_to_trace(rec)
     except (OSError, ValueError, ScenarioError) as exc:
         typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(1) from None
+        raise typer.Exit(2) from None
     metrics = compute_metrics(trace)
     png = plot_recording(rec, out if out is not None else recording.with_suffix(".png"))
     metrics_path = recording.with_suffix(".metrics.json")
-    metrics_path.write_text(json.dumps(metrics.as_dict(), indent=2) + "\n", encoding="utf-8")
+    write_json(metrics_path, metrics.as_dict())
     table = Table(title=f"{trace.scenario.name}: replay of {recording.name} "
                         f"({len(rec)} ticks, {filled} filled)")
     table.add_column("metric")

@@ -3,7 +3,6 @@ the figures, Table 2 (JSON and Markdown) and the report."""
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -20,6 +19,7 @@ from fuzzycoupling.experiments.protocol import (
     calibrated_scenario,
     load_calibration,
 )
+from fuzzycoupling.files import write_json, write_text
 from fuzzycoupling.sim import Metrics, Trace, compute_metrics, simulate_batch
 
 __all__ = ["ExperimentRun", "Reproduction", "reproduce", "run_experiment", "targets"]
@@ -164,13 +164,13 @@ def reproduce(out: str | Path, *, duration: float | None = None,
         files.extend(plot_experiment(r, outdir / r.experiment.figure))
     doc = table2(rt, cal)
     p = outdir / "table2.json"
-    p.write_text(json.dumps(doc, indent=2, allow_nan=False) + "\n", encoding="utf-8")
+    write_json(p, doc)
     files.append(p)
     p = outdir / "table2.md"
-    p.write_text(table2_markdown(rt, doc), encoding="utf-8")
+    write_text(p, table2_markdown(rt, doc))
     files.append(p)
     p = outdir / "report.md"
-    p.write_text(report_markdown(rt, doc, cal, duration=duration), encoding="utf-8")
+    write_text(p, report_markdown(rt, doc, cal, duration=duration))
     files.append(p)
     say("done", 1.0)
     return Reproduction(rt, cal, doc, tuple(files))

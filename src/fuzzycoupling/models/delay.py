@@ -9,6 +9,7 @@ rounded.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,7 +25,12 @@ def delay_samples(name: str, delay: float, period: float) -> int:
     """``delay`` (s) as a whole number of samples of ``period`` (s), or ValueError."""
     d = check_real(name, delay, nonnegative=True)
     p = check_real("period", period, positive=True)
-    n = round(d / p)
+    ratio = d / p
+    if not math.isfinite(ratio):
+        raise ValueError(f"{name} = {delay!r}: is more sampling periods of {period!r} s "
+                         "than a float can count; use a longer period or a shorter "
+                         f"{name}")
+    n = round(ratio)
     if abs(d / p - n) > 1e-9 * max(1.0, abs(d / p)):
         lo = int(d // p)
         raise ValueError(f"{name} = {delay!r}: must be a whole number of sampling periods "

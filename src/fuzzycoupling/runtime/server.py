@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import heapq
 import ipaddress
-import json
 import math
 import os
 import random
@@ -40,6 +39,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+from fuzzycoupling.files import write_json
 from fuzzycoupling.runtime.packet import (
     FLAG_ESTOP,
     KIND_COMMAND,
@@ -509,5 +509,4 @@ class DeviceServer:
 
     def write_stats(self, path: str | Path) -> None:
         """The counters as JSON."""
-        Path(path).write_text(json.dumps(self.stats.as_dict(), indent=2) + "\n",
-                              encoding="utf-8")
+        write_json(path, self.stats.as_dict())

@@ -19,7 +19,9 @@ Schema (every section and key optional; defaults are the paper's test bed)::
     [delay]       feedback, computation (s; whole numbers of periods, else refused)
 
 A bad file raises :class:`ScenarioError` naming the section and key, the value,
-and what is allowed.
+and what is allowed; so does a file that is not UTF-8 TOML (with its line), one
+larger than the input-file cap (:mod:`fuzzycoupling.files`), and a run that would
+exceed the memory budget or overflow (:mod:`fuzzycoupling.sim.budget`).
 """
 
 from __future__ import annotations
@@ -32,6 +34,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from fuzzycoupling.files import read_text
 from fuzzycoupling.models import (
     DelayedWall,
     Delays,
@@ -92,7 +95,9 @@ class SimSettings:
         object.__setattr__(self, "duration",
                            check_real("duration", self.duration, positive=True))
         check_int("seed", self.seed, nonnegative=True)
-        delay_samples("duration", self.duration, self.period)
+        if delay_samples("duration", self.duration, self.period) < 1:
+            raise ValueError(f"duration = {self.duration!r}: a run needs at least one "
+                             f"step (duration >= period = {self.period!r} s)")
 
     @property
     def n_steps(self) -> int:
@@ -159,6 +164,7 @@ class Scenario:
         self.delay.samples(T)
         if isinstance(self.environment, DelayedWall):
             delay_samples("environment.delay", self.environment.delay, T)
+        _refuse_unrunnable(self)
 
     def replace(self, **changes: Any) -> Scenario:
         """A copy with whole sections replaced, e.g. ``s.replace(coupling=...)``."""
@@ -175,6 +181,16 @@ class Scenario:
         for sec, vals in sections.items():
             out[sec] = dataclasses.replace(getattr(self, sec), **vals)
         return dataclasses.replace(self, **out)
+
+
+def _refuse_unrunnable(s: Scenario) -> None:
+    """ScenarioError if ``s`` would exceed the memory budget or overflow
+    (:mod:`fuzzycoupling.sim.budget`)."""
+    from fuzzycoupling.sim.budget import check_run
+
+    why = check_run(s)
+    if why is not None:
+        raise ScenarioError(why)
 
 
 # --------------------------------------------------------------------------- parsing
@@ -253,6 +269,8 @@ def parse_scenario(data: Mapping[str, Any], *, name: str = "scenario") -> Scenar
         return Scenario(name=nm, description=data.get("description", ""), sim=sim,
                         device=device, sensors=sensors, operator=operator,
                         environment=environment, coupling=coupling, delay=delay)
+    except ScenarioError:
+        raise
     except ValueError as exc:
         section = "environment" if "environment." in str(exc) else (
             "sim" if str(exc).startswith("duration") else "delay")
@@ -284,9 +302,7 @@ def load_scenario(source: str | Path) -> Scenario:
     """Load a scenario from a TOML file path or a shipped scenario's name."""
     path = Path(source)
     if path.suffix == ".toml" or path.exists():
-        if not path.is_file():
-            raise ScenarioError(f"scenario file {str(path)!r} not found")
-        text = path.read_text(encoding="utf-8")
+        text = read_text(path, ScenarioError, what="scenario file")
         default_name = path.stem
     else:
         text = scenario_text(str(source))
@@ -295,4 +311,7 @@ def load_scenario(source: str | Path) -> Scenario:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{source}: not valid TOML: {exc}") from None
+    except RecursionError:
+        raise ScenarioError(f"{source}: not valid TOML: arrays or tables nested too "
+                            "deeply") from None
     return parse_scenario(data, name=default_name)

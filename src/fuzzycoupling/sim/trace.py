@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzycoupling.files import atomic_write
 from fuzzycoupling.sim.scenario import Scenario
 
 __all__ = ["Trace"]
@@ -85,10 +86,11 @@ class Trace:
                 "derivative": self.derivative, "set_point_weight": self.set_point_weight}
 
     def to_csv(self, path: str | Path) -> None:
-        """Write every signal as a CSV column with a header row (full precision)."""
+        """Write every signal as a CSV column with a header row (full precision),
+        atomically: a killed run leaves no partial file."""
         names = self.signal_names()
         cols = np.column_stack([getattr(self, n) for n in names])
-        with Path(path).open("w", newline="", encoding="utf-8") as fh:
+        with atomic_write(path) as fh:
             w = csv.writer(fh)
             w.writerow(names)
             for row in cols:

@@ -1,0 +1,162 @@
+"""Reading input files within a size cap, and writing output files atomically.
+
+The bottom layer every package may use (it imports nothing of fuzzycoupling):
+
+* :func:`read_text` reads a file's bytes up to a size cap and decodes them as UTF-8;
+  every failure (missing file, too large, not UTF-8) becomes the caller's own error
+  type, naming the file (and the line, for a decoding error).
+* :func:`atomic_write` / :func:`write_text` / :func:`write_json` write to a temporary
+  name in the same folder, ``fsync`` it and rename it over the target: a killed run
+  leaves the old file or none, never a partial one.
+* :func:`json_text` is strict JSON: NaN and ±inf are written as ``null`` (checked
+  with ``allow_nan=False``), since bare ``NaN`` is not JSON.
+
+Size cap of an input file: :data:`MAX_INPUT_BYTES` (64 MiB) unless the environment
+variable ``FUZZYCOUPLING_MAX_INPUT_BYTES`` gives another number of bytes.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import math
+import os
+import tempfile
+from collections.abc import Iterator, Mapping
+from pathlib import Path
+from typing import IO, Any
+
+__all__ = ["MAX_INPUT_BYTES", "atomic_write", "decode_utf8", "finite_or_none", "fsync_path",
+           "json_text", "max_input_bytes", "read_text", "write_json", "write_text"]
+
+#: Default cap on the size of an input file (scenario, sweep, recording), in bytes.
+MAX_INPUT_BYTES = 64 * 1024 * 1024
+_CAP_ENV = "FUZZYCOUPLING_MAX_INPUT_BYTES"
+
+
+def max_input_bytes() -> int:
+    """The input-file size cap: ``$FUZZYCOUPLING_MAX_INPUT_BYTES`` or
+    :data:`MAX_INPUT_BYTES`; a bad value of the variable raises ``ValueError``."""
+    text = os.environ.get(_CAP_ENV)
+    if text is None:
+        return MAX_INPUT_BYTES
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise ValueError(f"{_CAP_ENV} = {text!r}: must be a whole number of bytes >= 1")
+    return value
+
+
+def read_text(path: str | Path, error: type[Exception], *, what: str = "file",
+              max_bytes: int | None = None) -> str:
+    """The UTF-8 text of ``path`` (a leading BOM removed), at most ``max_bytes`` long.
+
+    Parameters
+    ----------
+    path
+        File to read.
+    error
+        Exception type to raise (the caller's, e.g. ``ScenarioError``), with a message
+        naming the file and what went wrong.
+    what
+        What the file is, for messages ("scenario file").
+    max_bytes
+        Size cap (bytes); default :func:`max_input_bytes`.
+    """
+    cap = max_input_bytes() if max_bytes is None else max_bytes
+    p = Path(path)
+    try:
+        with p.open("rb") as fh:
+            data = fh.read(cap + 1)
+    except FileNotFoundError:
+        raise error(f"{what} {str(p)!r} not found") from None
+    except OSError as exc:
+        raise error(f"{what} {str(p)!r}: cannot read: {exc.strerror or exc}") from None
+    if len(data) > cap:
+        raise error(f"{what} {str(p)!r} is larger than the {cap}-byte limit for input "
+                    f"files (set {_CAP_ENV} to raise it)")
+    return decode_utf8(data, str(p), error, what=what)
+
+
+def decode_utf8(data: bytes, name: str, error: type[Exception], *,
+                what: str = "file") -> str:
+    """``data`` as UTF-8 text (BOM removed), or ``error`` naming the line of the first
+    byte that is not UTF-8."""
+    if data[:2] in (b"\xff\xfe", b"\xfe\xff"):
+        raise error(f"{what} {name!r}, line 1: UTF-16 text; save it as UTF-8")
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        raise error(f"{what} {name!r}, line {line}: not UTF-8 text (byte "
+                    f"0x{data[exc.start]:02x} at offset {exc.start}); save it as "
+                    "UTF-8") from None
+
+
+def fsync_path(path: str | Path) -> None:
+    """``fsync`` a file or folder (a folder: so a rename in it is durable); a platform
+    that cannot open folders is skipped."""
+    flags = os.O_RDONLY
+    if Path(path).is_dir():
+        flags |= getattr(os, "O_DIRECTORY", 0)
+    try:
+        fd = os.open(path, flags)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+@contextlib.contextmanager
+def atomic_write(path: str | Path, *, newline: str | None = "") -> Iterator[IO[str]]:
+    """A UTF-8 text file to write; on a clean exit it is flushed, ``fsync``-ed and
+    renamed to ``path`` (then the folder is ``fsync``-ed); on an error it is removed
+    and ``path`` is untouched."""
+    target = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline=newline) as fh:
+            yield fh
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, target)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+    fsync_path(target.parent)
+
+
+def write_text(path: str | Path, text: str) -> None:
+    """Write ``text`` to ``path`` atomically (:func:`atomic_write`)."""
+    with atomic_write(path) as fh:
+        fh.write(text)
+
+
+def finite_or_none(obj: Any) -> Any:
+    """``obj`` with every NaN or ±inf float (also inside dicts, lists, tuples) replaced
+    by None."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, Mapping):
+        return {k: finite_or_none(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [finite_or_none(v) for v in obj]
+    return obj
+
+
+def json_text(obj: Any, *, indent: int | None = 2, default: Any = None) -> str:
+    """Strict JSON text of ``obj`` and a newline: NaN and ±inf become ``null``."""
+    return json.dumps(finite_or_none(obj), indent=indent, allow_nan=False,
+                      default=default) + "\n"
+
+
+def write_json(path: str | Path, obj: Any, *, default: Any = None) -> None:
+    """Write :func:`json_text` of ``obj`` to ``path`` atomically."""
+    write_text(path, json_text(obj, default=default))

@@ -1,0 +1,138 @@
+"""What a run may cost, checked when a scenario is built (so at load time).
+
+Memory budget
+    A run holds its trace (19 float64 signals × (n + 1) samples), one more copy of it
+    while the metrics or ``trace.csv`` are computed, and three delay rings of the
+    longest delay in samples.  :func:`run_bytes` is that total; a scenario whose
+    run would exceed :func:`memory_budget` is refused, with the size.  The budget is
+    a quarter of the machine's physical memory (4 GiB where that cannot be read),
+    or ``$FUZZYCOUPLING_MEMORY_BUDGET`` bytes when that variable is set.
+
+Arithmetic
+    A run has at least one step; the steps and delays in samples are finite
+    numbers; the device's plant (joint inertia with the reflected rotor
+    ``gear_ratio² · rotor_inertia`` and the operator's ``mass · radius²``, damping,
+    stiffness, and the rates ``b/M``, ``k/M``, ``1/M``) is finite; and the error
+    integrals of a response up to twice the reference stay finite:
+    ``(2·|x|)² · duration`` and ``2·|x| · duration²`` below :data:`INTEGRAL_LIMIT`
+    for the step amplitude or wall position ``x`` (rad).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from fuzzycoupling.sim.scenario import Scenario
+
+__all__ = ["INTEGRAL_LIMIT", "TRACE_SIGNALS", "check_run", "memory_budget", "run_bytes"]
+
+#: Signals of a full trace (:meth:`fuzzycoupling.sim.Trace.signal_names`).
+TRACE_SIGNALS = 19
+#: Largest error integral bound accepted (far below the float64 overflow at 1.8e308).
+INTEGRAL_LIMIT = 1e300
+_BUDGET_ENV = "FUZZYCOUPLING_MEMORY_BUDGET"
+_FALLBACK = 4 * 1024**3
+
+
+def memory_budget() -> int:
+    """Bytes one run may use: ``$FUZZYCOUPLING_MEMORY_BUDGET`` or a quarter of the
+    physical memory; a bad value of the variable raises ``ValueError``."""
+    text = os.environ.get(_BUDGET_ENV)
+    if text is not None:
+        try:
+            value = float(text)
+        except ValueError:
+            value = math.nan
+        if not (math.isfinite(value) and value >= 1.0):
+            raise ValueError(f"{_BUDGET_ENV} = {text!r}: must be a number of bytes >= 1")
+        return int(value)
+    try:
+        return int(os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")) // 4
+    except (AttributeError, OSError, ValueError):
+        return _FALLBACK
+
+
+def _gib(n: float) -> str:
+    return f"{n / 1024**3:.3g} GiB"
+
+
+def run_bytes(n_steps: int, ring_samples: int, *, signals: int = TRACE_SIGNALS) -> int:
+    """Bytes of one run of ``n_steps`` steps with delay rings of ``ring_samples``:
+    the trace twice (it and one working copy) plus three rings, float64."""
+    return 8 * (2 * signals * (n_steps + 1) + 3 * max(1, ring_samples))
+
+
+def _check_size(s: Scenario) -> str | None:
+    from fuzzycoupling.models import DelayedWall
+
+    T = s.sim.period
+    n = s.sim.n_steps
+    fb, comp = s.delay.samples(T)
+    rings = {"delay.feedback": fb, "delay.computation": comp}
+    if isinstance(s.environment, DelayedWall):
+        rings["environment.delay"] = round(s.environment.delay / T)
+    ring_key = max(rings, key=lambda k: rings[k])
+    need = run_bytes(n, rings[ring_key])
+    budget = memory_budget()
+    if need <= budget:
+        return None
+    trace = run_bytes(n, 1)
+    if trace > budget:
+        return (f"[sim] duration = {s.sim.duration!r} s at period = {T!r} s is {n} steps: "
+                f"the run needs {_gib(need)}, more than the memory budget of "
+                f"{_gib(budget)} (set {_BUDGET_ENV} in bytes to change it)")
+    section, _, key = ring_key.partition(".")
+    value = getattr(getattr(s, section), key)
+    return (f"[{section}] {key} = {value!r} s is {rings[ring_key]} samples: its delay "
+            f"rings and the trace need {_gib(need)}, more than the memory budget of "
+            f"{_gib(budget)} (set {_BUDGET_ENV} in bytes to change it)")
+
+
+def _check_plant(s: Scenario) -> str | None:
+    d = s.device
+    op = s.operator
+    reflected = d.gear_ratio**2 * d.rotor_inertia if d.gear_ratio < 1e154 else math.inf
+    if not math.isfinite(reflected):
+        return (f"[device] gear_ratio = {d.gear_ratio!r}: the reflected rotor inertia "
+                f"gear_ratio² · rotor_inertia overflows; need a finite product")
+    extra = op.mass * op.radius * op.radius
+    if not math.isfinite(extra):
+        return (f"[operator] mass = {op.mass!r}, radius = {op.radius!r}: mass · radius² "
+                "overflows; need a finite inertia")
+    r2 = op.radius * op.radius
+    plant = d.plant(extra_inertia=extra, extra_damping=op.damping * r2,
+                    stiffness=op.stiffness * r2)
+    M = plant.inertia
+    rates = (M, plant.damping, plant.stiffness, 1.0 / M, plant.damping / M,
+             plant.stiffness / M, plant.damping / M * s.sim.period)
+    if not all(math.isfinite(v) for v in rates):
+        return (f"[device] the plant M = {M!r} kg·m², b = {plant.damping!r} N·m·s/rad, "
+                f"k = {plant.stiffness!r} N·m/rad (device plus operator) overflows: "
+                "b/M, k/M and 1/M must be finite")
+    return None
+
+
+def _check_integrals(s: Scenario) -> str | None:
+    env = s.environment
+    dur = s.sim.duration
+    for key in ("amplitude", "position"):
+        x = getattr(env, key, None)
+        if x is None:
+            continue
+        span = 2.0 * abs(x)
+        ise = span * span * dur if span < 1e154 else math.inf
+        itae = span * dur * dur
+        if not (ise < INTEGRAL_LIMIT and itae < INTEGRAL_LIMIT):
+            return (f"[environment] {key} = {x!r} rad: the error integrals of a "
+                    f"{dur!r} s run would overflow; need (2·|{key}|)²·duration and "
+                    f"2·|{key}|·duration² below {INTEGRAL_LIMIT:g}")
+    return None
+
+
+def check_run(s: Scenario) -> str | None:
+    """Why ``s`` cannot be run (a message naming the section, key, value and what is
+    allowed), or None; see the module docstring."""
+    return _check_plant(s) or _check_integrals(s) or _check_size(s)
