@@ -10,7 +10,12 @@ __all__ = ["check_choice", "check_gain", "check_limits", "check_period", "check_
 def _number(owner: str, name: str, value: object) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise TypeError(f"{owner}.{name} must be a real number, got {value!r}")
-    return float(value)
+    try:
+        return float(value)
+    except OverflowError:  # an int beyond ±1.8e308
+        digits = int(value.bit_length() * 0.30103) + 1  # type: ignore[union-attr]
+        raise ValueError(f"{owner}.{name} must be a finite number (a float holds up to "
+                         f"±1.8e308), got an integer of {digits} digits") from None
 
 
 def check_gain(owner: str, name: str, value: object) -> float:

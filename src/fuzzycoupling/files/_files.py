@@ -8,6 +8,7 @@ The bottom layer every package may use (it imports nothing of fuzzycoupling):
 * :func:`atomic_write` / :func:`write_text` / :func:`write_json` write to a temporary
   name in the same folder, ``fsync`` it and rename it over the target: a killed run
   leaves the old file or none, never a partial one.
+* :func:`read_toml` / :func:`parse_toml` turn every TOML failure into that error too.
 * :func:`json_text` is strict JSON: NaN and ±inf are written as ``null`` (checked
   with ``allow_nan=False``), since bare ``NaN`` is not JSON.
 
@@ -22,12 +23,14 @@ import json
 import math
 import os
 import tempfile
+import tomllib
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import IO, Any
 
 __all__ = ["MAX_INPUT_BYTES", "atomic_write", "decode_utf8", "finite_or_none", "fsync_path",
-           "json_text", "max_input_bytes", "read_text", "write_json", "write_text"]
+           "json_text", "max_input_bytes", "parse_toml", "read_text", "read_toml",
+           "write_json", "write_text"]
 
 #: Default cap on the size of an input file (scenario, sweep, recording), in bytes.
 MAX_INPUT_BYTES = 64 * 1024 * 1024
@@ -93,6 +96,26 @@ def decode_utf8(data: bytes, name: str, error: type[Exception], *,
         raise error(f"{what} {name!r}, line {line}: not UTF-8 text (byte "
                     f"0x{data[exc.start]:02x} at offset {exc.start}); save it as "
                     "UTF-8") from None
+
+
+def parse_toml(text: str, name: str, error: type[Exception]) -> dict[str, Any]:
+    """``tomllib.loads(text)``; every failure (bad syntax with its line and column, an
+    integer of more than 4300 digits, nesting too deep) becomes ``error`` naming
+    ``name``."""
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise error(f"{name}: not valid TOML: {exc}") from None
+    except ValueError as exc:  # int() of a > 4300-digit integer
+        raise error(f"{name}: not valid TOML: {exc}") from None
+    except RecursionError:
+        raise error(f"{name}: not valid TOML: arrays or tables nested too deeply") from None
+
+
+def read_toml(path: str | Path, error: type[Exception], *,
+              what: str = "file") -> dict[str, Any]:
+    """:func:`read_text` then :func:`parse_toml`, failures as ``error``."""
+    return parse_toml(read_text(path, error, what=what), f"{what} {str(path)!r}", error)
 
 
 def fsync_path(path: str | Path) -> None:

@@ -14,7 +14,12 @@ def check_real(name: str, value: object, *, positive: bool = False,
     """``value`` as a finite float, or a ValueError/TypeError naming ``name``."""
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise TypeError(f"{name} = {value!r}: must be a number")
-    v = float(value)
+    try:
+        v = float(value)
+    except OverflowError:  # an int beyond ±1.8e308
+        digits = int(value.bit_length() * 0.30103) + 1  # type: ignore[union-attr]
+        raise ValueError(f"{name} = an integer of {digits} digits: must be finite (a "
+                         "float holds up to ±1.8e308)") from None
     if not math.isfinite(v):
         raise ValueError(f"{name} = {value!r}: must be finite")
     if positive and not v > 0.0:

@@ -126,13 +126,13 @@ def _check_integrals(s: Scenario) -> str | None:
         ise = span * span * dur if span < 1e154 else math.inf
         itae = span * dur * dur
         if not (ise < INTEGRAL_LIMIT and itae < INTEGRAL_LIMIT):
-            return (f"[environment] {key} = {x!r} rad: the error integrals of a "
-                    f"{dur!r} s run would overflow; need (2·|{key}|)²·duration and "
-                    f"2·|{key}|·duration² below {INTEGRAL_LIMIT:g}")
+            return (f"[environment] {key} = {x!r} rad with [sim] duration = {dur!r} s: "
+                    f"the error integrals would overflow; need (2·|{key}|)²·duration "
+                    f"and 2·|{key}|·duration² below {INTEGRAL_LIMIT:g}")
     return None
 
 
 def check_run(s: Scenario) -> str | None:
     """Why ``s`` cannot be run (a message naming the section, key, value and what is
     allowed), or None; see the module docstring."""
-    return _check_plant(s) or _check_integrals(s) or _check_size(s)
+    return _check_plant(s) or _check_size(s) or _check_integrals(s)

@@ -27,14 +27,13 @@ exceed the memory budget or overflow (:mod:`fuzzycoupling.sim.budget`).
 from __future__ import annotations
 
 import dataclasses
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from fuzzycoupling.files import read_text
+from fuzzycoupling.files import parse_toml, read_text
 from fuzzycoupling.models import (
     DelayedWall,
     Delays,
@@ -307,11 +306,5 @@ def load_scenario(source: str | Path) -> Scenario:
     else:
         text = scenario_text(str(source))
         default_name = str(source)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{source}: not valid TOML: {exc}") from None
-    except RecursionError:
-        raise ScenarioError(f"{source}: not valid TOML: arrays or tables nested too "
-                            "deeply") from None
+    data = parse_toml(text, str(source), ScenarioError)
     return parse_scenario(data, name=default_name)
