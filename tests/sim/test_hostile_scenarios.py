@@ -14,7 +14,6 @@ from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings
-from strategies import damaged_bytes, huge_numbers
 from typer.testing import CliRunner
 
 from fuzzycoupling.cli import app
@@ -28,6 +27,7 @@ from fuzzycoupling.sim import (
     scenario_text,
 )
 from fuzzycoupling.sim.budget import TRACE_SIGNALS, memory_budget, run_bytes
+from strategies import damaged_bytes, huge_numbers
 
 runner = CliRunner()
 

@@ -17,6 +17,7 @@ from fuzzycoupling.analysis.dead_zone import (
 )
 from fuzzycoupling.analysis.energy import PortEnergy, port_energy
 from fuzzycoupling.analysis.sweep import (
+    MAX_POINTS,
     AnalyticBoundary,
     SweepError,
     SweepResult,
@@ -50,6 +51,7 @@ from fuzzycoupling.analysis.wall import (
 from fuzzycoupling.analysis.zwidth import ZWidthMap, plot_zwidth, zwidth_map, zwidth_scenario
 
 __all__ = [
+    "MAX_POINTS",
     "STATUSES",
     "AnalyticBoundary",
     "DeadZoneDesign",

@@ -14,10 +14,23 @@ Sweep file (TOML)::
     "coupling.B" = { low = 0.01, high = 1.0, log = true }  # monte_carlo: log-uniform
     [criterion]                       # optional StabilityCriterion thresholds
 
-``run_sweep`` writes ``OUT/chunks/chunk_NNNNN.csv`` atomically as each chunk finishes,
-so an interrupted sweep restarted on the same ``OUT`` redoes only unfinished chunks;
-then ``OUT/results.csv`` (one tidy row per point, values written with ``repr`` so they
-read back exactly) and maps ``OUT/map_<x>__<y>.png`` of the first two parameters.
+``run_sweep`` writes ``OUT/sweep.json`` (the manifest: the sweep's fingerprint, keys,
+points, chunk size and columns) and ``OUT/chunks/chunk_NNNNN.csv`` as each chunk
+finishes, each written to a temporary name, ``fsync``-ed and renamed.  A chunk file
+ends in a footer line ``# chunk N of sweep F: R rows, sha256 H`` (its number, the
+sweep's fingerprint, its row count and the SHA-256 of the bytes before the footer).
+An interrupted sweep restarted on the same ``OUT`` reuses only the chunks that
+validate against the manifest (footer, checksum, columns, row count, indices, every
+value parses) and recomputes the others (missing, emptied, cut short, half-written,
+edited).  Then ``OUT/results.csv`` (one tidy row per point, values written with
+``repr`` so they read back exactly) and maps ``OUT/map_<x>__<y>.png`` of the first two
+parameters.
+
+Budget, checked when the file is read, before anything is allocated: at most
+:data:`MAX_POINTS` points (the product of the grid's axis lengths, or ``samples``),
+and a chunk's batch (``chunk_size`` full traces of the scenario) within the memory
+budget of :mod:`fuzzycoupling.sim.budget`.  Every value must be finite, and each
+grid value (each Monte Carlo bound) must make a valid scenario on its own.
 
 Analytic overlay (:func:`analytic_boundary`): when the two mapped keys are
 ``coupling.K`` and ``coupling.B``, the map carries Colgate & Schenkel's passivity
@@ -34,11 +47,11 @@ from __future__ import annotations
 
 import csv
 import hashlib
+import io
 import itertools
 import json
 import math
-import os
-import tomllib
+import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -48,13 +61,16 @@ import numpy as np
 
 from fuzzycoupling.analysis._evaluate import METRIC_COLUMNS, Row, evaluate_points
 from fuzzycoupling.analysis._execute import Scheduler, execute
-from fuzzycoupling.analysis.criterion import StabilityCriterion
-from fuzzycoupling.sim import Scenario, load_scenario
+from fuzzycoupling.analysis.criterion import STATUSES, StabilityCriterion
+from fuzzycoupling.files import atomic_write, read_text, read_toml, write_json
+from fuzzycoupling.sim import Scenario, load_scenario, memory_budget, run_bytes
 
 __all__ = ["AnalyticBoundary", "SweepError", "SweepResult", "SweepSpec", "analytic_boundary",
            "load_sweep", "parse_sweep", "plot_sweep_map", "read_results", "run_sweep"]
 
 METHODS = ("grid", "monte_carlo")
+#: Largest number of points a sweep may have (grid product or Monte Carlo samples).
+MAX_POINTS = 1_000_000
 
 
 class SweepError(ValueError):
@@ -89,44 +105,137 @@ class SweepSpec:
         return hashlib.sha256(text.encode()).hexdigest()
 
 
+def _number(key: str, name: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise SweepError(f"[parameters] {key!r}: {name} = {value!r} must be a number")
+    try:
+        v = float(value)
+    except OverflowError:
+        v = math.inf
+    if not math.isfinite(v):
+        raise SweepError(f"[parameters] {key!r}: {name} = {value!r} must be finite")
+    return v
+
+
+def _axis_length(key: str, spec: Any, max_points: int) -> int:
+    """The number of values of a grid axis, checked before any is made."""
+    if isinstance(spec, list) and spec:
+        return len(spec)
+    if isinstance(spec, Mapping) and "num" in spec:
+        num = spec["num"]
+        if isinstance(num, bool) or not isinstance(num, int) or num < 1:
+            raise SweepError(f"[parameters] {key!r}: num = {num!r} must be an integer >= 1")
+        if num > max_points:
+            raise SweepError(f"[parameters] {key!r}: num = {num} is more than the "
+                             f"{max_points} points a sweep may have")
+        return num
+    return 1  # _grid_values gives the error
+
+
 def _grid_values(key: str, spec: Any) -> list[float]:
-    if isinstance(spec, list) and spec and all(
-            isinstance(v, int | float) and not isinstance(v, bool) for v in spec):
-        return [float(v) for v in spec]
+    if isinstance(spec, list) and spec:
+        return [_number(key, f"value {i}", v) for i, v in enumerate(spec)]
     if isinstance(spec, Mapping) and set(spec) <= {"start", "stop", "num", "log"} and \
             {"start", "stop", "num"} <= set(spec):
         num = spec["num"]
-        if not isinstance(num, int) or num < 1:
-            raise SweepError(f"[parameters] {key!r}: num = {num!r} must be an integer >= 1")
-        start, stop = float(spec["start"]), float(spec["stop"])
+        start = _number(key, "start", spec["start"])
+        stop = _number(key, "stop", spec["stop"])
+        if not math.isfinite(stop - start):
+            raise SweepError(f"[parameters] {key!r}: start = {start!r}, stop = {stop!r}: "
+                             "the spacing overflows; need a finite stop - start")
         if spec.get("log", False):
             if start <= 0 or stop <= 0:
                 raise SweepError(f"[parameters] {key!r}: log spacing needs start, stop > 0")
-            return [float(v) for v in np.geomspace(start, stop, num)]
-        return [float(v) for v in np.linspace(start, stop, num)]
+            values = np.geomspace(start, stop, num)
+        else:
+            values = np.linspace(start, stop, num)
+        if not np.isfinite(values).all():
+            raise SweepError(f"[parameters] {key!r}: start = {start!r}, stop = {stop!r}, "
+                             f"num = {num!r}: the values are not all finite")
+        return [float(v) for v in values]
     raise SweepError(f"[parameters] {key!r} = {spec!r}: a grid parameter is a list of "
                      "numbers or {start, stop, num[, log]}")
 
 
-def _mc_values(key: str, spec: Any, rng: np.random.Generator, n: int) -> np.ndarray:
+def _mc_bounds(key: str, spec: Any) -> tuple[float, float, bool]:
     if not (isinstance(spec, Mapping) and {"low", "high"} <= set(spec) <= {"low", "high",
                                                                             "log"}):
         raise SweepError(f"[parameters] {key!r} = {spec!r}: a monte_carlo parameter is "
                          "{low, high[, log]}")
-    lo, hi = float(spec["low"]), float(spec["high"])
+    lo, hi = _number(key, "low", spec["low"]), _number(key, "high", spec["high"])
     if not lo <= hi:
         raise SweepError(f"[parameters] {key!r}: need low <= high, got {lo}, {hi}")
+    log = bool(spec.get("log", False))
+    if log and lo <= 0:
+        raise SweepError(f"[parameters] {key!r}: log sampling needs low > 0")
+    if not math.isfinite(hi - lo):
+        raise SweepError(f"[parameters] {key!r}: low = {lo!r}, high = {hi!r}: high - low "
+                         "overflows; need a finite range")
+    return lo, hi, log
+
+
+def _mc_values(key: str, spec: Any, rng: np.random.Generator, n: int) -> np.ndarray:
+    lo, hi, log = _mc_bounds(key, spec)
     u = rng.random(n)
-    if spec.get("log", False):
-        if lo <= 0:
-            raise SweepError(f"[parameters] {key!r}: log sampling needs low > 0")
+    if log:
         out: np.ndarray = np.exp(np.log(lo) + u * (np.log(hi) - np.log(lo)))
         return out
     return lo + u * (hi - lo)
 
 
-def parse_sweep(data: Mapping[str, Any], *, base_dir: Path | None = None) -> SweepSpec:
-    """Validate a sweep table (as ``tomllib`` returns it)."""
+def _check_budget(scenario: Scenario, n_points: int, chunk: int, max_points: int) -> None:
+    """Refuse a sweep above :data:`MAX_POINTS` or whose chunk batch exceeds the
+    memory budget, before any point is made."""
+    if n_points > max_points:
+        raise SweepError(f"the sweep has {n_points} points, more than the {max_points} a "
+                         "sweep may have; split it into several sweep files")
+    n_batch = min(chunk, n_points)
+    need = n_batch * run_bytes(scenario.sim.n_steps, 1)
+    budget = memory_budget()
+    if need > budget:
+        raise SweepError(f"chunk_size = {chunk}: a batch of {n_batch} runs of "
+                         f"{scenario.sim.n_steps} steps needs {need / 1024**3:.3g} GiB, more "
+                         f"than the memory budget of {budget / 1024**3:.3g} GiB; use a "
+                         "smaller chunk_size")
+
+
+def _check_values(scenario: Scenario, keys: tuple[str, ...],
+                  axes: list[list[float]]) -> None:
+    """Each value on its own must make a valid scenario (ScenarioError naming it)."""
+    from fuzzycoupling.analysis._evaluate import apply_values
+
+    for key, values in zip(keys, axes, strict=True):
+        for v in values:
+            apply_values(scenario, {key: v})
+
+
+def _points(data: Mapping[str, Any], scenario: Scenario, method: str,
+            params: Mapping[str, Any], chunk: int,
+            max_points: int) -> tuple[tuple[float, ...], ...]:
+    keys = tuple(params)
+    if method == "grid":
+        n_points = math.prod(_axis_length(k, params[k], max_points) for k in keys)
+        _check_budget(scenario, n_points, chunk, max_points)
+        axes = [_grid_values(k, params[k]) for k in keys]
+        _check_values(scenario, keys, axes)
+        return tuple(tuple(p) for p in itertools.product(*axes))
+    n = data.get("samples")
+    seed = data.get("seed", 0)
+    if not isinstance(n, int) or isinstance(n, bool) or n < 1:
+        raise SweepError(f"samples = {n!r}: monte_carlo needs an integer >= 1")
+    if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
+        raise SweepError(f"seed = {seed!r}: must be an integer >= 0")
+    _check_budget(scenario, n, chunk, max_points)
+    _check_values(scenario, keys, [list(_mc_bounds(k, params[k])[:2]) for k in keys])
+    rng = np.random.default_rng(seed)
+    cols = [_mc_values(k, params[k], rng, n) for k in keys]
+    return tuple(tuple(float(c[i]) for c in cols) for i in range(n))
+
+
+def parse_sweep(data: Mapping[str, Any], *, base_dir: Path | None = None,
+                max_points: int = MAX_POINTS) -> SweepSpec:
+    """Validate a sweep table (as ``tomllib`` returns it); at most ``max_points``
+    points."""
     allowed = ("scenario", "method", "chunk_size", "samples", "seed", "parameters",
                "criterion")
     for k in data:
@@ -146,53 +255,38 @@ def parse_sweep(data: Mapping[str, Any], *, base_dir: Path | None = None) -> Swe
     params = data.get("parameters")
     if not isinstance(params, Mapping) or not params:
         raise SweepError("[parameters] missing or empty: give at least one dotted key")
-    keys = tuple(params)
-    if method == "grid":
-        axes = [_grid_values(k, params[k]) for k in keys]
-        points = tuple(tuple(p) for p in itertools.product(*axes))
-    else:
-        n = data.get("samples")
-        seed = data.get("seed", 0)
-        if not isinstance(n, int) or isinstance(n, bool) or n < 1:
-            raise SweepError(f"samples = {n!r}: monte_carlo needs an integer >= 1")
-        if not isinstance(seed, int) or seed < 0:
-            raise SweepError(f"seed = {seed!r}: must be an integer >= 0")
-        rng = np.random.default_rng(seed)
-        cols = [_mc_values(k, params[k], rng, n) for k in keys]
-        points = tuple(tuple(float(c[i]) for c in cols) for i in range(n))
     crit_t = data.get("criterion", {})
+    if not isinstance(crit_t, Mapping):
+        raise SweepError(f"criterion = {crit_t!r}: must be a table [criterion]")
     try:
         criterion = StabilityCriterion(**crit_t)
     except (TypeError, ValueError) as exc:
         raise SweepError(f"[criterion] {exc}") from None
-    from fuzzycoupling.analysis._evaluate import apply_values
-
-    apply_values(scenario, dict(zip(keys, points[0], strict=True)))  # check keys early
-    return SweepSpec(scenario=scenario, method=method, keys=keys, points=points,
+    points = _points(data, scenario, method, params, chunk, max_points)
+    return SweepSpec(scenario=scenario, method=method, keys=tuple(params), points=points,
                      chunk_size=chunk, criterion=criterion)
 
 
-def load_sweep(path: str | Path) -> SweepSpec:
-    """Load and validate a sweep file; raises :class:`SweepError` or ``ScenarioError``."""
+def load_sweep(path: str | Path, *, max_points: int = MAX_POINTS) -> SweepSpec:
+    """Load and validate a sweep file (read within the input-file cap of
+    :mod:`fuzzycoupling.files`); raises :class:`SweepError` (naming the file, and the
+    line for a decoding or TOML error) or ``ScenarioError``."""
     p = Path(path)
-    try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise SweepError(f"{path}: {exc}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise SweepError(f"{path}: not valid TOML: {exc}") from None
-    return parse_sweep(data, base_dir=p.parent)
+    data = read_toml(p, SweepError, what="sweep file")
+    return parse_sweep(data, base_dir=p.parent, max_points=max_points)
 
 
 @dataclass(frozen=True)
 class SweepResult:
-    """Where the results went and how much was reused from an earlier run."""
+    """Where the results went and how much was reused from an earlier run
+    (``recomputed_chunks``: chunk files found damaged and computed again)."""
 
     results: Path
     maps: tuple[Path, ...]
     n_points: int
     n_chunks: int
     resumed_chunks: int
+    recomputed_chunks: int = 0
 
 
 def _columns(spec: SweepSpec) -> list[str]:
@@ -200,33 +294,125 @@ def _columns(spec: SweepSpec) -> list[str]:
             *METRIC_COLUMNS]
 
 
-def _write_rows(path: Path, columns: list[str], rows: list[Row]) -> None:
-    tmp = path.with_name(path.name + f".tmp{os.getpid()}")
-    with tmp.open("w", newline="", encoding="utf-8") as fh:
-        w = csv.writer(fh, lineterminator="\n")
-        w.writerow(columns)
-        for r in rows:
-            w.writerow([repr(r[c]) if isinstance(r[c], float) else r[c] for c in columns])
-    os.replace(tmp, path)  # atomic: a chunk file is complete or absent
+def _csv_text(columns: list[str], rows: list[Row]) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(columns)
+    for r in rows:
+        w.writerow([repr(r[c]) if isinstance(r[c], float) else r[c] for c in columns])
+    return buf.getvalue()
 
 
-def read_results(path: str | Path) -> list[Row]:
-    """Read a results or chunk CSV back into rows (numbers as float, ``stable`` bool)."""
+_FOOTER = re.compile(r"# chunk (\d+) of sweep ([0-9a-f]{16}): (\d+) rows, sha256 "
+                     r"([0-9a-f]{64})\n\Z")
+
+
+def _write_chunk(path: Path, i: int, fp: str, columns: list[str], rows: list[Row]) -> None:
+    """Chunk ``i``'s rows with the footer that lets a resume validate it; written to a
+    temporary name, ``fsync``-ed and renamed (a chunk file is whole or absent)."""
+    body = _csv_text(columns, rows)
+    digest = hashlib.sha256(body.encode("utf-8")).hexdigest()
+    with atomic_write(path) as fh:
+        fh.write(body + f"# chunk {i} of sweep {fp[:16]}: {len(rows)} rows, sha256 {digest}\n")
+
+
+def _parse_rows(text: str, name: str, columns: list[str] | None = None) -> list[Row]:
+    """Rows of a results or chunk CSV (``#`` lines skipped); SweepError naming the
+    file and line of the first malformed one."""
     rows: list[Row] = []
-    with Path(path).open(newline="", encoding="utf-8") as fh:
-        for rec in csv.DictReader(fh):
-            row: Row = {}
-            for k, v in rec.items():
+    lines = [ln for ln in text.splitlines() if not ln.startswith("#")]
+    table = list(csv.reader(lines))
+    if not table:
+        raise SweepError(f"{name}: empty; expected a header row")
+    header = table[0]
+    if columns is not None and header != columns:
+        raise SweepError(f"{name}, line 1: columns {header} are not the sweep's {columns}")
+    for line_no, rec in enumerate(table[1:], start=2):
+        if len(rec) != len(header):
+            raise SweepError(f"{name}, line {line_no}: {len(rec)} cells, expected "
+                             f"{len(header)}")
+        row: Row = {}
+        for k, v in zip(header, rec, strict=True):
+            try:
                 if k == "index":
                     row[k] = int(v)
                 elif k == "stable":
-                    row[k] = v == "True"
+                    row[k] = {"True": True, "False": False}[v]
                 elif k == "status":
+                    if v not in STATUSES:
+                        raise ValueError(v)
                     row[k] = v
                 else:
                     row[k] = float(v)
-            rows.append(row)
+            except (KeyError, ValueError):
+                raise SweepError(f"{name}, line {line_no}, column {k!r}: {v!r} is not a "
+                                 "valid value") from None
+        rows.append(row)
     return rows
+
+
+def read_results(path: str | Path) -> list[Row]:
+    """Read a results or chunk CSV back into rows (numbers as float, ``stable`` bool);
+    raises :class:`SweepError` naming the file and line of a malformed row."""
+    return _parse_rows(read_text(path, SweepError, what="results file"), str(path))
+
+
+def _read_chunk(path: Path, spec: SweepSpec, i: int, columns: list[str],
+                fp: str) -> list[Row] | None:
+    """Chunk ``i``'s rows if its file validates against the sweep, else None."""
+    try:
+        data = path.read_bytes()
+        text = data.decode("utf-8")
+    except (OSError, UnicodeDecodeError):
+        return None
+    cut = text.rfind("\n", 0, len(text) - 1) + 1
+    m = _FOOTER.match(text, cut)
+    expected = [i * spec.chunk_size + j for j in range(len(spec.chunk(i)))]
+    if m is None or (int(m[1]), m[2], int(m[3])) != (i, fp[:16], len(expected)):
+        return None
+    if hashlib.sha256(text[:cut].encode("utf-8")).hexdigest() != m[4]:
+        return None
+    try:
+        rows = _parse_rows(text[:cut], str(path), columns)
+    except SweepError:
+        return None
+    return rows if [r["index"] for r in rows] == expected else None
+
+
+def _open_manifest(out: Path, spec: SweepSpec, fp: str, columns: list[str]) -> None:
+    """Check ``OUT/sweep.json`` is this sweep's, or write it (atomically, fsync-ed)."""
+    manifest = out / "sweep.json"
+    if manifest.exists():
+        try:
+            old = json.loads(read_text(manifest, SweepError, what="sweep manifest"))
+            old_fp = old.get("fingerprint") if isinstance(old, dict) else None
+        except (SweepError, json.JSONDecodeError, RecursionError):
+            raise SweepError(f"{manifest} is damaged (not the JSON a sweep writes); use a "
+                             "new --out folder or delete it") from None
+        if old_fp != fp:
+            raise SweepError(f"{out} holds results of another sweep (fingerprint {old_fp}); "
+                             "use a new --out folder or delete it")
+        return
+    write_json(manifest, {"fingerprint": fp, "keys": list(spec.keys),
+                          "n_points": len(spec.points), "chunk_size": spec.chunk_size,
+                          "columns": columns})
+
+
+def _merge(spec: SweepSpec, columns: list[str], chunk_path: Callable[[int], Path],
+           fp: str, results: Path) -> list[Row]:
+    """Write ``results.csv`` chunk by chunk; returns the map's columns of every row."""
+    keep = [*spec.keys[:2], "stable"]
+    map_rows: list[Row] = []
+    with atomic_write(results) as fh:
+        fh.write(_csv_text(columns, []))
+        for i in range(spec.n_chunks):
+            rows = _read_chunk(chunk_path(i), spec, i, columns, fp)
+            if rows is None:
+                raise SweepError(f"{chunk_path(i)} changed while the sweep ran; run it "
+                                 "again to recompute it")
+            fh.write(_csv_text(columns, rows).partition("\n")[2])
+            map_rows.extend({k: r[k] for k in keep} for r in rows)
+    return map_rows
 
 
 def _run_chunk(scenario: Scenario, points: list[dict[str, float]],
@@ -237,7 +423,8 @@ def _run_chunk(scenario: Scenario, points: list[dict[str, float]],
 def run_sweep(spec: SweepSpec, out: str | Path, *, scheduler: Scheduler = None,
               progress: bool = True, maps: bool = True,
               on_chunk: Callable[[int], None] | None = None) -> SweepResult:
-    """Run ``spec`` into the folder ``out`` (created), resuming finished chunks.
+    """Run ``spec`` into the folder ``out`` (created), resuming the chunks that
+    validate and recomputing the rest (see the module docstring).
 
     ``on_chunk(i)`` is called after chunk ``i`` is written (a hook for progress and
     tests).  Raises :class:`SweepError` if ``out`` holds another sweep's chunks.
@@ -245,26 +432,16 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, scheduler: Scheduler = None,
     out = Path(out)
     chunks_dir = out / "chunks"
     chunks_dir.mkdir(parents=True, exist_ok=True)
-    manifest = out / "sweep.json"
     fp = spec.fingerprint()
-    if manifest.exists():
-        old = json.loads(manifest.read_text(encoding="utf-8")).get("fingerprint")
-        if old != fp:
-            raise SweepError(f"{out} holds results of another sweep (fingerprint {old}); "
-                             "use a new --out folder or delete it")
-    else:
-        tmp = manifest.with_name(manifest.name + f".tmp{os.getpid()}")
-        tmp.write_text(json.dumps({"fingerprint": fp, "keys": list(spec.keys),
-                                   "n_points": len(spec.points),
-                                   "chunk_size": spec.chunk_size}, indent=2) + "\n",
-                       encoding="utf-8")
-        os.replace(tmp, manifest)  # a kill leaves the manifest whole or absent
     columns = _columns(spec)
+    _open_manifest(out, spec, fp, columns)
 
     def chunk_path(i: int) -> Path:
         return chunks_dir / f"chunk_{i:05d}.csv"
 
-    todo = [i for i in range(spec.n_chunks) if not chunk_path(i).exists()]
+    todo = [i for i in range(spec.n_chunks)
+            if _read_chunk(chunk_path(i), spec, i, columns, fp) is None]
+    damaged = sum(1 for i in todo if chunk_path(i).exists())
     resumed = spec.n_chunks - len(todo)
     tasks = [(i, (spec.scenario, spec.chunk(i), spec.criterion, i * spec.chunk_size))
              for i in todo]
@@ -273,20 +450,18 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, scheduler: Scheduler = None,
     with Progress(disable=not progress, transient=False) as bar:
         task = bar.add_task("sweep", total=spec.n_chunks, completed=resumed)
         for i, rows in execute(_run_chunk, tasks, scheduler, name=f"sweep-{fp[:8]}"):
-            _write_rows(chunk_path(i), columns, rows)
+            _write_chunk(chunk_path(i), i, fp, columns, rows)
             bar.advance(task)
             if on_chunk is not None:
                 on_chunk(i)
-    rows_all: list[Row] = []
-    for i in range(spec.n_chunks):
-        rows_all.extend(read_results(chunk_path(i)))
     results = out / "results.csv"
-    _write_rows(results, columns, rows_all)
+    map_rows = _merge(spec, columns, chunk_path, fp, results)
     paths: tuple[Path, ...] = ()
     if maps and len(spec.keys) >= 2:
-        paths = (plot_sweep_map(spec, rows_all, out),)
-    return SweepResult(results=results, maps=paths, n_points=len(rows_all),
-                       n_chunks=spec.n_chunks, resumed_chunks=resumed)
+        paths = (plot_sweep_map(spec, map_rows, out),)
+    return SweepResult(results=results, maps=paths, n_points=len(map_rows),
+                       n_chunks=spec.n_chunks, resumed_chunks=resumed,
+                       recomputed_chunks=damaged)
 
 
 @dataclass(frozen=True, eq=False)

@@ -1,5 +1,6 @@
 """The sampled-data simulator of the test bed: scenarios, ``simulate``, traces, metrics."""
 
+from fuzzycoupling.sim.budget import memory_budget, run_bytes
 from fuzzycoupling.sim.metrics import Metrics, compute_metrics, iae, ise, itae
 from fuzzycoupling.sim.scenario import (
     COUPLING_TYPES,
@@ -29,7 +30,9 @@ __all__ = [
     "ise",
     "itae",
     "load_scenario",
+    "memory_budget",
     "parse_scenario",
+    "run_bytes",
     "scenario_names",
     "scenario_text",
     "simulate",
