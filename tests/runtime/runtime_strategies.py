@@ -6,6 +6,7 @@ import numpy as np
 from hypothesis import strategies as st
 
 from fuzzycoupling.runtime import Command, Sample
+from fuzzycoupling.runtime.packet import FLAG_ESTOP
 
 _f32 = st.floats(width=32, allow_nan=False)
 
@@ -13,13 +14,13 @@ _f32 = st.floats(width=32, allow_nan=False)
 def samples() -> st.SearchStrategy[Sample]:
     return st.builds(Sample, seq=st.integers(0, 2**32 - 1),
                      timestamp_ns=st.integers(0, 2**64 - 1), position=_f32, force=_f32,
-                     flags=st.integers(0, 0xFFFF))
+                     flags=st.just(0))  # every sample flag bit is reserved
 
 
 def commands() -> st.SearchStrategy[Command]:
     return st.builds(Command, seq=st.integers(0, 2**32 - 1),
                      timestamp_ns=st.integers(0, 2**64 - 1), torque=_f32,
-                     flags=st.integers(0, 0xFFFF))
+                     flags=st.sampled_from([0, FLAG_ESTOP]))
 
 
 def f32(x: float) -> float:

@@ -52,10 +52,10 @@ def test_stream_round_trip_any_chunking(ss: list[Sample], cuts: list[int]) -> No
 
 
 def test_layout_is_documented_struct() -> None:
-    s = Sample(7, 123456789, 1.5, -0.25, 3)
+    s = Sample(7, 123456789, 1.5, -0.25, 0)
     data = encode_sample(s)
     magic, ver, kind, flags, seq, ts, x, f, crc = struct.unpack("<4sBBHIQffI", data)
-    assert (magic, ver, kind, flags, seq, ts, x, f) == (b"FZCP", 1, 1, 3, 7, 123456789, 1.5,
+    assert (magic, ver, kind, flags, seq, ts, x, f) == (b"FZCP", 1, 1, 0, 7, 123456789, 1.5,
                                                          -0.25)
     import zlib
     assert crc == zlib.crc32(data[:-4])

@@ -186,7 +186,9 @@ def sweep(
     except (ArithmeticError, MemoryError, OSError) as exc:
         typer.echo(f"error: sweep failed: {type(exc).__name__}: {exc}", err=True)
         raise typer.Exit(1) from None
-    typer.echo(f"{r.n_points} points in {r.n_chunks} chunks ({r.resumed_chunks} resumed); "
+    damaged = f", {r.recomputed_chunks} damaged and recomputed" if r.recomputed_chunks else ""
+    typer.echo(f"{r.n_points} points in {r.n_chunks} chunks ({r.resumed_chunks} resumed"
+               f"{damaged}); "
                f"wrote {r.results}" + "".join(f", {m}" for m in r.maps))
 
 

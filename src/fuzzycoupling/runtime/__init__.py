@@ -26,7 +26,14 @@ from fuzzycoupling.runtime.packet import (
     encode_sample,
 )
 from fuzzycoupling.runtime.physics import DevicePhysics, RealTimePhysics
-from fuzzycoupling.runtime.recording import COLUMNS, Recorder, Recording, read_recording
+from fuzzycoupling.runtime.recording import (
+    COLUMNS,
+    RECORDING_MAX_BYTES,
+    Recorder,
+    Recording,
+    RecordingError,
+    read_recording,
+)
 from fuzzycoupling.runtime.replay import plot_recording, recording_to_trace
 from fuzzycoupling.runtime.safety import (
     Fault,
@@ -41,6 +48,7 @@ from fuzzycoupling.runtime.servo import ServoResult, ServoStatus, run_servo
 
 __all__ = [
     "COLUMNS",
+    "RECORDING_MAX_BYTES",
     "Command",
     "Device",
     "DevicePhysics",
@@ -53,6 +61,7 @@ __all__ = [
     "RealTimePhysics",
     "Recorder",
     "Recording",
+    "RecordingError",
     "SafetyError",
     "SafetyLayer",
     "SafetyLimits",

@@ -7,7 +7,8 @@ Every packet is a little-endian struct::
     0      4    4s    magic  b"FZCP"
     4      1    u8    version (1)
     5      1    u8    kind: 1 = sample (device -> host), 2 = command (host -> device)
-    6      2    u16   flags (sample: device status bits; command: bit 0 = E-stop)
+    6      2    u16   flags (sample: none defined, all 16 bits reserved = 0;
+                               command: bit 0 = E-stop, bits 1-15 reserved = 0)
     8      4    u32   sequence number (per direction, wraps at 2**32)
     12     8    u64   timestamp (ns, the sender's monotonic clock)
     20     ...        payload: sample = position f32 (rad), force f32 (N·m);
@@ -18,8 +19,15 @@ Payloads are 32-bit floats so that an 8-bit microcontroller (whose ``double`` is
 bits) can build the packets; f32 resolves 1.2e-7 rad at the paper's 1.744 rad, far
 below the encoder's 3.9e-5 rad.
 
-Decoding never raises: a malformed or stale packet is dropped and counted in
-:class:`DropCounts` under the reason it failed.
+Decoding never raises: a malformed or stale packet, or one with a reserved flag bit
+set, is dropped and counted in :class:`DropCounts` under the reason it failed.
+Encoding a reserved flag bit raises ``ValueError``.
+
+Sequence numbers must increase (serial-number arithmetic, RFC 1982).  Resynchronization:
+after :data:`RESYNC_AFTER` consecutive stale packets each 1 to :data:`RESYNC_MAX_GAP`
+newer than the stale one before (a sender that restarted its numbering, or a stray
+packet that pushed the receiver's count far ahead), the receiver accepts the last of
+them and follows the new numbering; the earlier ones count as ``out_of_order``.
 """
 
 from __future__ import annotations
@@ -29,11 +37,15 @@ import zlib
 from dataclasses import dataclass, fields
 
 __all__ = [
+    "COMMAND_FLAGS",
     "COMMAND_SIZE",
     "FLAG_ESTOP",
     "KIND_COMMAND",
     "KIND_SAMPLE",
     "MAGIC",
+    "RESYNC_AFTER",
+    "RESYNC_MAX_GAP",
+    "SAMPLE_FLAGS",
     "SAMPLE_SIZE",
     "VERSION",
     "Command",
@@ -51,6 +63,14 @@ KIND_SAMPLE = 1
 KIND_COMMAND = 2
 #: Command flag: the host is stopping; the device should hold zero torque.
 FLAG_ESTOP = 0x0001
+#: Flag bits a sample may carry (none is defined: all 16 are reserved, must be 0).
+SAMPLE_FLAGS = 0x0000
+#: Flag bits a command may carry (bit 0, E-stop; bits 1-15 reserved, must be 0).
+COMMAND_FLAGS = FLAG_ESTOP
+#: Consecutive stale packets of a new increasing numbering that resynchronize.
+RESYNC_AFTER = 8
+#: Largest step between two of those packets (packets lost in between).
+RESYNC_MAX_GAP = 1024
 
 _HEADER = struct.Struct("<4sBBHIQ")
 _SAMPLE_BODY = struct.Struct("<4sBBHIQff")
@@ -59,6 +79,7 @@ _CRC = struct.Struct("<I")
 SAMPLE_SIZE = _SAMPLE_BODY.size + _CRC.size
 COMMAND_SIZE = _COMMAND_BODY.size + _CRC.size
 _SIZES = {KIND_SAMPLE: SAMPLE_SIZE, KIND_COMMAND: COMMAND_SIZE}
+_ALLOWED_FLAGS = {KIND_SAMPLE: SAMPLE_FLAGS, KIND_COMMAND: COMMAND_FLAGS}
 _U32 = 1 << 32
 
 
@@ -87,16 +108,25 @@ def _finish(body: bytes) -> bytes:
     return body + _CRC.pack(zlib.crc32(body))
 
 
+def _check_flags(what: str, flags: int, allowed: int) -> int:
+    if flags & ~allowed:
+        raise ValueError(f"{what}.flags = {flags:#06x}: reserved bits set; allowed bits "
+                         f"{allowed:#06x}")
+    return flags
+
+
 def encode_sample(s: Sample) -> bytes:
-    """The 32-byte packet of a sample."""
-    return _finish(_SAMPLE_BODY.pack(MAGIC, VERSION, KIND_SAMPLE, s.flags & 0xFFFF,
+    """The 32-byte packet of a sample; ``ValueError`` if a reserved flag bit is set."""
+    flags = _check_flags("Sample", s.flags, SAMPLE_FLAGS)
+    return _finish(_SAMPLE_BODY.pack(MAGIC, VERSION, KIND_SAMPLE, flags,
                                      s.seq % _U32, s.timestamp_ns & 0xFFFFFFFFFFFFFFFF,
                                      s.position, s.force))
 
 
 def encode_command(c: Command) -> bytes:
-    """The 28-byte packet of a command."""
-    return _finish(_COMMAND_BODY.pack(MAGIC, VERSION, KIND_COMMAND, c.flags & 0xFFFF,
+    """The 28-byte packet of a command; ``ValueError`` if a reserved flag bit is set."""
+    flags = _check_flags("Command", c.flags, COMMAND_FLAGS)
+    return _finish(_COMMAND_BODY.pack(MAGIC, VERSION, KIND_COMMAND, flags,
                                       c.seq % _U32, c.timestamp_ns & 0xFFFFFFFFFFFFFFFF,
                                       c.torque))
 
@@ -111,6 +141,7 @@ class DropCounts:
     version: int = 0        # unknown version
     kind: int = 0           # unknown kind, or not the kind this receiver expects
     crc: int = 0            # CRC mismatch
+    flags: int = 0          # a reserved flag bit set
     duplicate: int = 0      # sequence number already accepted
     out_of_order: int = 0   # older than the newest accepted
 
@@ -136,10 +167,14 @@ def _parse(data: bytes | bytearray | memoryview) -> Sample | Command:
 class _Sequencer:
     """Accepts strictly increasing sequence numbers in serial-number arithmetic
     (RFC 1982): ``seq`` is newer than ``last`` when ``(seq - last) mod 2**32`` lies in
-    [1, 2**31)."""
+    [1, 2**31).  Resynchronizes after :data:`RESYNC_AFTER` stale packets that form
+    an increasing run (steps 1 to :data:`RESYNC_MAX_GAP`)."""
 
     def __init__(self) -> None:
         self.last: int | None = None
+        self.resyncs = 0
+        self._run_last: int | None = None
+        self._run_len = 0
 
     def check(self, seq: int, counts: DropCounts) -> bool:
         if self.last is not None:
@@ -148,9 +183,23 @@ class _Sequencer:
                 counts.duplicate += 1
                 return False
             if d >= _U32 // 2:
-                counts.out_of_order += 1
-                return False
+                return self._stale(seq, counts)
         self.last = seq
+        self._run_last = None
+        self._run_len = 0
+        return True
+
+    def _stale(self, seq: int, counts: DropCounts) -> bool:
+        step = None if self._run_last is None else (seq - self._run_last) % _U32
+        self._run_len = self._run_len + 1 if step and step <= RESYNC_MAX_GAP else 1
+        self._run_last = seq
+        if self._run_len < RESYNC_AFTER:
+            counts.out_of_order += 1
+            return False
+        self.resyncs += 1
+        self.last = seq
+        self._run_last = None
+        self._run_len = 0
         return True
 
 
@@ -202,9 +251,17 @@ class PacketDecoder:
             c.crc += 1
             return None
         pkt = _parse(data)
+        if pkt.flags & ~_ALLOWED_FLAGS[self.expect]:
+            c.flags += 1
+            return None
         if not self._seq.check(pkt.seq, c):
             return None
         return pkt
+
+    @property
+    def resyncs(self) -> int:
+        """Times the sequence numbering was resynchronized (see the module docstring)."""
+        return self._seq.resyncs
 
 
 class StreamDecoder:
@@ -226,6 +283,11 @@ class StreamDecoder:
         """Forget the sequence history and any partial packet."""
         self._datagram.reset()
         self._buf.clear()
+
+    @property
+    def resyncs(self) -> int:
+        """Times the sequence numbering was resynchronized."""
+        return self._datagram.resyncs
 
     def feed(self, data: bytes | bytearray) -> list[Sample | Command]:
         """Append ``data``; return the packets completed and accepted, oldest first."""
@@ -266,7 +328,9 @@ class StreamDecoder:
                 continue
             del buf[:size]
             pkt = _parse(pkt_bytes)
-            if self._datagram._seq.check(pkt.seq, c):
+            if pkt.flags & ~_ALLOWED_FLAGS[expect]:
+                c.flags += 1
+            elif self._datagram._seq.check(pkt.seq, c):
                 out.append(pkt)
         if len(buf) > self._max:  # cannot happen with a bounded packet size; belt and braces
             c.magic += 1

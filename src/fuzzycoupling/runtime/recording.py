@@ -23,20 +23,24 @@ from __future__ import annotations
 import csv
 import datetime as _dt
 import json
+import math
+import os
 import threading
 import time
+from array import array
 from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, TextIO
+from typing import Any, BinaryIO, TextIO
 
 import numpy as np
 from numpy.typing import NDArray
 
 from fuzzycoupling import __version__
 
-__all__ = ["COLUMNS", "Recorder", "Recording", "read_recording"]
+__all__ = ["COLUMNS", "RECORDING_MAX_BYTES", "Recorder", "Recording", "RecordingError",
+           "read_recording"]
 
 #: Columns of a recording, one row per tick.
 COLUMNS = (
@@ -223,7 +227,7 @@ def _enc(v: Any) -> str:
 def _dec(text: str) -> Any:
     try:
         return json.loads(text)
-    except json.JSONDecodeError:
+    except (json.JSONDecodeError, RecursionError):
         return text
 
 
@@ -247,37 +251,79 @@ class Recording:
         return self.columns[name]
 
 
-def read_recording(path: str | Path) -> Recording:
-    """Parse a recording; raises ``ValueError`` naming the line if it is malformed."""
+class RecordingError(ValueError):
+    """A file that is not a servo recording, or a damaged one (names the file and line)."""
+
+
+#: Default size cap of a recording (bytes): an hour at 1 kHz is about 0.6 GB.
+RECORDING_MAX_BYTES = 2 * 1024**3
+
+
+def read_recording(path: str | Path, *, max_bytes: int = RECORDING_MAX_BYTES) -> Recording:
+    """Parse a recording of at most ``max_bytes`` bytes, line by line; raises
+    :class:`RecordingError` naming the file and line if it is not UTF-8, malformed, or
+    its ticks are not whole numbers >= 0 in increasing order."""
+    p = Path(path)
+    try:
+        fh = p.open("rb")
+    except FileNotFoundError:
+        raise RecordingError(f"recording {str(p)!r} not found") from None
+    except OSError as exc:
+        raise RecordingError(f"recording {str(p)!r}: cannot read: "
+                             f"{exc.strerror or exc}") from None
+    with fh:
+        size = os.fstat(fh.fileno()).st_size
+        if size > max_bytes:
+            raise RecordingError(f"recording {str(p)!r} has {size} bytes, more than the "
+                                 f"{max_bytes}-byte limit (max_bytes)")
+        return _parse_recording(fh, str(p))
+
+
+def _parse_recording(fh: BinaryIO, name: str) -> Recording:
     header: dict[str, Any] = {}
     footer: dict[str, Any] = {}
-    rows: list[list[float]] = []
+    values = array("d")
     names: list[str] | None = None
-    with Path(path).open(encoding="utf-8", newline="") as fh:
-        for line_no, line in enumerate(fh, start=1):
-            line = line.rstrip("\n")
-            if line.startswith("#"):
-                key, sep, value = line[1:].strip().partition(": ")
-                if sep:
-                    (header if names is None else footer)[key] = _dec(value)
-                continue
-            if not line:
-                continue
+    for line_no, raw in enumerate(fh, start=1):
+        if line_no == 1 and raw[:2] in (b"\xff\xfe", b"\xfe\xff"):
+            raise RecordingError(f"{name}, line 1: UTF-16 text; not a servo recording")
+        try:
+            line = raw.decode("utf-8").rstrip("\r\n")
+        except UnicodeDecodeError:
+            raise RecordingError(f"{name}, line {line_no}: not UTF-8 text") from None
+        if line.startswith("#"):
+            key, sep, value = line[1:].strip().partition(": ")
+            if sep:
+                (header if names is None else footer)[key] = _dec(value)
+            continue
+        if not line:
+            continue
+        try:
             cells = next(csv.reader([line]))
-            if names is None:
-                names = cells
-                if tuple(names) != COLUMNS:
-                    raise ValueError(f"{path}, line {line_no}: columns {names} are not a "
-                                     f"servo recording's {list(COLUMNS)}")
-                continue
-            if len(cells) != len(names):
-                raise ValueError(f"{path}, line {line_no}: {len(cells)} cells, expected "
+        except csv.Error as exc:
+            raise RecordingError(f"{name}, line {line_no}: not CSV: {exc}") from None
+        if names is None:
+            names = cells
+            if tuple(names) != COLUMNS:
+                raise RecordingError(f"{name}, line {line_no}: columns {names[:20]} are "
+                                     f"not a servo recording's {list(COLUMNS)}")
+            continue
+        if len(cells) != len(names):
+            raise RecordingError(f"{name}, line {line_no}: {len(cells)} cells, expected "
                                  f"{len(names)}")
-            try:
-                rows.append([float(c) for c in cells])
-            except ValueError:
-                raise ValueError(f"{path}, line {line_no}: not numbers: {line!r}") from None
+        try:
+            row = [float(c) for c in cells]
+        except ValueError:
+            raise RecordingError(f"{name}, line {line_no}: not numbers: "
+                                 f"{line[:200]!r}") from None
+        tick = row[0]
+        last = values[-len(COLUMNS)] if values else -1.0
+        if not (tick >= 0 and tick == math.floor(tick) and tick > last):
+            raise RecordingError(f"{name}, line {line_no}: tick = {cells[0]!r}: ticks are "
+                                 f"whole numbers >= 0 in increasing order (previous "
+                                 f"{last:g})")
+        values.extend(row)
     if names is None:
-        raise ValueError(f"{path}: no column header; not a servo recording")
-    data = np.array(rows, dtype=np.float64).reshape(len(rows), len(COLUMNS))
+        raise RecordingError(f"{name}: no column header; not a servo recording")
+    data = np.frombuffer(values, dtype=np.float64).reshape(-1, len(COLUMNS))
     return Recording(header, footer, {n: data[:, i].copy() for i, n in enumerate(COLUMNS)})

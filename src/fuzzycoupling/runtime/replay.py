@@ -17,8 +17,8 @@ import numpy as np
 
 from fuzzycoupling.models import Delays
 from fuzzycoupling.runtime.config import parse_servo_scenario
-from fuzzycoupling.runtime.recording import Recording
-from fuzzycoupling.sim import Scenario, SimSettings, Trace
+from fuzzycoupling.runtime.recording import Recording, RecordingError
+from fuzzycoupling.sim import Scenario, SimSettings, Trace, memory_budget, run_bytes
 
 __all__ = ["plot_recording", "recording_scenario", "recording_to_trace"]
 
@@ -45,8 +45,12 @@ def recording_to_trace(rec: Recording) -> tuple[Trace, int]:
         raise ValueError("recording has no rows")
     sc = recording_scenario(rec)
     T = sc.sim.period
+    n = int(rec["tick"].max()) + 1
+    if run_bytes(n, 1) > memory_budget():
+        raise RecordingError(f"recording's last tick is {n - 1}: its trace needs "
+                             f"{run_bytes(n, 1) / 1024**3:.3g} GiB, more than the memory "
+                             f"budget of {memory_budget() / 1024**3:.3g} GiB")
     ticks = rec["tick"].astype(np.int64)
-    n = int(ticks.max()) + 1
     idx = np.full(n, -1, dtype=np.int64)
     idx[ticks] = np.arange(ticks.size)
     have = idx >= 0
