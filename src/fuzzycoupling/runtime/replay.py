@@ -43,13 +43,13 @@ def recording_to_trace(rec: Recording) -> tuple[Trace, int]:
     tick, and how many ticks were filled by holding the previous row."""
     if len(rec) == 0:
         raise ValueError("recording has no rows")
-    sc = recording_scenario(rec)
-    T = sc.sim.period
     n = int(rec["tick"].max()) + 1
     if run_bytes(n, 1) > memory_budget():
         raise RecordingError(f"recording's last tick is {n - 1}: its trace needs "
                              f"{run_bytes(n, 1) / 1024**3:.3g} GiB, more than the memory "
                              f"budget of {memory_budget() / 1024**3:.3g} GiB")
+    sc = recording_scenario(rec)
+    T = sc.sim.period
     ticks = rec["tick"].astype(np.int64)
     idx = np.full(n, -1, dtype=np.int64)
     idx[ticks] = np.arange(ticks.size)
