@@ -10,7 +10,6 @@ it in software (inject it with ``device serve --delay``).
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -20,6 +19,7 @@ from fuzzycoupling.coupling import (
     PIDCoupling,
     SpringDamperCoupling,
 )
+from fuzzycoupling.files import parse_toml, read_text
 from fuzzycoupling.fuzzy import paper_engine
 from fuzzycoupling.runtime.safety import SafetyLimits, read_safety
 from fuzzycoupling.sim import Scenario, ScenarioError, parse_scenario, scenario_text
@@ -43,7 +43,7 @@ def load_servo_scenario(source: str | Path) -> ServoScenario:
     if path.suffix == ".toml" or path.exists():
         if not path.is_file():
             raise ScenarioError(f"scenario file {str(path)!r} not found")
-        text = path.read_text(encoding="utf-8")
+        text = read_text(path, ScenarioError, what="scenario file")
         name = path.stem
     else:
         text = scenario_text(str(source))
@@ -54,10 +54,7 @@ def load_servo_scenario(source: str | Path) -> ServoScenario:
 def parse_servo_scenario(text: str, *, name: str = "scenario",
                          source: str = "<text>") -> ServoScenario:
     """:func:`load_servo_scenario` of TOML ``text``."""
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{source}: not valid TOML: {exc}") from None
+    data = parse_toml(text, source, ScenarioError)
     table = data.pop("safety", {})
     if not isinstance(table, dict):
         raise ScenarioError(f"safety = {table!r}: must be a table [safety]")
