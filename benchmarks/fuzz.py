@@ -214,7 +214,7 @@ def fuzz_packets(n_datagrams: int, stream_bytes: int, seed: int) -> dict[str, An
         dec_s = StreamDecoder(kind)
         blob = bytearray()
         seq = 1
-        while len(blob) < stream_bytes // 2:
+        while len(blob) < stream_bytes:
             blob += _datagram(rng, kind, seq) if rng.random() < 0.7 else rng.randbytes(
                 rng.randrange(1, 64))
             seq += 1
@@ -428,7 +428,10 @@ def main(argv: list[str] | None = None) -> None:
             t0 = time.perf_counter()
             res = job()
             print(f"== {name} ({time.perf_counter() - t0:.1f} s)")
-            for key, v in sorted(res["counts"].items()):
+            counts = {"tracebacks": 0, "hangs": 0, **res["counts"]}
+            if name == "couplings":
+                counts = {"non-finite outputs": 0, "un-latched overflow": 0, **counts}
+            for key, v in sorted(counts.items()):
                 print(f"   {key}: {v}")
             for key, v in res.items():
                 if key not in ("counts", "examples"):

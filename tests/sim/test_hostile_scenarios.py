@@ -56,10 +56,16 @@ def _run_cli(*args: str | Path) -> tuple[int, str]:
     ("[operator]\nmass = 1e300\nradius = 1e10", r"\[operator\] mass = 1e\+300"),
     ("[device]\ninertia = 1e-320\nrotor_inertia = 0.0\nviscous_friction = 1e10\n"
      "[operator]\ntype = 'none'", r"\[device\] the plant"),
-    ("[environment]\namplitude = 1e200", r"\[environment\] amplitude = 1e\+200 rad with "
+    ("[environment]\namplitude = 1e200", r"\[environment\] amplitude = 1e\+200 with "
                                          r"\[sim\] duration = 5\.0 s: the error integrals"),
     ("[environment]\namplitude = -1e160", r"\[environment\] amplitude = -1e\+160"),
     ("[environment]\ntype = 'wall'\nposition = 1e300", r"\[environment\] position = 1e\+300"),
+    ("[environment]\ntype = 'free_mass'\ninitial_velocity = 1e300",
+     r"\[environment\] initial_velocity = 1e\+300"),
+    ("[operator]\ntype = 'hand'\n[operator.force]\nshape = 'step'\namplitude = 1e300\n"
+     "duration = 1.0", r"\[operator\.force\] amplitude = 1e\+300"),
+    ("[coupling]\nK = 1e300\n[device]\nactuator_gain = 1e300",
+     r"\[coupling\] K = 1e\+300 with \[device\] actuator_gain = 1e\+300"),
     ("[sim]\nduration = 1e-12", r"\[sim\] duration = 1e-12: a run needs at least one step"),
     ("[sim]\nduration = 0.0005", r"\[sim\] duration = 0\.0005"),
     ("[sim]\nperiod = 1e308\nduration = 1.0", r"\[sim\] duration = 1\.0: a run needs at "

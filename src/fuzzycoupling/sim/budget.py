@@ -13,9 +13,11 @@ Arithmetic
     numbers; the device's plant (joint inertia with the reflected rotor
     ``gear_ratio² · rotor_inertia`` and the operator's ``mass · radius²``, damping,
     stiffness, and the rates ``b/M``, ``k/M``, ``1/M``) is finite; and the error
-    integrals of a response up to twice the reference stay finite:
-    ``(2·|x|)² · duration`` and ``2·|x| · duration²`` below :data:`INTEGRAL_LIMIT`
-    for the step amplitude or wall position ``x`` (rad).
+    integrals of a response up to twice its excursion stay finite:
+    ``(2·x)² · duration`` and ``2·x · duration²`` below :data:`INTEGRAL_LIMIT`, with
+    ``x`` (rad) the step amplitude, the wall position, an initial velocity times the
+    duration, or a hand force's F·r·duration²/M; and the gains times the actuator
+    gain are finite.
 """
 
 from __future__ import annotations
@@ -115,20 +117,42 @@ def _check_plant(s: Scenario) -> str | None:
     return None
 
 
-def _check_integrals(s: Scenario) -> str | None:
+def _excursions(s: Scenario) -> list[tuple[str, str, float, float]]:
+    """``(section, key, value, displacement bound in rad)`` of every input that sets
+    how far the reference or the device moves: the step amplitude, the wall position,
+    an initial velocity over the run, a hand force over the run (F·duration²/M)."""
     env = s.environment
     dur = s.sim.duration
-    for key in ("amplitude", "position"):
-        x = getattr(env, key, None)
-        if x is None:
-            continue
-        span = 2.0 * abs(x)
+    out = [("environment", k, float(getattr(env, k)), abs(float(getattr(env, k))))
+           for k in ("amplitude", "position") if hasattr(env, k)]
+    if hasattr(env, "initial_velocity"):
+        v0 = float(env.initial_velocity)
+        out.append(("environment", "initial_velocity", v0, abs(v0) * dur))
+    force = getattr(s.operator, "force", None)
+    if force is not None and force.amplitude != 0.0:
+        op = s.operator
+        M = s.device.joint_inertia + op.mass * op.radius * op.radius
+        F = float(force.amplitude)
+        out.append(("operator.force", "amplitude", F, abs(F) * op.radius * dur * dur / M))
+    return out
+
+
+def _check_integrals(s: Scenario) -> str | None:
+    dur = s.sim.duration
+    for section, key, value, x in _excursions(s):
+        span = 2.0 * x
         ise = span * span * dur if span < 1e154 else math.inf
         itae = span * dur * dur
         if not (ise < INTEGRAL_LIMIT and itae < INTEGRAL_LIMIT):
-            return (f"[environment] {key} = {x!r} rad with [sim] duration = {dur!r} s: "
-                    f"the error integrals would overflow; need (2·|{key}|)²·duration "
-                    f"and 2·|{key}|·duration² below {INTEGRAL_LIMIT:g}")
+            return (f"[{section}] {key} = {value!r} with [sim] duration = {dur!r} s: the "
+                    f"error integrals would overflow (displacement up to {x:.3g} rad); "
+                    f"need (2·x)²·duration and 2·x·duration² below {INTEGRAL_LIMIT:g}")
+    g = s.device.actuator_gain
+    for key in ("K", "B", "Ki"):
+        v = getattr(s.coupling, key)
+        if not math.isfinite(v * g):
+            return (f"[coupling] {key} = {v!r} with [device] actuator_gain = {g!r}: "
+                    f"{key}·actuator_gain overflows; need a finite product")
     return None
 
 
