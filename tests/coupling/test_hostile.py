@@ -157,3 +157,16 @@ def test_fuzz_huge_finite_ticks(name: str) -> None:
             last = out
     assert (non_finite, unlatched) == (0, 0)
     assert faults > FUZZ_TICKS // 100  # the fuzz did reach the overflow edge
+
+
+@pytest.mark.parametrize(("make", "match"), [
+    (lambda: PIDCoupling(10**400, 0.1, 0.0, T), r"PIDCoupling\.K must be a finite number"),
+    (lambda: PIDCoupling(1.0, 0.1, 0.0, 10**400), r"PIDCoupling\.T .*integer of 401 digits"),
+    (lambda: SpringDamperCoupling(1.0, 10**309, T), r"SpringDamperCoupling\.B"),
+    (lambda: PIDCoupling(1.0, 0.1, 0.0, T, output_limits=(-(10**400), 1.0)),
+     r"output_limits\[0\]"),
+])
+def test_constructors_refuse_ints_beyond_a_float(make: Callable[[], object],
+                                                 match: str) -> None:
+    with pytest.raises(ValueError, match=match):
+        make()
