@@ -431,6 +431,8 @@ def main(argv: list[str] | None = None) -> None:
             counts = {"tracebacks": 0, "hangs": 0, **res["counts"]}
             if name == "couplings":
                 counts = {"non-finite outputs": 0, "un-latched overflow": 0, **counts}
+            if name == "sweep chunks":
+                counts = {"wrong results.csv": 0, **counts}
             for key, v in sorted(counts.items()):
                 print(f"   {key}: {v}")
             for key, v in res.items():

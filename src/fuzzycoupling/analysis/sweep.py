@@ -205,7 +205,7 @@ def _check_values(scenario: Scenario, keys: tuple[str, ...],
     from fuzzycoupling.analysis._evaluate import apply_values
 
     for key, values in zip(keys, axes, strict=True):
-        for v in values:
+        for v in dict.fromkeys(values):
             apply_values(scenario, {key: v})
 
 
@@ -217,7 +217,9 @@ def _points(data: Mapping[str, Any], scenario: Scenario, method: str,
         n_points = math.prod(_axis_length(k, params[k], max_points) for k in keys)
         _check_budget(scenario, n_points, chunk, max_points)
         axes = [_grid_values(k, params[k]) for k in keys]
-        _check_values(scenario, keys, axes)
+        # a {start, stop, num} axis is checked at its ends: limits are intervals
+        _check_values(scenario, keys, [a if isinstance(params[k], list) else [a[0], a[-1]]
+                                       for k, a in zip(keys, axes, strict=True)])
         return tuple(tuple(p) for p in itertools.product(*axes))
     n = data.get("samples")
     seed = data.get("seed", 0)

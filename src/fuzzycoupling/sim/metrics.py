@@ -79,7 +79,8 @@ class Metrics:
     energy_environment: float
 
     def as_dict(self) -> dict[str, float]:
-        """A plain dict (for JSON)."""
+        """A plain dict; NaN stays NaN here, and :func:`fuzzycoupling.files.json_text`
+        writes it as ``null`` (``metrics.json``)."""
         return asdict(self)
 
 
