@@ -43,6 +43,8 @@ BAD_INPUT = {
                                    t / "p.csv", "--out", t / "o.csv"],
     "stability wall": lambda t: ["stability", "wall", "--stiffness", "1", "--damping", "0",
                                  "--period", "-1", "--device-damping", "0.1"],
+    "zwidth huge grid": lambda t: ["zwidth", "--out", t / "z", "--n", "100000"],
+    "zwidth no grid": lambda t: ["zwidth", "--out", t / "z", "--n", "0"],
     "unknown option": lambda t: ["run", "paper_exp1_pid", "--bogus"],
 }
 
@@ -76,3 +78,12 @@ def test_sweep_failure_during_run_exits_1(tmp_path: Path,
                   encoding="utf-8")
     r = runner.invoke(app, ["sweep", str(sw), "--out", str(tmp_path / "o"), "--no-progress"])
     assert r.exit_code == 1 and isinstance(r.exception, SystemExit)
+
+
+def test_zwidth_map_refuses_a_huge_grid_up_front() -> None:
+    import numpy as np
+
+    from fuzzycoupling.analysis import zwidth_map, zwidth_scenario
+
+    with pytest.raises(ValueError, match=r"100000 × 100000 = 10000000000 grid points"):
+        zwidth_map(zwidth_scenario(), np.ones(100_000), np.ones(100_000))

@@ -29,6 +29,7 @@ from numpy.typing import NDArray
 from fuzzycoupling.analysis._evaluate import evaluate_points
 from fuzzycoupling.analysis._execute import Scheduler, execute
 from fuzzycoupling.analysis.criterion import STATUSES, StabilityCriterion
+from fuzzycoupling.analysis.sweep import MAX_POINTS
 from fuzzycoupling.analysis.wall import passivity_boundary_stiffness
 from fuzzycoupling.files import atomic_write
 from fuzzycoupling.models import Delays, Device, NoOperator, Sensors, Step
@@ -109,11 +110,15 @@ def zwidth_map(base: Scenario, stiffness: Array, damping: Array, *,
     """Simulate every (stiffness, damping) of the grid on the batch simulator.
 
     ``scheduler`` as in :func:`fuzzycoupling.analysis.sweep.run_sweep` (default
-    in-process; ``None`` for a local Dask cluster using every core).
+    in-process; ``None`` for a local Dask cluster using every core).  At most
+    :data:`~fuzzycoupling.analysis.sweep.MAX_POINTS` grid points (``ValueError``).
     """
     crit = criterion or StabilityCriterion()
     Ks = np.asarray(stiffness, dtype=float)
     Bs = np.asarray(damping, dtype=float)
+    if Ks.size * Bs.size > MAX_POINTS:
+        raise ValueError(f"zwidth_map: {Ks.size} × {Bs.size} = {Ks.size * Bs.size} grid "
+                         f"points, more than the {MAX_POINTS} a map may have")
     points = [{stiffness_key: float(K), damping_key: float(B)} for K in Ks for B in Bs]
     chunks = [points[i:i + chunk_size] for i in range(0, len(points), chunk_size)]
     tasks = [(c, (base, chunk, crit, False, c * chunk_size))

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Annotated
 
@@ -101,8 +102,12 @@ def zwidth(
     """Z-width map of a directly rendered sampled wall, with the analytic boundary."""
     import numpy as np
 
-    from fuzzycoupling.analysis import plot_zwidth, zwidth_map, zwidth_scenario
+    from fuzzycoupling.analysis import MAX_POINTS, plot_zwidth, zwidth_map, zwidth_scenario
 
+    if not 1 <= n <= math.isqrt(MAX_POINTS):
+        typer.echo(f"error: --n {n}: must be 1 to {math.isqrt(MAX_POINTS)} (a map has at "
+                   f"most {MAX_POINTS} points)", err=True)
+        raise typer.Exit(2)
     try:
         base = zwidth_scenario(period=period, duration=duration,
                                device_damping=device_damping, feedback_delay=delay)
