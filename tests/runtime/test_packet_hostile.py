@@ -172,3 +172,15 @@ def test_random_datagrams_and_stream_fuzz() -> None:
         for p in stream.feed(bytes(blob[i:i + 4096])):
             assert p.flags == 0
     assert accepted > 0 and stream.counts.total > 0
+
+
+@pytest.mark.parametrize("spread", [3, 50, RESYNC_MAX_GAP])
+def test_jitter_reordering_never_resyncs(spread: int) -> None:
+    """Packets sent in order and delivered with random delays up to ``spread`` sample
+    periods: the accepted ones strictly increase and no resynchronization happens."""
+    rng = random.Random(spread)
+    arrival = sorted((n + rng.uniform(0, spread), n) for n in range(1, 20_001))
+    dec = PacketDecoder(KIND_SAMPLE)
+    got = [p.seq for _, n in arrival if (p := dec.decode(_sample(n))) is not None]
+    assert dec.resyncs == 0
+    assert all(b > a for a, b in itertools.pairwise(got))

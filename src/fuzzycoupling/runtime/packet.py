@@ -24,10 +24,12 @@ set, is dropped and counted in :class:`DropCounts` under the reason it failed.
 Encoding a reserved flag bit raises ``ValueError``.
 
 Sequence numbers must increase (serial-number arithmetic, RFC 1982).  Resynchronization:
-after :data:`RESYNC_AFTER` consecutive stale packets each 1 to :data:`RESYNC_MAX_GAP`
-newer than the stale one before (a sender that restarted its numbering, or a stray
-packet that pushed the receiver's count far ahead), the receiver accepts the last of
-them and follows the new numbering; the earlier ones count as ``out_of_order``.
+after :data:`RESYNC_AFTER` consecutive stale packets, each more than
+:data:`RESYNC_MAX_GAP` behind the newest accepted and 1 to :data:`RESYNC_MAX_GAP` newer
+than the stale one before (a sender that restarted its numbering, or a stray packet
+that pushed the receiver's count far ahead), the receiver accepts the last of them
+and follows the new numbering; the earlier ones count as ``out_of_order``.  Packets
+reordered by less than :data:`RESYNC_MAX_GAP` (network jitter) never resynchronize.
 """
 
 from __future__ import annotations
@@ -167,8 +169,9 @@ def _parse(data: bytes | bytearray | memoryview) -> Sample | Command:
 class _Sequencer:
     """Accepts strictly increasing sequence numbers in serial-number arithmetic
     (RFC 1982): ``seq`` is newer than ``last`` when ``(seq - last) mod 2**32`` lies in
-    [1, 2**31).  Resynchronizes after :data:`RESYNC_AFTER` stale packets that form
-    an increasing run (steps 1 to :data:`RESYNC_MAX_GAP`)."""
+    [1, 2**31).  Resynchronizes after :data:`RESYNC_AFTER` stale packets far behind
+    (more than :data:`RESYNC_MAX_GAP`) that form an increasing run (steps 1 to
+    :data:`RESYNC_MAX_GAP`)."""
 
     def __init__(self) -> None:
         self.last: int | None = None
@@ -190,6 +193,12 @@ class _Sequencer:
         return True
 
     def _stale(self, seq: int, counts: DropCounts) -> bool:
+        behind = (self.last - seq) % _U32 if self.last is not None else 0
+        if behind <= RESYNC_MAX_GAP:  # merely reordered: never a reason to resync
+            self._run_last = None
+            self._run_len = 0
+            counts.out_of_order += 1
+            return False
         step = None if self._run_last is None else (seq - self._run_last) % _U32
         self._run_len = self._run_len + 1 if step and step <= RESYNC_MAX_GAP else 1
         self._run_last = seq
