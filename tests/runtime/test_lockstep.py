@@ -51,14 +51,17 @@ def _recorded(tmp_path: Path, scen: Path, url: str = "sim://?lockstep=1"
 @pytest.mark.parametrize("name", scenario_names())
 def test_lockstep_servo_equals_run_pointwise(tmp_path: Path, name: str) -> None:
     """Every shipped scenario with a ``[safety]`` table (the servo's default limits,
-    so the 0.25 s ramp is in both): the recorded position, coupling output and
+    so the 0.25 s ramp and the 30 rad/s velocity limit are in both): the recorded
+    position, coupling output and
     command equal the simulation's to 1e-9 rad / N·m (the recording's own print
     precision is 17 digits, so this is rounding, and in practice 0)."""
     scen = _file(tmp_path, name)
     sc = load_scenario(scen)
     tr = simulate(sc)
     rec, res = _recorded(tmp_path, scen)
-    assert res.fault == "none" and res.ended == "duration"  # type: ignore[attr-defined]
+    # a baseline that goes unstable (Adams-Hannaford with a delay) latches OVERSPEED:
+    # the simulated safety layer latches at the same tick, so the runs still agree
+    assert res.ended == "duration"  # type: ignore[attr-defined]
     T = sc.sim.period
     fb, comp = sc.delay.samples(T)
     k = rec["tick"].astype(int)

@@ -8,13 +8,10 @@ import json
 import math
 from typing import Any
 
-from fuzzycoupling.sim import Scenario
+from fuzzycoupling.sim import Scenario, coupling_keys
 
 __all__ = ["scenario_to_toml"]
 
-_COUPLING_KEYS = {"none": (), "pid": ("K", "B", "Ki"), "spring_damper": ("K", "B"),
-                  "fuzzy": ("K", "B", "Ki", "dead_zone", "error_scale", "rate_scale",
-                            "weight_gain")}
 
 
 def _value(v: Any) -> str:
@@ -55,7 +52,7 @@ def scenario_to_toml(s: Scenario) -> str:
     out += [*_section("environment", s.environment), ""]
     c = s.coupling
     out += ["[coupling]", f"type = {_value(c.type)}"]
-    out += [f"{k} = {_value(getattr(c, k))}" for k in _COUPLING_KEYS[c.type]] + [""]
+    out += [f"{k} = {_value(getattr(c, k))}" for k in coupling_keys(c)] + [""]
     out += _section("delay", s.delay)
     if s.safety is not None:
         lim = s.safety

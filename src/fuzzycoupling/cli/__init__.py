@@ -2,8 +2,14 @@
 
 This package's ``__init__`` imports nothing heavy, so that :func:`main` can install
 ``servo``'s signal handlers before numpy, numba or any kernel loads; the commands
-live in :mod:`.commands` (the app, fuzzy systems, simulation) and one sibling module
-per area (``runtime``, ``analysis``, ``experiments``).
+live in :mod:`.commands` (the app, simulation) and one sibling module
+per area (``fis``, ``runtime``, ``analysis``, ``experiments``).
+
+Exit codes of every command: 0 success; 2 bad input or usage (a file that does not
+load, a value out of range, an unknown option), with a one-line ``error:`` message
+naming the file or field; 1 a failure during the run (a simulation that overflows or
+runs out of memory, an output that cannot be written).  ``servo`` adds 3 (a fault
+latched), 4 (device lost) and 128 + signal.
 """
 
 from __future__ import annotations

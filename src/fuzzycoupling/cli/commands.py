@@ -4,7 +4,7 @@ commands from a sibling module (``fis``, ``runtime``, ``analysis``, ``experiment
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, NoReturn
 
 import typer
 
@@ -29,30 +29,42 @@ scenarios_app = typer.Typer(help="Shipped example scenarios.", no_args_is_help=T
 app.add_typer(scenarios_app, name="scenarios")
 
 
+def _fail(message: str, code: int) -> NoReturn:
+    """Print ``error: message`` to stderr and exit with ``code`` (2: bad input or usage;
+    1: a failure during the run)."""
+    typer.echo(f"error: {message}", err=True)
+    raise typer.Exit(code)
+
+
 @app.command()
 def run(
     scenario: Annotated[str, typer.Argument(help="Scenario TOML file or shipped name.")],
     out: Annotated[Path, typer.Option("--out", help="Directory for trace.csv, metrics.json.")],
 ) -> None:
-    """Simulate a scenario; write DIR/trace.csv and DIR/metrics.json."""
-    import json
-
+    """Simulate a scenario; write DIR/trace.csv and DIR/metrics.json (each atomically;
+    a metric that does not exist, e.g. the settling time of a run that never settles,
+    is ``null``)."""
     from rich.console import Console
     from rich.table import Table
 
+    from fuzzycoupling.files import write_json
     from fuzzycoupling.sim import ScenarioError, compute_metrics, load_scenario, simulate
 
     try:
         sc = load_scenario(scenario)
     except ScenarioError as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2) from None
-    trace = simulate(sc)
-    metrics = compute_metrics(trace)
-    out.mkdir(parents=True, exist_ok=True)
-    trace.to_csv(out / "trace.csv")
-    (out / "metrics.json").write_text(json.dumps(metrics.as_dict(), indent=2) + "\n",
-                                      encoding="utf-8")
+        _fail(str(exc), 2)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        _fail(f"--out {str(out)!r}: cannot create the folder: {exc.strerror or exc}", 2)
+    try:
+        trace = simulate(sc)
+        metrics = compute_metrics(trace)
+        trace.to_csv(out / "trace.csv")
+        write_json(out / "metrics.json", metrics.as_dict())
+    except (ArithmeticError, MemoryError, ValueError, OSError) as exc:
+        _fail(f"run of {sc.name!r} failed: {type(exc).__name__}: {exc}", 1)
     table = Table(title=f"{sc.name}: {sc.coupling.type} coupling, {sc.sim.duration:g} s")
     table.add_column("metric")
     table.add_column("value", justify="right")

@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 from fuzzycoupling.models import Delays, Device, PointMass, Sensors, Step
-from fuzzycoupling.sim import CouplingSpec, Scenario, SimSettings
+from fuzzycoupling.sim import CouplingSpec, Scenario, SimSettings, coupling_keys
 
 __all__ = [
     "COUPLINGS",
@@ -275,21 +275,8 @@ def _toml_value(v: object) -> str:
     raise TypeError(f"cannot write {v!r} to TOML")
 
 
-#: the [coupling] keys written for each type
-_COUPLING_TOML_KEYS = {
-    "pid": ("K", "B", "Ki"),
-    "fuzzy": ("K", "B", "Ki", "dead_zone", "error_scale", "rate_scale", "weight_gain"),
-    "spring_damper": ("K", "B"),
-    "adams_hannaford": ("K", "B"),
-    "passivity": ("wraps", "alpha_max", "v2_floor"),
-}
-
-
 def _coupling_items(c: CouplingSpec) -> list[tuple[str, object]]:
-    keys = _COUPLING_TOML_KEYS[c.type]
-    if c.type == "passivity":
-        keys = keys + _COUPLING_TOML_KEYS[c.wraps]
-    return [("type", c.type)] + [(k, getattr(c, k)) for k in keys]
+    return [("type", c.type)] + [(k, getattr(c, k)) for k in coupling_keys(c)]
 
 
 def scenario_toml(exp: Experiment, coupling: CouplingKind, cal: Calibration) -> str:

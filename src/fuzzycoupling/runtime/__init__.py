@@ -28,7 +28,14 @@ from fuzzycoupling.runtime.packet import (
     encode_sample,
 )
 from fuzzycoupling.runtime.physics import DevicePhysics, RealTimePhysics
-from fuzzycoupling.runtime.recording import COLUMNS, Recorder, Recording, read_recording
+from fuzzycoupling.runtime.recording import (
+    COLUMNS,
+    RECORDING_MAX_BYTES,
+    Recorder,
+    Recording,
+    RecordingError,
+    read_recording,
+)
 from fuzzycoupling.runtime.replay import plot_recording, recording_to_trace
 from fuzzycoupling.runtime.safety import (
     Fault,
@@ -43,6 +50,7 @@ from fuzzycoupling.runtime.servo import ServoResult, ServoStatus, run_servo
 
 __all__ = [
     "COLUMNS",
+    "RECORDING_MAX_BYTES",
     "SERVO_DEFAULT_SAFETY",
     "Command",
     "Device",
@@ -57,6 +65,7 @@ __all__ = [
     "RealTimePhysics",
     "Recorder",
     "Recording",
+    "RecordingError",
     "SafetyError",
     "SafetyLayer",
     "SafetyLimits",

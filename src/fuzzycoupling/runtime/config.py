@@ -16,11 +16,11 @@ it; the in-process ``sim://`` device simulates the scenario's own).
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 from fuzzycoupling.coupling import SafetyLimits
+from fuzzycoupling.files import parse_toml
 from fuzzycoupling.sim import (
     Scenario,
     ScenarioError,
@@ -55,10 +55,7 @@ def load_servo_scenario(source: str | Path) -> ServoScenario:
 def parse_servo_scenario(text: str, *, name: str = "scenario",
                          source: str = "<text>") -> ServoScenario:
     """:func:`load_servo_scenario` of TOML ``text``."""
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{source}: not valid TOML: {exc}") from None
+    data = parse_toml(text, source, ScenarioError)
     scenario = parse_scenario(data, name=name)
     limits = build_safety(scenario, SERVO_DEFAULT_SAFETY)
     if limits is None:  # unreachable: a default is given

@@ -1,6 +1,7 @@
 """The sampled-data simulator of the test bed: scenarios, the one scenario-to-controller
 path (``build_coupling``), ``simulate``, traces, metrics."""
 
+from fuzzycoupling.sim.budget import memory_budget, run_bytes
 from fuzzycoupling.sim.controller import build_coupling, build_safety, paper_engines
 from fuzzycoupling.sim.metrics import Metrics, compute_metrics, iae, ise, itae
 from fuzzycoupling.sim.scenario import (
@@ -11,6 +12,7 @@ from fuzzycoupling.sim.scenario import (
     Scenario,
     ScenarioError,
     SimSettings,
+    coupling_keys,
     designed_gains,
     load_scenario,
     parse_scenario,
@@ -35,14 +37,17 @@ __all__ = [
     "build_coupling",
     "build_safety",
     "compute_metrics",
+    "coupling_keys",
     "designed_gains",
     "iae",
     "ise",
     "itae",
     "load_scenario",
+    "memory_budget",
     "paper_engines",
     "parse_scenario",
     "read_scenario_text",
+    "run_bytes",
     "scenario_names",
     "scenario_text",
     "simulate",

@@ -27,14 +27,15 @@ Schema (every section and key optional; defaults are the paper's test bed)::
                   is simulated, see :mod:`fuzzycoupling.coupling.safety`)
 
 A bad file raises :class:`ScenarioError` naming the section and key, the value,
-and what is allowed.
+and what is allowed; so does a file that is not UTF-8 TOML (with its line), one
+larger than the input-file cap (:mod:`fuzzycoupling.files`), and a run that would
+exceed the memory budget or overflow (:mod:`fuzzycoupling.sim.budget`).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from importlib import resources
@@ -48,6 +49,7 @@ from fuzzycoupling.coupling import (
     colgate_design,
     read_safety,
 )
+from fuzzycoupling.files import parse_toml, read_text
 from fuzzycoupling.models import (
     DelayedWall,
     Delays,
@@ -74,6 +76,7 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "SimSettings",
+    "coupling_keys",
     "designed_gains",
     "load_scenario",
     "parse_scenario",
@@ -116,7 +119,9 @@ class SimSettings:
         object.__setattr__(self, "duration",
                            check_real("duration", self.duration, positive=True))
         check_int("seed", self.seed, nonnegative=True)
-        delay_samples("duration", self.duration, self.period)
+        if delay_samples("duration", self.duration, self.period) < 1:
+            raise ValueError(f"duration = {self.duration!r}: a run needs at least one "
+                             f"step (duration >= period = {self.period!r} s)")
 
     @property
     def n_steps(self) -> int:
@@ -205,6 +210,7 @@ class Scenario:
         self.delay.samples(T)
         if isinstance(self.environment, DelayedWall):
             delay_samples("environment.delay", self.environment.delay, T)
+        _refuse_unrunnable(self)
 
     def replace(self, **changes: Any) -> Scenario:
         """A copy with whole sections replaced, e.g. ``s.replace(coupling=...)``."""
@@ -225,6 +231,16 @@ class Scenario:
                 current = SafetyLimits()  # a first safety value adds the table
             out[sec] = dataclasses.replace(current, **vals)
         return dataclasses.replace(self, **out)
+
+
+def _refuse_unrunnable(s: Scenario) -> None:
+    """ScenarioError if ``s`` would exceed the memory budget or overflow
+    (:mod:`fuzzycoupling.sim.budget`)."""
+    from fuzzycoupling.sim.budget import check_run
+
+    why = check_run(s)
+    if why is not None:
+        raise ScenarioError(why)
 
 
 # --------------------------------------------------------------------------- parsing
@@ -304,6 +320,8 @@ def parse_scenario(data: Mapping[str, Any], *, name: str = "scenario") -> Scenar
                         device=device, sensors=sensors, operator=operator,
                         environment=environment, coupling=coupling, delay=delay,
                         safety=safety)
+    except ScenarioError:
+        raise
     except ValueError as exc:
         section = "environment" if "environment." in str(exc) else (
             "sim" if str(exc).startswith("duration") else "delay")
@@ -335,6 +353,18 @@ def _coupling(c_t: Mapping[str, Any], device: Device, operator: Operator,
         K, B = designed_gains("adams_hannaford", device, operator, sim.period)
         spec = dataclasses.replace(spec, K=K, B=B, design="adams_hannaford")
     return spec
+
+
+def coupling_keys(spec: CouplingSpec) -> tuple[str, ...]:
+    """The ``[coupling]`` keys (besides ``type``) a file states for ``spec``: its
+    type's gains, a passivity table's own keys and its wrapped type's, and nothing for
+    an Adams-Hannaford coupling whose gains the rule chose (``design``), so that the
+    file reloads to the same scenario."""
+    if spec.type == "passivity":
+        return _PASSIVITY_KEYS + _COUPLING_KEYS[spec.wraps]
+    if spec.type == "adams_hannaford" and spec.design == "adams_hannaford":
+        return ()
+    return _COUPLING_KEYS[spec.type]
 
 
 #: the published design rules :func:`designed_gains` applies
@@ -389,15 +419,12 @@ def read_scenario_text(source: str | Path) -> tuple[str, str]:
     if path.suffix == ".toml" or path.exists():
         if not path.is_file():
             raise ScenarioError(f"scenario file {str(path)!r} not found")
-        return path.read_text(encoding="utf-8"), path.stem
+        return read_text(path, ScenarioError, what="scenario file"), path.stem
     return scenario_text(str(source)), str(source)
 
 
 def load_scenario(source: str | Path) -> Scenario:
     """Load a scenario from a TOML file path or a shipped scenario's name."""
     text, default_name = read_scenario_text(source)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{source}: not valid TOML: {exc}") from None
+    data = parse_toml(text, str(source), ScenarioError)
     return parse_scenario(data, name=default_name)
