@@ -1,0 +1,853 @@
+"""C99 source of a compiled fuzzy system: the exact mode of
+:func:`fuzzycoupling.fuzzy._kernel.infer_row`, statement for statement.
+
+The generated evaluator reads the tables of the system's compiled spec
+(``engine.spec.fspec`` / ``ispec``, the arrays the numba kernel runs) printed with
+round-tripping literals, and follows the kernel's operation order everywhere: the
+rule groups, the fired-rule list, the per-term merge of implied sets, the
+breakpoints of the output range, the upper envelope of the implied lines, and the
+centroid summed outward from 0.  So for the same inputs it computes the same doubles
+(IEEE-754 binary64, round to nearest, no contraction: ``-ffp-contract=off``).
+
+Exported: type-1 Mamdani systems whose output sets are triangles or trapezoids,
+with ``max`` or ``sum`` aggregation and any defuzzifier (centroid, bisector,
+mom/som/lom: all exact on linear pieces); Sugeno systems (wtaver, wtsum).  Input
+sets may have any shape (the smooth ones need ``exp``/``pow`` from libm).  Refused,
+with :class:`ExportError` naming what: smooth Mamdani output sets (their centroid is
+adaptive Gauss-Kronrod quadrature in Python), ``probor`` aggregation (polynomial
+pieces, Gauss-Legendre), and MATLAB mode.
+"""
+
+from __future__ import annotations
+
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from fuzzycoupling.export.ctext import c_comment, c_double, c_doubles, c_ints
+from fuzzycoupling.fuzzy import Engine
+from fuzzycoupling.fuzzy import _kernel as k
+
+__all__ = ["ExportError", "SpecTables", "fis_common_c", "fis_system_c", "spec_tables"]
+
+_KIND_NAMES = {k.TRI: "TRI", k.TRAP: "TRAP", k.GAUSS: "GAUSS", k.GAUSS2: "GAUSS2",
+               k.GBELL: "GBELL", k.SIG: "SIG", k.DSIG: "DSIG", k.PSIG: "PSIG",
+               k.ZMF: "ZMF", k.SMF: "SMF", k.PIMF: "PIMF", k.CONST: "CONST",
+               k.LINEAR: "LINEAR"}
+_SMOOTH_NEEDS_LIBM = {k.GAUSS, k.GAUSS2, k.GBELL, k.SIG, k.DSIG, k.PSIG}
+
+
+class ExportError(ValueError):
+    """A system or scenario that the C exporter cannot reproduce exactly."""
+
+
+@dataclass(frozen=True)
+class SpecTables:
+    """The tables of a compiled spec (``engine.spec``), cut out by the header offsets
+    of :func:`fuzzycoupling.fuzzy._kernel.pack`."""
+
+    n_in: int
+    n_out: int
+    tmax: int
+    pmax: int
+    n_rule: int
+    kmax: int
+    nbp: int
+    npiece: int
+    and_op: int
+    or_op: int
+    imp: int
+    agg: int
+    defuzz: int
+    sugeno: bool
+    clamp: bool
+    matlab: bool
+    var: np.ndarray      # (n_var, 3): lo, hi, default
+    nterm: np.ndarray    # (n_var,)
+    kind: np.ndarray     # (n_var, tmax)
+    par: np.ndarray      # (n_var, tmax, pmax)
+    rule: np.ndarray     # (n_rule, n_var)
+    rule_w: np.ndarray   # (n_rule,)
+    rule_or: np.ndarray  # (n_rule,)
+    groups: np.ndarray   # (nterm[0] + 2,)
+    rlist: np.ndarray    # (n_rule,)
+    tcent: np.ndarray    # (n_out, tmax), NaN where none
+
+    @property
+    def n_var(self) -> int:
+        """Inputs plus outputs."""
+        return self.n_in + self.n_out
+
+
+def spec_tables(fspec: np.ndarray, ispec: np.ndarray) -> SpecTables:
+    """Cut the tables out of ``(fspec, ispec)`` (``engine.spec``)."""
+    h = [int(v) for v in ispec[:k.HEADER]]
+    n_in, n_out, nvar, tmax, pmax = (h[k.H_NIN], h[k.H_NOUT], h[k.H_NVAR], h[k.H_TMAX],
+                                     h[k.H_PMAX])
+    n_rule = h[k.H_NRULE]
+    t0 = int(ispec[h[k.H_NTERM]])
+
+    def ints(off: int, n: int) -> np.ndarray:
+        return np.asarray(ispec[off:off + n], dtype=np.int64)
+
+    def floats(off: int, n: int) -> np.ndarray:
+        return np.asarray(fspec[off:off + n], dtype=np.float64)
+
+    return SpecTables(
+        n_in=n_in, n_out=n_out, tmax=tmax, pmax=pmax, n_rule=n_rule, kmax=h[k.H_KMAX],
+        nbp=h[k.H_NBP], npiece=h[k.H_NPIECE], and_op=h[k.H_AND], or_op=h[k.H_OR],
+        imp=h[k.H_IMP], agg=h[k.H_AGG], defuzz=h[k.H_DEFUZZ],
+        sugeno=h[k.H_TYPE] == k.TYPE_SUGENO, clamp=h[k.H_CLAMP] != 0,
+        matlab=h[k.H_MATLAB] != 0,
+        var=floats(h[k.H_VAR], 3 * nvar).reshape(nvar, 3),
+        nterm=ints(h[k.H_NTERM], nvar),
+        kind=ints(h[k.H_KIND], nvar * tmax).reshape(nvar, tmax),
+        par=floats(h[k.H_PAR], nvar * tmax * pmax).reshape(nvar, tmax, pmax),
+        rule=ints(h[k.H_RULE], n_rule * nvar).reshape(n_rule, nvar),
+        rule_w=floats(h[k.H_RULEW], n_rule), rule_or=ints(h[k.H_RULEOR], n_rule),
+        groups=ints(h[k.H_RGRP], t0 + 2), rlist=ints(h[k.H_RLIST], n_rule),
+        tcent=floats(h[k.H_TCENT], n_out * tmax).reshape(n_out, tmax))
+
+
+def check_exportable(engine: Engine, tables: SpecTables) -> None:
+    """Raise :class:`ExportError` for what the C evaluator does not reproduce."""
+    where = f"fuzzy system {engine.name!r}"
+    if tables.matlab:
+        raise ExportError(f"{where}: matlab = True: only the exact mode is exported "
+                          "(use engine.with_options(matlab=False))")
+    if tables.sugeno:
+        return
+    if tables.agg == k.AGG_PROBOR:
+        raise ExportError(f"{where}: aggregation = 'probor' is not exported (its pieces "
+                          "are polynomials integrated by Gauss-Legendre); allowed: 'max', "
+                          "'sum'")
+    for o, var in enumerate(engine.outputs):
+        for t, term in enumerate(var.terms):
+            if int(tables.kind[tables.n_in + o, t]) not in (k.TRI, k.TRAP):
+                raise ExportError(
+                    f"{where}: output {var.name!r} set {term.name!r} is {term.mf_type}: "
+                    "only piecewise-linear output sets (trimf, trapmf) are exported "
+                    "(smooth sets are integrated by adaptive quadrature in Python)")
+
+
+def needs_libm(tables: SpecTables) -> bool:
+    """Whether the evaluator calls libm (exp/pow for smooth input sets, sqrt for the
+    bisector)."""
+    used = {int(v) for v in tables.kind[:tables.n_in].ravel()}
+    return bool(used & _SMOOTH_NEEDS_LIBM) or (
+        not tables.sugeno and tables.defuzz == k.DEF_BISECTOR)
+
+
+def operation_bound(t: SpecTables) -> int:
+    """Worst-case iterations of all loops of one evaluation (each iteration a few
+    flops): memberships, rules, merge, breakpoints and their sort, pieces with the
+    envelope walk, and the defuzzifier."""
+    mu = t.n_in * t.tmax
+    rules = t.n_rule * t.n_in
+    if t.sugeno:
+        return mu + rules + t.n_out * t.n_rule * (t.n_in + 1)
+    merge = t.n_rule * t.kmax
+    sort = t.nbp * t.nbp
+    pieces = t.nbp * (3 * t.kmax + t.kmax * t.kmax * t.kmax)
+    return mu + rules + t.n_out * (merge + sort + pieces + 2 * t.npiece)
+
+
+# --------------------------------------------------------------------------- C text
+_COMMON = r"""
+/* ---- fuzzy inference, shared by every system of this file ------------------------
+ * A port of fuzzycoupling.fuzzy._kernel (exact mode), same operation order. */
+/* shape codes (MATLAB: trimf, trapmf, gaussmf, ...) and operator codes */
+#define @P@TRI 1
+#define @P@TRAP 2
+#define @P@GAUSS 3
+#define @P@GAUSS2 4
+#define @P@GBELL 5
+#define @P@SIG 6
+#define @P@DSIG 7
+#define @P@PSIG 8
+#define @P@ZMF 9
+#define @P@SMF 10
+#define @P@PIMF 11
+#define @P@CONST 20
+#define @P@LINEAR 21
+#define @P@AND_MIN 0
+#define @P@AND_PROD 1
+#define @P@OR_MAX 0
+#define @P@OR_PROBOR 1
+#define @P@IMP_MIN 0
+#define @P@IMP_PROD 1
+#define @P@AGG_MAX 0
+#define @P@AGG_SUM 1
+#define @P@DEF_CENTROID 0
+#define @P@DEF_BISECTOR 1
+#define @P@DEF_MOM 2
+#define @P@DEF_SOM 3
+#define @P@DEF_LOM 4
+#define @P@DEF_WTAVER 5
+#define @P@DEF_WTSUM 6
+
+@SMOOTH@
+/* membership degree at x (MATLAB parameter order and boundary conventions) */
+static inline double @P@mf_value(int kind, double p0, double p1, double p2, double p3, double x)
+{
+    if (kind == @P@TRI) {
+        if (x == p1) return 1.0;
+        if (p0 < x && x < p1) return (x - p0) / (p1 - p0);
+        if (p1 < x && x < p2) return (p2 - x) / (p2 - p1);
+        return 0.0;
+    }
+    if (kind == @P@TRAP) {
+        double y1, y2;
+        if (x < p0 || x > p3) return 0.0;
+        y1 = x >= p1 ? 1.0 : (x - p0) / (p1 - p0);
+        y2 = x <= p2 ? 1.0 : (p3 - x) / (p3 - p2);
+        return y1 < y2 ? y1 : y2;
+    }
+@SMOOTH_CASES@
+    return 0.0;
+}
+
+/* value at x of the linear piece of a triangle/trapezoid that contains m */
+static inline double @P@pl_piece(int kind, double p0, double p1, double p2, double p3, double x,
+                          double m)
+{
+    if (kind == @P@TRI) {
+        if (m <= p0 || m >= p2) return 0.0;
+        if (m < p1) return (x - p0) / (p1 - p0);
+        return (p2 - x) / (p2 - p1);
+    }
+    if (m <= p0 || m >= p3) return 0.0;
+    if (m < p1) return (x - p0) / (p1 - p0);
+    if (m <= p2) return 1.0;
+    return (p3 - x) / (p3 - p2);
+}
+
+/* the implied set j (term, NOT flag, firing level alpha) at x, on the piece of m */
+static inline double @P@set_pl(int kind, const double *p, int neg, double alpha, int imp,
+                        double x, double m)
+{
+    double s = @P@pl_piece(kind, p[0], p[1], p[2], p[3], x, m);
+    if (neg) s = 1.0 - s;
+    if (imp == @P@IMP_MIN) return s > alpha ? alpha : s;
+    return alpha * s;
+}
+
+/* aggregated membership at x using the linear pieces that contain m */
+static inline double @P@agg_piece(double x, double m, int nset, int imp, int agg,
+                           const double *alpha, const double (*spar)[4], const int *kind,
+                           const int *neg)
+{
+    double acc = 0.0;
+    int j;
+    for (j = 0; j < nset; ++j) {
+        double v = @P@set_pl(kind[j], spar[j], neg[j], alpha[j], imp, x, m);
+        if (agg == @P@AGG_MAX) {
+            if (v > acc) acc = v;
+        } else {
+            acc += v;
+        }
+    }
+    return acc;
+}
+
+/* insertion sort of a[0..n-1] (short, nearly sorted runs); at most n*n/2 moves */
+static inline void @P@sort(double *a, int n)
+{
+    int i, j;
+    for (i = 1; i < n; ++i) {
+        double v = a[i];
+        for (j = i - 1; j >= 0 && a[j] > v; --j) a[j + 1] = a[j];
+        a[j + 1] = v;
+    }
+}
+
+/* add [u, v] to a running length-weighted mean of midpoints */
+static inline void @P@plateau_add(double *total, double *mean, double u, double v)
+{
+    double w = v - u, mid;
+    if (!(w > 0.0)) return;
+    *total += w;
+    mid = 0.5 * u + 0.5 * v;
+    *mean = *mean + (mid - *mean) * (w / *total);
+}
+"""
+
+_SMOOTH_FUNCS = r"""
+static inline double @P@sig(double a, double c, double x) { return 1.0 / (1.0 + exp(-a * (x - c))); }
+"""
+_ZS_FUNCS = r"""
+static inline double @P@zmf(double a, double b, double x)
+{
+    double t;
+    if (a >= b) return x < 0.5 * (a + b) ? 1.0 : 0.0;
+    if (x <= a) return 1.0;
+    if (x <= 0.5 * (a + b)) { t = (x - a) / (b - a); return 1.0 - 2.0 * t * t; }
+    if (x <= b) { t = (b - x) / (b - a); return 2.0 * t * t; }
+    return 0.0;
+}
+
+static inline double @P@smf(double a, double b, double x)
+{
+    double t;
+    if (a >= b) return x >= 0.5 * (a + b) ? 1.0 : 0.0;
+    if (x <= a) return 0.0;
+    if (x <= 0.5 * (a + b)) { t = (x - a) / (b - a); return 2.0 * t * t; }
+    if (x <= b) { t = (x - b) / (b - a); return 1.0 - 2.0 * t * t; }
+    return 1.0;
+}
+"""
+_CASES = {
+    k.GAUSS: "    if (kind == @P@GAUSS) { double z = (x - p1) / p0; return exp(-0.5 * z * z); }",
+    k.GAUSS2: """    if (kind == @P@GAUSS2) {
+        double y1 = 1.0, y2 = 1.0, z;
+        if (x <= p1) { z = (x - p1) / p0; y1 = exp(-0.5 * z * z); }
+        if (x >= p3) { z = (x - p3) / p2; y2 = exp(-0.5 * z * z); }
+        return y1 * y2;
+    }""",
+    k.GBELL: """    if (kind == @P@GBELL) {
+        double z = fabs((x - p2) / p0);
+        return 1.0 / (1.0 + pow(z, 2.0 * p1));
+    }""",
+    k.SIG: "    if (kind == @P@SIG) return @P@sig(p0, p1, x);",
+    k.DSIG: "    if (kind == @P@DSIG) return fabs(@P@sig(p0, p1, x) - @P@sig(p2, p3, x));",
+    k.PSIG: "    if (kind == @P@PSIG) return @P@sig(p0, p1, x) * @P@sig(p2, p3, x);",
+    k.ZMF: "    if (kind == @P@ZMF) return @P@zmf(p0, p1, x);",
+    k.SMF: "    if (kind == @P@SMF) return @P@smf(p0, p1, x);",
+    k.PIMF: "    if (kind == @P@PIMF) return @P@smf(p0, p1, x) * @P@zmf(p2, p3, x);",
+}
+
+
+def fis_common_c(prefix: str, kinds: set[int]) -> str:
+    """The helpers every exported system of one file shares, for input shapes
+    ``kinds`` (codes of :mod:`fuzzycoupling.fuzzy._kernel`)."""
+    smooth = ""
+    if kinds & {k.SIG, k.DSIG, k.PSIG}:
+        smooth += _SMOOTH_FUNCS
+    if kinds & {k.ZMF, k.SMF, k.PIMF}:
+        smooth += _ZS_FUNCS
+    cases = "\n".join(_CASES[c] for c in sorted(kinds) if c in _CASES)
+    text = _COMMON.replace("@SMOOTH@", smooth).replace("@SMOOTH_CASES@", cases)
+    return text.replace("@P@", prefix + "_")
+
+_SYSTEM = r"""
+/* ---- fuzzy system @NAME@ -------------------------------------------------------
+ * @DESC@
+ * Worst case of one evaluation: @OPS@ loop iterations (a few flops each); the
+ * scratch space lives on the caller's stack (@STACK@ bytes). */
+enum {
+    @S@N_IN = @N_IN@, @S@N_OUT = @N_OUT@, @S@N_VAR = @N_VAR@, @S@TMAX = @TMAX@,
+    @S@PMAX = @PMAX@, @S@N_RULE = @N_RULE@, @S@RULE_ROWS = @RULE_ROWS@,
+    @S@KMAX = @KMAX@, @S@NBP = @NBP@, @S@NPIECE = @NPIECE@, @S@T0 = @T0@
+};
+#define @S@AND @AND@        /* AND: @ANDNAME@ */
+#define @S@OR @OR@         /* OR: @ORNAME@ */
+#define @S@IMP @IMP@        /* implication: @IMPNAME@ */
+#define @S@AGG @AGG@        /* aggregation: @AGGNAME@ */
+#define @S@DEFUZZ @DEFUZZ@     /* defuzzifier: @DEFNAME@ */
+#define @S@CLAMP @CLAMP@      /* 1: inputs are clamped to their ranges */
+
+/* per variable (inputs, then outputs): lo, hi, default */
+static const double @S@VAR[@S@N_VAR][3] = {
+@VAR@
+};
+static const int @S@NTERM[@S@N_VAR] = { @NTERM@ };
+/* shape of each term (@P@TRI, @P@TRAP, ...), and its parameters in MATLAB order */
+static const int @S@KIND[@S@N_VAR][@S@TMAX] = {
+@KIND@
+};
+static const double @S@PAR[@S@N_VAR][@S@TMAX][@S@PMAX] = {
+@PAR@
+};
+/* rules in MATLAB index form (1-based term, 0 don't care, negative NOT), weights,
+ * OR flags; rule groups by the first input's term (last group: always visited) */
+static const int @S@RULE[@S@RULE_ROWS][@S@N_VAR] = {
+@RULE@
+};
+static const double @S@RULEW[@S@RULE_ROWS] = { @RULEW@ };
+static const int @S@RULEOR[@S@RULE_ROWS] = { @RULEOR@ };
+static const int @S@GROUP[@S@T0 + 2] = { @GROUP@ };
+static const int @S@RLIST[@S@RULE_ROWS] = { @RLIST@ };
+/* centroid of each full output term over its range (has: 0 where none) */
+static const double @S@TCENT[@S@N_OUT][@S@TMAX] = {
+@TCENT@
+};
+static const int @S@TCENT_HAS[@S@N_OUT][@S@TMAX] = {
+@TCENT_HAS@
+};
+
+typedef struct @S@work {
+    double alpha[@S@KMAX];       /* firing level of each implied set */
+    double spar[@S@KMAX][4];     /* its term's parameters */
+    int kind[@S@KMAX], neg[@S@KMAX], term[@S@KMAX];
+    double fu[@S@KMAX], fv[@S@KMAX];
+    double bp[@S@NBP];           /* breakpoints of the output range */
+    double pc[@S@NPIECE][4];     /* linear pieces: u, v, mu(u), mu(v) */
+    double mu[@S@N_IN][@S@TMAX]; /* input memberships */
+    double xin[@S@N_IN];         /* inputs after clamping */
+    double fired[@S@RULE_ROWS];  /* strengths of the rules that fire */
+    int ifired[@S@RULE_ROWS];
+} @S@work;
+
+static int @S@add_bp(@S@work *w, int nb, double x, double lo, double hi)
+{
+    if (lo < x && x < hi && nb < @S@NBP) w->bp[nb++] = x;
+    return nb;
+}
+
+/* cut [lo, hi] into pieces on which the aggregated set is linear (the kernel's
+ * build_pieces): vertices, clip points, 0, and under max the crossings of the
+ * upper envelope; returns their number */
+static int @S@pieces(@S@work *w, int nset, double lo, double hi)
+{
+    int nb = 0, npc = 0, i, j;
+    w->bp[nb++] = lo;
+    w->bp[nb++] = hi;
+    if (lo < 0.0 && 0.0 < hi) w->bp[nb++] = 0.0;
+    for (j = 0; j < nset; ++j) {
+        const double *p = w->spar[j];
+        double level = w->neg[j] ? 1.0 - w->alpha[j] : w->alpha[j];
+        int r, nv = w->kind[j] == @P@TRI ? 3 : 4;
+        for (r = 0; r < nv; ++r) nb = @S@add_bp(w, nb, p[r], lo, hi);
+        if (@S@IMP == @P@IMP_MIN && 0.0 < level && level < 1.0) {
+            double fb = w->kind[j] == @P@TRI ? p[1] : p[2];
+            double fc = w->kind[j] == @P@TRI ? p[2] : p[3];
+            if (p[1] > p[0]) nb = @S@add_bp(w, nb, p[0] + level * (p[1] - p[0]), lo, hi);
+            if (fc > fb) nb = @S@add_bp(w, nb, fc - level * (fc - fb), lo, hi);
+        }
+    }
+    @P@sort(w->bp, nb);
+    for (i = 0; i + 1 < nb; ++i) {
+        double u = w->bp[i], v = w->bp[i + 1], m;
+        if (!(v > u)) continue;
+        m = 0.5 * (u + v);
+        if (@S@AGG == @P@AGG_SUM) {
+            w->pc[npc][0] = u;
+            w->pc[npc][1] = v;
+            w->pc[npc][2] = @P@agg_piece(u, m, nset, @S@IMP, @S@AGG, w->alpha,
+                                         (const double (*)[4])w->spar, w->kind, w->neg);
+            w->pc[npc][3] = @P@agg_piece(v, m, nset, @S@IMP, @S@AGG, w->alpha,
+                                         (const double (*)[4])w->spar, w->kind, w->neg);
+            ++npc;
+            continue;
+        }
+        npc = @S@envelope(w, nset, u, v, m, npc);
+    }
+    return npc;
+}
+"""
+
+_ENVELOPE = r"""
+/* max aggregation on [u, v]: the upper envelope of nset lines, appended to w->pc */
+static int @S@envelope(@S@work *w, int nset, double u, double v, double m, int npc)
+{
+    const double (*sp)[4] = (const double (*)[4])w->spar;
+    int j, q, ju = 0, dominated = 1, walk;
+    double x0, g0;
+    for (j = 0; j < nset; ++j) {
+        const double *p = w->spar[j];
+        double right = w->kind[j] == @P@TRI ? p[2] : p[3], fu, fv;
+        if (!w->neg[j] && (v <= p[0] || u >= right)) {
+            fu = 0.0;
+            fv = 0.0;
+        } else {
+            fu = @P@set_pl(w->kind[j], p, w->neg[j], w->alpha[j], @S@IMP, u, m);
+            fv = @P@set_pl(w->kind[j], p, w->neg[j], w->alpha[j], @S@IMP, v, m);
+        }
+        w->fu[j] = fu;
+        w->fv[j] = fv;
+        if (fu > w->fu[ju] || (fu == w->fu[ju] && fv > w->fv[ju])) ju = j;
+    }
+    for (j = 0; j < nset; ++j) {
+        if (w->fv[j] > w->fv[ju]) { dominated = 0; break; }
+    }
+    if (dominated) {
+        w->pc[npc][0] = u;
+        w->pc[npc][1] = v;
+        w->pc[npc][2] = w->fu[ju] > 0.0 ? w->fu[ju] : 0.0;
+        w->pc[npc][3] = w->fv[ju] > 0.0 ? w->fv[ju] : 0.0;
+        return npc + 1;
+    }
+    /* walk the envelope: from the top line at u, jump to the earliest line that
+     * overtakes it (mirror-exact crossing formula on [u, v]) */
+    j = ju;
+    x0 = u;
+    g0 = @P@agg_piece(u, m, nset, @S@IMP, @S@AGG, w->alpha, sp, w->kind, w->neg);
+    for (walk = 0; walk < nset; ++walk) {
+        double bx = v, g1;
+        int bq = -1;
+        for (q = 0; q < nset; ++q) {
+            double du, dv;
+            if (q == j) continue;
+            du = w->fu[j] - w->fu[q];
+            dv = w->fv[j] - w->fv[q];
+            if ((dv < 0.0 && 0.0 < du) || (du == 0.0 && dv < 0.0 && x0 == u)) {
+                double x = (u * dv - v * du) / (dv - du);
+                if ((x0 <= x && x < bx) || (x == bx && bq >= 0 && w->fv[q] > w->fv[bq])) {
+                    bx = x;
+                    bq = q;
+                }
+            }
+        }
+        g1 = @P@agg_piece(bx, m, nset, @S@IMP, @S@AGG, w->alpha, sp, w->kind, w->neg);
+        if (bx > x0 && npc < @S@NPIECE) {
+            w->pc[npc][0] = x0;
+            w->pc[npc][1] = bx;
+            w->pc[npc][2] = g0;
+            w->pc[npc][3] = g1;
+            ++npc;
+        }
+        if (bq < 0) break;
+        x0 = bx;
+        g0 = g1;
+        j = bq;
+    }
+    return npc;
+}
+"""
+
+_DEFUZZ = r"""
+/* centroid: area and moment of the pieces summed outward from 0 (right half left to
+ * right, left half right to left), exactly mirror-symmetric */
+static void @S@area_moment(const @S@work *w, int npc, double *area, double *moment)
+{
+    int z = npc, i;
+    double ar = 0.0, mr = 0.0, al = 0.0, ml = 0.0;
+    for (i = 0; i < npc; ++i) {
+        if (w->pc[i][0] >= 0.0) { z = i; break; }
+    }
+    for (i = z; i < npc; ++i) {
+        double u = w->pc[i][0], v = w->pc[i][1], gu = w->pc[i][2], gv = w->pc[i][3];
+        double h = v - u;
+        ar += 0.5 * h * (gu + gv);
+        mr += h / 6.0 * (gu * (2.0 * u + v) + gv * (u + 2.0 * v));
+    }
+    for (i = z - 1; i >= 0; --i) {
+        double u = w->pc[i][0], v = w->pc[i][1], gu = w->pc[i][2], gv = w->pc[i][3];
+        double h = v - u;
+        al += 0.5 * h * (gu + gv);
+        ml += h / 6.0 * (gu * (2.0 * u + v) + gv * (u + 2.0 * v));
+    }
+    *area = al + ar;
+    *moment = ml + mr;
+}
+"""
+
+_BISECTOR = r"""
+/* bisector: the point splitting the area in halves (stable root on a linear piece) */
+static double @S@bisector(const @S@work *w, int npc, double total, double lo, double hi)
+{
+    double half_area = 0.5 * total, cum = 0.0;
+    int i;
+    for (i = 0; i < npc; ++i) {
+        double u = w->pc[i][0], v = w->pc[i][1], gu = w->pc[i][2], gv = w->pc[i][3];
+        double h = v - u, a0 = 0.5 * h * (gu + gv), need, s, disc, den, t, x;
+        if (cum + a0 < half_area || a0 <= 0.0) { cum += a0; continue; }
+        need = half_area - cum;
+        s = (gv - gu) / (v - u);
+        disc = gu * gu + 2.0 * s * need;
+        disc = disc > 0.0 ? disc : 0.0;
+        den = gu + sqrt(disc);
+        t = den > 0.0 ? 2.0 * need / den : 0.0;
+        x = u + t;
+        x = x > u ? x : u;   /* min(max(x, u), v) */
+        return x < v ? x : v;
+    }
+    return npc > 0 ? w->pc[npc - 1][1] : 0.5 * (lo + hi);
+}
+"""
+
+_MAXIMA = r"""
+/* mean, smallest or largest of the maximal set (exact at linear piece ends) */
+static double @S@maxima(const @S@work *w, int npc)
+{
+    double best = -1.0, tol, lo_pt = 1e308, hi_pt = -1e308, plate_len = 0.0;
+    double plate_mean = 0.0, pt_sum = 0.0, last_pt = -1e308;
+    int pt_n = 0, i, seen_last = 0;
+    for (i = 0; i < npc; ++i) {
+        double a = w->pc[i][2], b = w->pc[i][3];
+        double mx = best > a ? best : a;
+        best = mx > b ? mx : b;
+    }
+    tol = 8.0 * 2.220446049250313e-16 * (best > 1e-300 ? best : 1e-300);
+    for (i = 0; i < npc; ++i) {
+        double u = w->pc[i][0], v = w->pc[i][1];
+        int atu = w->pc[i][2] >= best - tol, atv = w->pc[i][3] >= best - tol;
+        if (atu && atv) {
+            @P@plateau_add(&plate_len, &plate_mean, u, v);
+            if (u < lo_pt) lo_pt = u;
+            if (v > hi_pt) hi_pt = v;
+            continue;
+        }
+        if (atu) {
+            if (u < lo_pt) lo_pt = u;
+            if (u > hi_pt) hi_pt = u;
+            if (!seen_last || u != last_pt) { pt_sum += u; ++pt_n; last_pt = u; seen_last = 1; }
+        }
+        if (atv) {
+            if (v < lo_pt) lo_pt = v;
+            if (v > hi_pt) hi_pt = v;
+            if (!seen_last || v != last_pt) { pt_sum += v; ++pt_n; last_pt = v; seen_last = 1; }
+        }
+    }
+    if (@S@DEFUZZ == @P@DEF_SOM) return lo_pt;
+    if (@S@DEFUZZ == @P@DEF_LOM) return hi_pt;
+    if (plate_len > 0.0) return plate_mean;
+    if (pt_n > 0) return pt_sum / pt_n;
+    return 0.5 * (lo_pt + hi_pt);
+}
+"""
+
+_INFER = r"""
+/* infer_row of the kernel, exact mode: inputs x[0..N_IN-1] (a NaN input gives every
+ * output its default; out-of-range inputs are clamped when CLAMP), outputs y */
+static void @S@infer(const double *x, double *y)
+{
+    @S@work w;
+    int i, t, g, qq, o, nfired = 0;
+    for (i = 0; i < @S@N_IN; ++i) {
+        double xi = x[i];
+        if (xi != xi) {
+            for (o = 0; o < @S@N_OUT; ++o) y[o] = @S@VAR[@S@N_IN + o][2];
+            return;
+        }
+        if (@S@CLAMP) {
+            if (xi < @S@VAR[i][0]) xi = @S@VAR[i][0];
+            else if (xi > @S@VAR[i][1]) xi = @S@VAR[i][1];
+        }
+        w.xin[i] = xi;
+        for (t = 0; t < @S@NTERM[i]; ++t) {
+            const double *p = @S@PAR[i][t];
+            w.mu[i][t] = @P@mf_value(@S@KIND[i][t], p[0], p[1], p[2], p[@P3@], xi);
+        }
+    }
+    /* firing strengths (eq. of the rule base: AND = @ANDNAME@, OR = @ORNAME@) */
+    for (g = 0; g < @S@T0 + 1; ++g) {
+        if (g < @S@T0 && !(w.mu[0][g] > 0.0)) continue;
+        for (qq = @S@GROUP[g]; qq < @S@GROUP[g + 1]; ++qq) {
+            int r = @S@RLIST[qq], is_or = @S@RULEOR[r] != 0;
+            double acc = is_or ? 0.0 : 1.0, a;
+            for (i = 0; i < @S@N_IN; ++i) {
+                int idx = @S@RULE[r][i];
+                double m;
+                if (idx == 0) continue;
+                m = idx > 0 ? w.mu[i][idx - 1] : 1.0 - w.mu[i][-idx - 1];
+                if (is_or) {
+                    acc = @S@OR == @P@OR_MAX ? (acc > m ? acc : m) : acc + m - acc * m;
+                    if (acc == 1.0) break;
+                } else {
+                    acc = @S@AND == @P@AND_MIN ? (acc < m ? acc : m) : acc * m;
+                    if (acc == 0.0) break;
+                }
+            }
+            a = acc * @S@RULEW[r];
+            if (a > 0.0) {
+                w.ifired[nfired] = r;
+                w.fired[nfired] = a;
+                ++nfired;
+            }
+        }
+    }
+    for (o = 0; o < @S@N_OUT; ++o) {
+        y[o] = @S@output(&w, nfired, o);
+    }
+}
+"""
+
+_OUTPUT_SUGENO = r"""
+/* Sugeno output o: weighted average (or sum) of the fired rules' consequents */
+static double @S@output(@S@work *w, int nfired, int o)
+{
+    int vo = @S@N_IN + o, qq, i;
+    double num = 0.0, den = 0.0;
+    for (qq = 0; qq < nfired; ++qq) {
+        int r = w->ifired[qq], idx = @S@RULE[r][vo], t;
+        double a = w->fired[qq], z;
+        const double *p;
+        if (idx == 0) continue;
+        t = idx > 0 ? idx - 1 : -idx - 1;
+        p = @S@PAR[vo][t];
+        if (@S@KIND[vo][t] == @P@CONST) {
+            z = p[0];
+        } else {
+            z = p[@S@N_IN];
+            for (i = 0; i < @S@N_IN; ++i) z += p[i] * w->xin[i];
+        }
+        num += a * z;
+        den += a;
+    }
+    if (den == 0.0) return @S@VAR[vo][2];
+    if (@S@DEFUZZ == @P@DEF_WTSUM) return num;
+    return num / den;
+}
+"""
+
+_OUTPUT_MAMDANI = r"""
+/* Mamdani output o: implied sets merged per term, then exact defuzzification */
+static double @S@output(@S@work *w, int nfired, int o)
+{
+    int vo = @S@N_IN + o, nset = 0, qq, j, npc;
+    double lo = @S@VAR[vo][0], hi = @S@VAR[vo][1], dflt = @S@VAR[vo][2];
+    const int merge = @S@AGG == @P@AGG_MAX || (@S@AGG == @P@AGG_SUM && @S@IMP == @P@IMP_PROD);
+    for (qq = 0; qq < nfired; ++qq) {
+        int r = w->ifired[qq], idx = @S@RULE[r][vo], t, ng, merged = 0, pi;
+        double a = w->fired[qq];
+        if (idx == 0) continue;
+        t = idx > 0 ? idx - 1 : -idx - 1;
+        ng = idx < 0 ? 1 : 0;
+        if (merge) {
+            for (j = 0; j < nset; ++j) {
+                if (w->term[j] == t && w->neg[j] == ng) {
+                    if (@S@AGG == @P@AGG_MAX) {
+                        if (a > w->alpha[j]) w->alpha[j] = a;
+                    } else {
+                        w->alpha[j] += a;
+                    }
+                    merged = 1;
+                    break;
+                }
+            }
+        }
+        if (!merged && nset < @S@KMAX) {
+            w->kind[nset] = @S@KIND[vo][t];
+            w->neg[nset] = ng;
+            w->term[nset] = t;
+            w->alpha[nset] = a;
+            for (pi = 0; pi < 4; ++pi) w->spar[nset][pi] = @S@PAR[vo][t][pi];
+            ++nset;
+        }
+    }
+    if (nset == 0) return dflt;
+    if (@S@DEFUZZ == @P@DEF_CENTROID && nset == 1 && w->neg[0] == 0
+        && (@S@IMP == @P@IMP_MIN ? w->alpha[0] >= 1.0 : w->alpha[0] == 1.0)
+        && @S@TCENT_HAS[o][w->term[0]]) {
+        /* one full, unclipped set: its centroid, computed when the system was built */
+        return @S@TCENT[o][w->term[0]];
+    }
+    npc = @S@pieces(w, nset, lo, hi);
+@DEFUZZ_CALL@
+}
+"""
+
+_CALL_CENTROID = """    {
+        double area, moment, c;
+        @S@area_moment(w, npc, &area, &moment);
+        if (!(area > 0.0)) return dflt;
+        c = moment / area;
+        c = c > lo ? c : lo;   /* min(max(c, lo), hi) */
+        return c < hi ? c : hi;
+    }"""
+_CALL_BISECTOR = """    {
+        double area, moment;
+        @S@area_moment(w, npc, &area, &moment);
+        if (!(area > 0.0)) return dflt;
+        return @S@bisector(w, npc, area, lo, hi);
+    }"""
+_CALL_MAXIMA = "    return @S@maxima(w, npc);"
+
+_OP_NAMES = {
+    "and": {k.AND_MIN: "min", k.AND_PROD: "prod"},
+    "or": {k.OR_MAX: "max", k.OR_PROBOR: "probor"},
+}
+
+
+def _rows(a: np.ndarray, fmt: str) -> str:
+    """Nested initializer of a 2-D or 3-D table."""
+    if a.ndim == 1:
+        return "{ " + (c_doubles(a) if fmt == "d" else c_ints(a)) + " }"
+    return "{ " + ", ".join(_rows(r, fmt) for r in a) + " }"
+
+
+def _table(a: np.ndarray, fmt: str, comments: list[str] | None = None) -> str:
+    lines = []
+    for i, row in enumerate(a):
+        c = f"  /* {c_comment(comments[i])} */" if comments else ""
+        lines.append("    " + _rows(row, fmt) + ("," if i + 1 < len(a) else "") + c)
+    return "\n".join(lines)
+
+
+def _describe(engine: Engine) -> list[str]:
+    """One comment per variable: name, range and terms."""
+    out = []
+    for v in engine.inputs + engine.outputs:
+        terms = ", ".join(f"{t.name} = {t.mf_type} {list(t.params)}" for t in v.terms)
+        out.append(f"{v.name} [{v.range[0]!r}, {v.range[1]!r}]: {terms}")
+    return out
+
+
+def fis_system_c(engine: Engine, fspec: np.ndarray, ispec: np.ndarray, prefix: str,
+                 system: str, label: str) -> str:
+    """C text of one system: its tables and ``static void {prefix}_{system}_infer(const
+    double *x, double *y)``.  ``fspec``/``ispec`` are the compiled arrays the kernel
+    runs (``engine.spec``, or a coupling's ``engine_arrays``)."""
+    t = spec_tables(fspec, ispec)
+    check_exportable(engine, t)
+    rows = max(t.n_rule, 1)
+    rule = t.rule if t.n_rule else np.zeros((1, t.n_var), dtype=np.int64)
+    tc_has = np.isfinite(t.tcent).astype(np.int64)
+    tcent = np.where(np.isfinite(t.tcent), t.tcent, 0.0)
+    names = _describe(engine)
+    parts = [_SYSTEM]
+    if not t.sugeno:
+        parts.append(_ENVELOPE.replace("@S@envelope", "@S@envelope"))
+        # the envelope is called by pieces: declare it first
+        parts[0] = parts[0].replace(
+            "/* cut [lo, hi]", "static int @S@envelope(@S@work *w, int nset, double u, "
+            "double v, double m, int npc);\n\n/* cut [lo, hi]")
+        parts.append(_DEFUZZ)
+        if t.defuzz == k.DEF_BISECTOR:
+            parts.append(_BISECTOR)
+        if t.defuzz in (k.DEF_MOM, k.DEF_SOM, k.DEF_LOM):
+            parts.append(_MAXIMA)
+        call = {k.DEF_CENTROID: _CALL_CENTROID, k.DEF_BISECTOR: _CALL_BISECTOR}.get(
+            t.defuzz, _CALL_MAXIMA)
+        parts.append(_OUTPUT_MAMDANI.replace("@DEFUZZ_CALL@", call))
+    else:
+        parts[0] = parts[0].split("static int @S@add_bp")[0].split(
+            "/* centroid of each full")[0] + parts[0].split("/* centroid of each full")[1].split(
+            "};\n", 2)[2]
+        parts.append(_OUTPUT_SUGENO)
+    parts.append(_INFER)
+    text = "".join(parts)
+    desc = (f"{engine.type}, and = {engine.and_method}, or = {engine.or_method}, "
+            f"implication = {engine.implication}, aggregation = {engine.aggregation}, "
+            f"defuzzifier = {engine.defuzzifier}, {t.n_rule} rules; {label}")
+    stack = 8 * (t.kmax * 7 + t.nbp + 4 * t.npiece + t.n_in * (t.tmax + 1) + rows) + \
+        4 * (3 * t.kmax + rows)
+    subs = {
+        "@NAME@": c_comment(repr(engine.name)), "@DESC@": c_comment(desc),
+        "@OPS@": str(operation_bound(t)), "@STACK@": str(stack),
+        "@N_IN@": str(t.n_in), "@N_OUT@": str(t.n_out), "@N_VAR@": str(t.n_var),
+        "@TMAX@": str(t.tmax), "@PMAX@": str(t.pmax), "@N_RULE@": str(t.n_rule),
+        "@RULE_ROWS@": str(rows), "@KMAX@": str(t.kmax), "@NBP@": str(t.nbp),
+        "@NPIECE@": str(t.npiece), "@T0@": str(int(t.nterm[0])),
+        "@AND@": str(t.and_op), "@OR@": str(t.or_op), "@IMP@": str(t.imp),
+        "@AGG@": str(t.agg), "@DEFUZZ@": str(t.defuzz), "@SUGENO@": str(int(t.sugeno)),
+        "@CLAMP@": str(int(t.clamp)),
+        "@VAR@": _table(t.var, "d", names), "@NTERM@": c_ints(t.nterm),
+        "@KIND@": _table(t.kind, "i"), "@PAR@": _table(t.par, "d"),
+        "@RULE@": _table(rule, "i"), "@RULEW@": c_doubles(t.rule_w if t.n_rule else [0.0]),
+        "@RULEOR@": c_ints(t.rule_or if t.n_rule else [0]),
+        "@GROUP@": c_ints(t.groups), "@RLIST@": c_ints(t.rlist if t.n_rule else [0]),
+        "@TCENT@": _table(tcent, "d"), "@TCENT_HAS@": _table(tc_has, "i"),
+        "@ANDNAME@": _OP_NAMES["and"][t.and_op], "@ORNAME@": _OP_NAMES["or"][t.or_op],
+        "@P3@": "3",
+        "@IMPNAME@": engine.implication, "@AGGNAME@": engine.aggregation,
+        "@DEFNAME@": engine.defuzzifier,
+    }
+    for key, val in subs.items():
+        text = text.replace(key, val)
+    return text.replace("@S@", f"{prefix}_{system}_").replace("@P@", prefix + "_")
+
+
+def input_kinds(tables: SpecTables) -> set[int]:
+    """Shape codes used by the inputs."""
+    return {int(v) for v in tables.kind[:tables.n_in].ravel() if v}
+
+
+def is_finite_table(a: np.ndarray) -> bool:
+    """Whether every entry is finite (C tables hold finite doubles only)."""
+    return bool(np.all(np.isfinite(a)))
+
+
+
