@@ -24,6 +24,7 @@ ALLOWED = {
     "analysis": {"fuzzy", "models", "coupling", "sim"},
     "runtime": {"fuzzy", "models", "coupling", "sim"},
     "experiments": {"fuzzy", "models", "coupling", "sim", "analysis"},
+    "export": {"fuzzy", "models", "coupling", "sim"},
 }
 PACKAGES = tuple(ALLOWED)
 

@@ -1,6 +1,6 @@
 """The ``fuzzycoupling`` app and its fuzzy-system and simulation commands; each other
 area registers its commands from a sibling module (``runtime``, ``analysis``,
-``experiments``)."""
+``experiments``, ``export``)."""
 
 from __future__ import annotations
 
@@ -160,9 +160,9 @@ def scenarios_show(name: Annotated[str, typer.Argument(help="A shipped scenario.
 
 
 def _register_areas() -> None:
-    from fuzzycoupling.cli import analysis, experiments, runtime
+    from fuzzycoupling.cli import analysis, experiments, export, runtime
 
-    for area in (experiments, runtime, analysis):
+    for area in (experiments, runtime, analysis, export):
         area.register(app)
 
 

@@ -1,0 +1,41 @@
+"""Command-line commands of :mod:`fuzzycoupling.export`: ``export c``; a thin layer
+over the library, added by :func:`register`."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+__all__ = ["register"]
+
+export_app = typer.Typer(help="Export a tuned controller or a fuzzy system.",
+                         no_args_is_help=True)
+
+
+@export_app.command("c")
+def export_c_command(
+    source: Annotated[str, typer.Argument(
+        metavar="SOURCE", help="Scenario TOML file or shipped name, or a MATLAB .fis file.")],
+    out: Annotated[Path, typer.Option("--out", help="Directory for NAME.h, NAME.c, "
+                                                    "README.md.")],
+    prefix: Annotated[str, typer.Option("--prefix", help="C name prefix NAME.")] = "fc",
+) -> None:
+    """Write C99 code: a scenario's coupling with its safety layer (NAME_step,
+    NAME_guarded_step), or a .fis system's evaluator (NAME_eval)."""
+    from fuzzycoupling.export import ExportError, export_c
+    from fuzzycoupling.runtime.config import SERVO_DEFAULT_SAFETY
+    from fuzzycoupling.sim import ScenarioError
+
+    try:
+        paths = export_c(source, out, prefix=prefix, default_safety=SERVO_DEFAULT_SAFETY)
+    except (ExportError, ScenarioError, OSError, ValueError) as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from None
+    typer.echo("wrote " + ", ".join(str(p) for p in paths))
+
+
+def register(app: typer.Typer) -> None:
+    """Add the ``export`` group to ``app``."""
+    app.add_typer(export_app, name="export")
