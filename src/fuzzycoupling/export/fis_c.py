@@ -330,7 +330,7 @@ def fis_common_c(prefix: str, kinds: set[int]) -> str:
     text = _COMMON.replace("@SMOOTH@", smooth).replace("@SMOOTH_CASES@", cases)
     return text.replace("@P@", prefix + "_")
 
-_SYSTEM = r"""
+_SYS_HEAD = r"""
 /* ---- fuzzy system @NAME@ -------------------------------------------------------
  * @DESC@
  * Worst case of one evaluation: @OPS@ loop iterations (a few flops each); the
@@ -368,7 +368,9 @@ static const double @S@RULEW[@S@RULE_ROWS] = { @RULEW@ };
 static const int @S@RULEOR[@S@RULE_ROWS] = { @RULEOR@ };
 static const int @S@GROUP[@S@T0 + 2] = { @GROUP@ };
 static const int @S@RLIST[@S@RULE_ROWS] = { @RLIST@ };
-/* centroid of each full output term over its range (has: 0 where none) */
+"""
+
+_SYS_TCENT = r"""/* centroid of each full output term over its range (has: 0 where none) */
 static const double @S@TCENT[@S@N_OUT][@S@TMAX] = {
 @TCENT@
 };
@@ -376,7 +378,9 @@ static const int @S@TCENT_HAS[@S@N_OUT][@S@TMAX] = {
 @TCENT_HAS@
 };
 
-typedef struct @S@work {
+"""
+
+_SYS_WORK = r"""typedef struct @S@work {
     double alpha[@S@KMAX];       /* firing level of each implied set */
     double spar[@S@KMAX][4];     /* its term's parameters */
     int kind[@S@KMAX], neg[@S@KMAX], term[@S@KMAX];
@@ -388,6 +392,10 @@ typedef struct @S@work {
     double fired[@S@RULE_ROWS];  /* strengths of the rules that fire */
     int ifired[@S@RULE_ROWS];
 } @S@work;
+
+"""
+
+_SYS_PIECES = r"""static int @S@envelope(@S@work *w, int nset, double u, double v, double m, int npc);
 
 static int @S@add_bp(@S@work *w, int nb, double x, double lo, double hi)
 {
@@ -787,14 +795,11 @@ def fis_system_c(engine: Engine, fspec: np.ndarray, ispec: np.ndarray, prefix: s
     tc_has = np.isfinite(t.tcent).astype(np.int64)
     tcent = np.where(np.isfinite(t.tcent), t.tcent, 0.0)
     names = _describe(engine)
-    parts = [_SYSTEM]
+    parts = [_SYS_HEAD]
     if not t.sugeno:
-        parts.append(_ENVELOPE.replace("@S@envelope", "@S@envelope"))
-        # the envelope is called by pieces: declare it first
-        parts[0] = parts[0].replace(
-            "/* cut [lo, hi]", "static int @S@envelope(@S@work *w, int nset, double u, "
-            "double v, double m, int npc);\n\n/* cut [lo, hi]")
-        parts.append(_DEFUZZ)
+        parts += [_SYS_TCENT, _SYS_WORK, _SYS_PIECES, _ENVELOPE]
+        if t.defuzz in (k.DEF_CENTROID, k.DEF_BISECTOR):
+            parts.append(_DEFUZZ)
         if t.defuzz == k.DEF_BISECTOR:
             parts.append(_BISECTOR)
         if t.defuzz in (k.DEF_MOM, k.DEF_SOM, k.DEF_LOM):
@@ -803,10 +808,7 @@ def fis_system_c(engine: Engine, fspec: np.ndarray, ispec: np.ndarray, prefix: s
             t.defuzz, _CALL_MAXIMA)
         parts.append(_OUTPUT_MAMDANI.replace("@DEFUZZ_CALL@", call))
     else:
-        parts[0] = parts[0].split("static int @S@add_bp")[0].split(
-            "/* centroid of each full")[0] + parts[0].split("/* centroid of each full")[1].split(
-            "};\n", 2)[2]
-        parts.append(_OUTPUT_SUGENO)
+        parts += [_SYS_WORK, _OUTPUT_SUGENO]
     parts.append(_INFER)
     text = "".join(parts)
     desc = (f"{engine.type}, and = {engine.and_method}, or = {engine.or_method}, "
