@@ -82,11 +82,11 @@ def test_corpus_files_match_the_python_engine(fis_dir: Path, tmp_path: Path) -> 
         except ExportError as exc:
             msg = str(exc)
             smooth = [t.name for v in engine.outputs for t in v.terms if not t.piecewise_linear]
-            assert (engine.aggregation == "probor" and "probor" in msg) or any(
+            assert (engine.aggregation == "probor" and "'probor' with" in msg) or any(
                 repr(s) in msg for s in smooth), msg
     names = [a[0] for a in accepted]
     # the piecewise-linear type-1 files (all sets triangles/trapezoids/constants/linear)
-    pl = [n for n, e in _corpus(fis_dir) if _pl(e) and e.aggregation != "probor"]
+    pl = [n for n, e in _corpus(fis_dir) if _pl(e)]
     assert set(pl) <= set(names) and len(pl) >= 8, (pl, names)
     lib = compile_lib([e for _, _, e in accepted], tmp_path)
     rng = np.random.default_rng(12)
@@ -95,7 +95,7 @@ def test_corpus_files_match_the_python_engine(fis_dir: Path, tmp_path: Path) -> 
         ev = CEvaluator(lib, e.prefix, len(engine.inputs), len(engine.outputs))
         worst, same = _compare(engine, ev, _points(engine, rng, 400))
         assert worst <= 1e-12, (name, worst)
-        if _pl(engine):
+        if _pl(engine) and engine.aggregation != "probor":
             assert same == 400, (name, same)
         report.append(f"{name}: max {worst:.3g}, identical {same}/400")
     print("\n".join(report))
@@ -103,7 +103,7 @@ def test_corpus_files_match_the_python_engine(fis_dir: Path, tmp_path: Path) -> 
 
 def _random_pl_engine(rng: np.random.Generator, i: int) -> Engine:
     """A random Mamdani system of triangles/trapezoids (2-3 inputs, 1-2 outputs, NOT
-    and don't-care entries, weights, every operator but probor aggregation)."""
+    and don't-care entries, weights, every operator; no mom/som/lom with probor)."""
 
     def term(name: str, lo: float, hi: float) -> Triangle | Trapezoid:
         xs = np.sort(rng.uniform(lo - 0.3 * (hi - lo), hi + 0.3 * (hi - lo), 4))
@@ -121,6 +121,8 @@ def _random_pl_engine(rng: np.random.Generator, i: int) -> Engine:
     outputs = tuple(OutputVariable(v.name, v.range, v.terms, default=float(rng.uniform(*v.range)))
                     for v in (variable(OutputVariable, f"y{j}")
                               for j in range(int(rng.integers(1, 3)))))
+    agg = str(rng.choice(["max", "sum", "probor"]))
+    defuzz = ["centroid", "bisector"] + ([] if agg == "probor" else ["mom", "som", "lom"])
     rules = []
     for _ in range(int(rng.integers(1, 15))):
         ante = tuple(int(rng.integers(-len(v.terms), len(v.terms) + 1)) for v in inputs)
@@ -129,8 +131,8 @@ def _random_pl_engine(rng: np.random.Generator, i: int) -> Engine:
                           "or" if rng.random() < 0.3 else "and"))
     return Engine(inputs, outputs, tuple(rules), name=f"random{i}",
                   and_method=rng.choice(["min", "prod"]), or_method=rng.choice(["max", "probor"]),
-                  implication=rng.choice(["min", "prod"]), aggregation=rng.choice(["max", "sum"]),
-                  defuzzifier=rng.choice(["centroid", "bisector", "mom", "som", "lom"]),
+                  implication=rng.choice(["min", "prod"]), aggregation=agg,
+                  defuzzifier=rng.choice(defuzz),
                   on_out_of_range="clamp")
 
 
@@ -165,7 +167,7 @@ def test_random_systems_match_the_python_engine(tmp_path: Path) -> None:
         worst, same = _compare(e, ev, _points(e, rng, 300))
         assert worst <= 1e-12, (e.name, e.defuzzifier, worst)
         if _pl(e):
-            assert same == 300, (e.name, same)
+            assert same == 300, (e.name, e.aggregation, same)
         worst_all = max(worst_all, worst)
     print(f"random systems: max |C - Python| = {worst_all:.3g}")
 

@@ -11,11 +11,12 @@ centroid summed outward from 0.  So for the same inputs it computes the same dou
 
 Exported: type-1 Mamdani systems whose output sets are triangles or trapezoids,
 with ``max`` or ``sum`` aggregation and any defuzzifier (centroid, bisector,
-mom/som/lom: all exact on linear pieces); Sugeno systems (wtaver, wtsum).  Input
-sets may have any shape (the smooth ones need ``exp``/``pow`` from libm).  Refused,
-with :class:`ExportError` naming what: smooth Mamdani output sets (their centroid is
-adaptive Gauss-Kronrod quadrature in Python), ``probor`` aggregation (polynomial
-pieces, Gauss-Legendre), and MATLAB mode.
+mom/som/lom: all exact on linear pieces) or ``probor`` aggregation with the centroid
+or bisector (polynomial pieces, the kernel's Gauss-Legendre rule and nodes); Sugeno
+systems (wtaver, wtsum).  Input sets may have any shape (the smooth ones need
+``exp``/``pow`` from libm).  Refused, with :class:`ExportError` naming what: smooth
+Mamdani output sets (their centroid is adaptive Gauss-Kronrod quadrature in Python),
+``probor`` with mom/som/lom (a numerical search of the maxima), and MATLAB mode.
 """
 
 from __future__ import annotations
@@ -118,10 +119,12 @@ def check_exportable(engine: Engine, tables: SpecTables) -> None:
                           "(use engine.with_options(matlab=False))")
     if tables.sugeno:
         return
-    if tables.agg == k.AGG_PROBOR:
-        raise ExportError(f"{where}: aggregation = 'probor' is not exported (its pieces "
-                          "are polynomials integrated by Gauss-Legendre); allowed: 'max', "
-                          "'sum'")
+    if tables.agg == k.AGG_PROBOR and tables.defuzz not in (k.DEF_CENTROID,
+                                                            k.DEF_BISECTOR):
+        raise ExportError(f"{where}: aggregation = 'probor' with defuzzifier = "
+                          f"{engine.defuzzifier!r} is not exported (the maxima of its "
+                          "polynomial pieces are searched numerically); allowed with "
+                          "probor: 'centroid', 'bisector'")
     for o, var in enumerate(engine.outputs):
         for t, term in enumerate(var.terms):
             if int(tables.kind[tables.n_in + o, t]) not in (k.TRI, k.TRAP):
@@ -179,6 +182,7 @@ _COMMON = r"""
 #define @P@IMP_PROD 1
 #define @P@AGG_MAX 0
 #define @P@AGG_SUM 1
+#define @P@AGG_PROBOR 2
 #define @P@DEF_CENTROID 0
 #define @P@DEF_BISECTOR 1
 #define @P@DEF_MOM 2
@@ -244,8 +248,10 @@ static inline double @P@agg_piece(double x, double m, int nset, int imp, int agg
         double v = @P@set_pl(kind[j], spar[j], neg[j], alpha[j], imp, x, m);
         if (agg == @P@AGG_MAX) {
             if (v > acc) acc = v;
-        } else {
+        } else if (agg == @P@AGG_SUM) {
             acc += v;
+        } else {
+            acc = acc + v - acc * v;
         }
     }
     return acc;
@@ -391,6 +397,7 @@ _SYS_WORK = r"""typedef struct @S@work {
     double xin[@S@N_IN];         /* inputs after clamping */
     double fired[@S@RULE_ROWS];  /* strengths of the rules that fire */
     int ifired[@S@RULE_ROWS];
+    int nset;                    /* implied sets of the output being defuzzified */
 } @S@work;
 
 """
@@ -429,6 +436,14 @@ static int @S@pieces(@S@work *w, int nset, double lo, double hi)
         double u = w->bp[i], v = w->bp[i + 1], m;
         if (!(v > u)) continue;
         m = 0.5 * (u + v);
+        if (@S@AGG == @P@AGG_PROBOR) {   /* polynomial pieces: integrated by @S@gl */
+            w->pc[npc][0] = u;
+            w->pc[npc][1] = v;
+            w->pc[npc][2] = 0.0;
+            w->pc[npc][3] = 0.0;
+            ++npc;
+            continue;
+        }
         if (@S@AGG == @P@AGG_SUM) {
             w->pc[npc][0] = u;
             w->pc[npc][1] = v;
@@ -515,6 +530,33 @@ static int @S@envelope(@S@work *w, int nset, double u, double v, double m, int n
 """
 
 _DEFUZZ = r"""
+/* integrals of mu and y*mu over [u, c] of piece i (c = its end, or inside it for the
+ * bisection): closed form on a linear piece, Gauss-Legendre with (nset + 3) / 2 nodes
+ * (exact for the polynomial pieces of probor aggregation) */
+static void @S@piece_integrals(const @S@work *w, int i, double c, double *a0, double *a1)
+{
+    double u = w->pc[i][0];
+#if @S@AGG == @P@AGG_PROBOR
+    const double (*sp)[4] = (const double (*)[4])w->spar;
+    double mid = 0.5 * (u + c), half = 0.5 * (c - u), s0 = 0.0, s1 = 0.0;
+    int n = (w->nset + 3) / 2, q;
+    if (n > @S@GLMAX) n = @S@GLMAX;
+    for (q = 0; q < n; ++q) {
+        double x = mid + half * @S@GLX[n][q];
+        double g = @P@agg_piece(x, mid, w->nset, @S@IMP, @S@AGG, w->alpha, sp, w->kind,
+                                w->neg);
+        s0 += @S@GLW[n][q] * g;
+        s1 += @S@GLW[n][q] * g * x;
+    }
+    *a0 = half * s0;
+    *a1 = half * s1;
+#else
+    double v = c, gu = w->pc[i][2], gv = w->pc[i][3], h = v - u;
+    *a0 = 0.5 * h * (gu + gv);
+    *a1 = h / 6.0 * (gu * (2.0 * u + v) + gv * (u + 2.0 * v));
+#endif
+}
+
 /* centroid: area and moment of the pieces summed outward from 0 (right half left to
  * right, left half right to left), exactly mirror-symmetric */
 static void @S@area_moment(const @S@work *w, int npc, double *area, double *moment)
@@ -525,16 +567,16 @@ static void @S@area_moment(const @S@work *w, int npc, double *area, double *mome
         if (w->pc[i][0] >= 0.0) { z = i; break; }
     }
     for (i = z; i < npc; ++i) {
-        double u = w->pc[i][0], v = w->pc[i][1], gu = w->pc[i][2], gv = w->pc[i][3];
-        double h = v - u;
-        ar += 0.5 * h * (gu + gv);
-        mr += h / 6.0 * (gu * (2.0 * u + v) + gv * (u + 2.0 * v));
+        double a0, a1;
+        @S@piece_integrals(w, i, w->pc[i][1], &a0, &a1);
+        ar += a0;
+        mr += a1;
     }
     for (i = z - 1; i >= 0; --i) {
-        double u = w->pc[i][0], v = w->pc[i][1], gu = w->pc[i][2], gv = w->pc[i][3];
-        double h = v - u;
-        al += 0.5 * h * (gu + gv);
-        ml += h / 6.0 * (gu * (2.0 * u + v) + gv * (u + 2.0 * v));
+        double a0, a1;
+        @S@piece_integrals(w, i, w->pc[i][1], &a0, &a1);
+        al += a0;
+        ml += a1;
     }
     *area = al + ar;
     *moment = ml + mr;
@@ -549,9 +591,22 @@ static double @S@bisector(const @S@work *w, int npc, double total, double lo, do
     int i;
     for (i = 0; i < npc; ++i) {
         double u = w->pc[i][0], v = w->pc[i][1], gu = w->pc[i][2], gv = w->pc[i][3];
-        double h = v - u, a0 = 0.5 * h * (gu + gv), need, s, disc, den, t, x;
+        double a0, a1, need, s, disc, den, t, x;
+        @S@piece_integrals(w, i, v, &a0, &a1);
         if (cum + a0 < half_area || a0 <= 0.0) { cum += a0; continue; }
         need = half_area - cum;
+        if (@S@AGG == @P@AGG_PROBOR) {   /* bisection inside the polynomial piece */
+            double a = u, b = v;
+            int it;
+            for (it = 0; it < 200; ++it) {
+                double c = 0.5 * (a + b), p0, p1;
+                if (c <= a || c >= b) break;
+                @S@piece_integrals(w, i, c, &p0, &p1);
+                if (p0 < need) a = c;
+                else b = c;
+            }
+            return 0.5 * (a + b);
+        }
         s = (gv - gu) / (v - u);
         disc = gu * gu + 2.0 * s * need;
         disc = disc > 0.0 ? disc : 0.0;
@@ -732,6 +787,7 @@ static double @S@output(@S@work *w, int nfired, int o)
         /* one full, unclipped set: its centroid, computed when the system was built */
         return @S@TCENT[o][w->term[0]];
     }
+    w->nset = nset;
     npc = @S@pieces(w, nset, lo, hi);
 @DEFUZZ_CALL@
 }
@@ -757,6 +813,18 @@ _OP_NAMES = {
     "and": {k.AND_MIN: "min", k.AND_PROD: "prod"},
     "or": {k.OR_MAX: "max", k.OR_PROBOR: "probor"},
 }
+
+
+def _gl_tables(kmax: int) -> str:
+    """Gauss-Legendre nodes and weights of the kernel (``GL_X``/``GL_W``, rows 1..n
+    for the node counts (nset + 3) / 2 that can occur)."""
+    n = min(k.MAX_GL, (kmax + 3) // 2)
+    gx = _table(np.ascontiguousarray(k.GL_X[:n + 1, :n]), "d")
+    gw = _table(np.ascontiguousarray(k.GL_W[:n + 1, :n]), "d")
+    return (f"\n#define @S@GLMAX {n}\n/* Gauss-Legendre nodes on [-1, 1] and weights, row "
+            "n = n nodes (numpy.polynomial.legendre.leggauss, as the kernel) */\n"
+            f"static const double @S@GLX[@S@GLMAX + 1][@S@GLMAX] = {{\n{gx}\n}};\n"
+            f"static const double @S@GLW[@S@GLMAX + 1][@S@GLMAX] = {{\n{gw}\n}};\n")
 
 
 def _rows(a: np.ndarray, fmt: str) -> str:
@@ -799,6 +867,8 @@ def fis_system_c(engine: Engine, fspec: np.ndarray, ispec: np.ndarray, prefix: s
     if not t.sugeno:
         parts += [_SYS_TCENT, _SYS_WORK, _SYS_PIECES, _ENVELOPE]
         if t.defuzz in (k.DEF_CENTROID, k.DEF_BISECTOR):
+            if t.agg == k.AGG_PROBOR:
+                parts.append(_gl_tables(t.kmax))
             parts.append(_DEFUZZ)
         if t.defuzz == k.DEF_BISECTOR:
             parts.append(_BISECTOR)
