@@ -21,6 +21,7 @@ from fuzzycoupling.export.coupling_c import (
     coupling_kind,
     coupling_params_c,
     coupling_step_c,
+    header_defines_c,
     safety_c,
     safety_params_c,
     state_fields_c,
@@ -138,8 +139,8 @@ def export_scenario(scenario: Scenario, *, prefix: str = "fc",
         f"Worst case per NAME_step: {ops} loop iterations of the fuzzy inference "
         "(plus about 40 flops of eq. 3-4)." if kind == "fuzzy" else
         "Worst case per NAME_step: no loops (about 30 flops).",
-        "Build: cc " + CFLAGS + f" -c {prefix}.c" + ("   (link with -lm)" if libm
-                                                    or True else ""),
+        "Build: cc " + CFLAGS + f" -c {prefix}.c; link with -lm"
+        + (" (exp/pow/sqrt of the fuzzy sets)" if libm else " (fabs, where not inlined)"),
     ]
     prov = [p.replace("NAME", prefix) for p in prov]
     header = "".join([
@@ -153,7 +154,7 @@ def export_scenario(scenario: Scenario, *, prefix: str = "fc",
         "start ramp, torque clamp);\n * a NaN/inf force sample or an E-stop is latched by "
         "the caller with NAME_latch.\n * No heap, no global mutable state: all of it is in "
         "NAME_state.\n */\n".replace("NAME", prefix),
-        top, "\n", _fault_defines(prefix), "\n",
+        top, "\n", header_defines_c(prefix, coupling), _fault_defines(prefix), "\n",
         f"typedef struct {prefix}_state {{\n{fields}{SAFETY_FIELDS.replace('NAME', prefix.upper())}}}"
         f" {prefix}_state;\n\n",
         f"void {prefix}_init({prefix}_state *s);      /* zero state, counters included */\n",
@@ -293,7 +294,7 @@ def _readme(prefix: str, what: str, coupling: bool) -> str:
 {prefix}_state s;
 {prefix}_init(&s);
 /* every servo tick, T seconds apart: */
-double tau = {prefix}_guarded_step(&s, x_r, x_i, fresh);  /* joint torque, N·m */
+double tau = {prefix}_guarded_step(&s, x_r, x_i, fresh);  /* joint torque, N*m */
 /* or without the safety layer: double f_i = {prefix}_step(&s, x_r, x_i); */
 if ({prefix}_safety_fault(&s)) {{ /* latched: zero torque until {prefix}_reset(&s) */ }}
 ```""" if coupling else f"""```c

@@ -25,8 +25,8 @@ from fuzzycoupling.coupling.safety import SafetyParam
 from fuzzycoupling.export.ctext import c_double
 from fuzzycoupling.export.fis_c import ExportError
 
-__all__ = ["coupling_kind", "coupling_params_c", "coupling_step_c", "safety_c",
-           "state_fields_c"]
+__all__ = ["coupling_kind", "coupling_params_c", "coupling_step_c", "header_defines_c",
+           "safety_c", "state_fields_c"]
 
 
 def coupling_kind(coupling: Coupling) -> str:
@@ -54,14 +54,14 @@ def coupling_params_c(prefix: str, coupling: Coupling) -> str:
     """``#define`` lines of the coupling's parameters, one per kernel slot."""
     P = prefix.upper()
     kind = coupling_kind(coupling)
-    lines = [f"#define {P}_T {c_double(coupling.T)}  /* sampling period T (s) */"]
+    lines = []
     if kind in ("pid", "fuzzy"):
         p = coupling.params  # type: ignore[union-attr]
         lines += [
-            f"#define {P}_K {c_double(p[ck.P_K])}  /* K·g (N·m/rad), eq. (3)-(4) */",
-            f"#define {P}_B {c_double(p[ck.P_B])}  /* B·g (N·m·s/rad) */",
-            f"#define {P}_KI {c_double(p[ck.P_KI])}  /* Ki·g (N·m/(rad·s)) */",
-            f"#define {P}_OUT_MIN {_limit(p[ck.P_OUT_MIN])}  /* output limits (N·m) */",
+            f"#define {P}_K {c_double(p[ck.P_K])}  /* K*g (N*m/rad), eq. (3)-(4) */",
+            f"#define {P}_B {c_double(p[ck.P_B])}  /* B*g (N*m*s/rad) */",
+            f"#define {P}_KI {c_double(p[ck.P_KI])}  /* Ki*g (N*m/(rad*s)) */",
+            f"#define {P}_OUT_MIN {_limit(p[ck.P_OUT_MIN])}  /* output limits (N*m) */",
             f"#define {P}_OUT_MAX {_limit(p[ck.P_OUT_MAX])}",
             f"#define {P}_BUMPLESS {int(p[ck.P_BUMPLESS] != 0.0)}  "
             "/* 0: e(-T) = 0, the zero initial state of eq. (3) */",
@@ -84,21 +84,33 @@ def coupling_params_c(prefix: str, coupling: Coupling) -> str:
             raise ExportError("spring_damper coupling with velocity ports: not exported "
                               "(a scenario's coupling has position ports)")
         lines += [
-            f"#define {P}_K {c_double(p[ck.SD_K])}  /* spring K·g (N·m/rad) */",
-            f"#define {P}_B {c_double(p[ck.SD_B])}  /* damper B·g (N·m·s/rad) */",
+            f"#define {P}_K {c_double(p[ck.SD_K])}  /* spring K*g (N*m/rad) */",
+            f"#define {P}_B {c_double(p[ck.SD_B])}  /* damper B*g (N*m*s/rad) */",
             f"#define {P}_BUMPLESS {int(p[ck.SD_BUMPLESS] != 0.0)}",
         ]
     return "\n".join(lines) + "\n"
+
+
+def header_defines_c(prefix: str, coupling: Coupling) -> str:
+    """What a caller needs beside the API: the period, the coupling type, whether the
+    state has the PID terms ``p``, ``i``, ``d``, ``delta``."""
+    P = prefix.upper()
+    kind = coupling_kind(coupling)
+    return (f"#define {P}_T {c_double(coupling.T)}  /* sampling period T the coupling was "
+            "tuned for (s): call NAME_step every T */\n".replace("NAME", prefix)
+            + f'#define {P}_COUPLING "{kind}"\n'
+            + f"#define {P}_HAS_PID_TERMS {int(kind in ('pid', 'fuzzy'))}  "
+            "/* state has p, i, d, delta */\n")
 
 
 def state_fields_c(kind: str) -> str:
     """Members of the state struct for the coupling part."""
     if kind in ("pid", "fuzzy"):
         return """    double e_prev;    /* e((n-1)T) = x_r - x_i of the last tick (rad) */
-    double i;         /* integral term I(nT) (N·m) */
-    double p, d;      /* proportional and derivative terms of the last tick (N·m) */
-    double out;       /* last command after saturation (N·m) */
-    double unsat;     /* command before saturation (N·m) */
+    double i;         /* integral term I(nT) (N*m) */
+    double p, d;      /* proportional and derivative terms of the last tick (N*m) */
+    double out;       /* last command after saturation (N*m) */
+    double unsat;     /* command before saturation (N*m) */
     double rate;      /* de(nT), backward difference (rad/s) */
     double delta;     /* set-point weight delta(nT) (1 for pid) */
     double f;         /* fuzzy output f(nT) (0 for pid) */
@@ -108,8 +120,8 @@ def state_fields_c(kind: str) -> str:
 """
     if kind == "spring_damper":
         return """    double dx, dv;    /* deflection (rad) and its rate (rad/s) */
-    double p, d;      /* spring and damper terms (N·m) */
-    double out;       /* last force (N·m) */
+    double p, d;      /* spring and damper terms (N*m) */
+    double out;       /* last force (N*m) */
     int started;
     int fault;        /* latched: a NaN/inf input or result */
 """
@@ -276,12 +288,12 @@ def safety_params_c(prefix: str, limits: SafetyLimits, source: str) -> str:
     return "\n".join([
         f"/* safety limits: {source} */",
         f"#define {P}_TORQUE_LIMIT {c_double(p[SafetyParam.TORQUE_LIMIT])}  "
-        "/* clamp (N·m) */",
+        "/* clamp (N*m) */",
         f"#define {P}_RAMP_TIME {c_double(p[SafetyParam.RAMP_TIME])}  "
         "/* start ramp (s), 0: none */",
         f"#define {P}_VELOCITY_LIMIT {_limit(vlim)}  /* rad/s */",
         f"#define {P}_BRAKE_DAMPING {c_double(p[SafetyParam.BRAKE_DAMPING])}  "
-        "/* N·m·s/rad while over-speed is latched */",
+        "/* N*m*s/rad while over-speed is latched */",
         f"#define {P}_WATCHDOG_PERIODS {int(p[SafetyParam.WATCHDOG_PERIODS])}  "
         "/* ticks without a fresh sample that latch WATCHDOG */",
     ]) + "\n"
@@ -298,9 +310,9 @@ SAFETY_FIELDS = """    /* safety layer (coupling/safety.py, SafetyState) */
     double velocity;       /* last velocity estimate (rad/s) */
     int ramp_started;      /* 1 once the coupling ran since the last reset */
     double ramp_start;     /* the time it first ran (s) */
-    double coupling_out;   /* last raw coupling output f_i (N·m) */
+    double coupling_out;   /* last raw coupling output f_i (N*m) */
     long clamped;          /* ticks whose command was clamped (survives reset) */
-    double peak;           /* largest |command| (N·m; survives reset) */
+    double peak;           /* largest |command| (N*m; survives reset) */
     long tick;             /* ticks run since init (t = tick * T) */
 """
 

@@ -144,16 +144,30 @@ def needs_libm(tables: SpecTables) -> bool:
 
 def operation_bound(t: SpecTables) -> int:
     """Worst-case iterations of all loops of one evaluation (each iteration a few
-    flops): memberships, rules, merge, breakpoints and their sort, pieces with the
-    envelope walk, and the defuzzifier."""
+    flops): memberships, rules, then per output the merge of implied sets, the
+    breakpoints and their insertion sort, the pieces (under max aggregation the
+    envelope walk: at most KMAX steps of 2·KMAX each per elementary interval) and
+    the defuzzifier (Gauss-Legendre nodes times sets for probor, 200 bisection
+    steps for its bisector)."""
     mu = t.n_in * t.tmax
     rules = t.n_rule * t.n_in
     if t.sugeno:
         return mu + rules + t.n_out * t.n_rule * (t.n_in + 1)
-    merge = t.n_rule * t.kmax
-    sort = t.nbp * t.nbp
-    pieces = t.nbp * (3 * t.kmax + t.kmax * t.kmax * t.kmax)
-    return mu + rules + t.n_out * (merge + sort + pieces + 2 * t.npiece)
+    km = t.kmax
+    merge = t.n_rule * km
+    sort = 6 * km + t.nbp * t.nbp // 2
+    if t.agg == k.AGG_MAX:
+        pieces = t.nbp * (3 * km + 2 * km * km)
+    elif t.agg == k.AGG_SUM:
+        pieces = t.nbp * 2 * km
+    else:
+        pieces = t.nbp
+    gl = min(k.MAX_GL, (km + 3) // 2)
+    if t.agg == k.AGG_PROBOR:
+        defuzz = 2 * t.nbp * gl * km + (200 * gl * km if t.defuzz == k.DEF_BISECTOR else 0)
+    else:
+        defuzz = 3 * t.npiece
+    return mu + rules + t.n_out * (merge + sort + pieces + defuzz)
 
 
 # --------------------------------------------------------------------------- C text
