@@ -9,7 +9,9 @@ import os
 import signal
 import subprocess
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -70,10 +72,24 @@ def _delay_sensitivity(sc: Scenario) -> float:
     return max(slope, float(np.max(np.abs(base.v_i))))
 
 
+Client = Callable[[Server, Path, Path, float, list[str]], subprocess.CompletedProcess[str]]
+
+
+def _python_servo(srv: Server, scen: Path, rec_path: Path, duration: float,
+                  opts: list[str]) -> subprocess.CompletedProcess[str]:
+    res = servo(scen, srv.url, rec_path, "--duration", str(duration), *opts)
+    assert isinstance(res, subprocess.CompletedProcess)
+    return res
+
+
 def _closed_loop_vs_simulation(tmp_path: Path, scen: Path, duration: float,
                                server_args: tuple[str, ...] = (),
-                               attempts: int = 5) -> dict[str, float]:
+                               attempts: int = 5,
+                               client: Client = _python_servo) -> dict[str, Any]:
     """Run ``scen`` over UDP against the device server and compare with ``simulate``.
+
+    ``client`` runs one servo loop (default ``fuzzycoupling servo``; the exported C
+    loop in ``test_c_servo.py``) against the server into a recording.
 
     Argument for the tolerance.  The server integrates the same exact-ZOH model in
     0.1 ms sub-steps, so with ideal timing the two runs agree to rounding.  The real
@@ -113,14 +129,14 @@ def _closed_loop_vs_simulation(tmp_path: Path, scen: Path, duration: float,
     srv_opts, servo_opts = _placement()
     min_prefix = round(0.5 / T)
     best: tuple[int, Recording, dict[str, float], dict[int, float]] | None = None
+    best_path = tmp_path / "run0.csv"
     for attempt in range(attempts):
         srv = Server(tmp_path, "--udp", "0", *srv_opts, *server_args, duration=15.0)
         rec_path = tmp_path / f"run{attempt}.csv"
         try:
-            res = servo(scen, srv.url, rec_path, "--duration", str(duration), *servo_opts)
+            res = client(srv, scen, rec_path, duration, servo_opts)
         finally:
             srv.stop()
-        assert isinstance(res, subprocess.CompletedProcess)
         assert res.returncode == 0, res.stderr
         summary = _check_safe(rec_path, lim, cfg.safety.watchdog_periods)
         timing = summary["timing"]
@@ -133,6 +149,7 @@ def _closed_loop_vs_simulation(tmp_path: Path, scen: Path, duration: float,
         prefix = _stall_free_prefix(rec, T)
         if best is None or prefix > best[0]:
             best = (prefix, rec, timing, latency)
+            best_path = rec_path
         if prefix == len(rec) == n_ticks:
             break
         if attempt >= 2 and best[0] >= min_prefix:
@@ -177,7 +194,8 @@ def _closed_loop_vs_simulation(tmp_path: Path, scen: Path, duration: float,
           f"rad, max |Δx| {float(err[:prefix].max()):.3g} rad, τ "
           f"{ptau * 1e3 if prefix >= min_prefix else math.nan:.3g} ms, command latency "
           f"max {lat_all * 1e3:.3g} ms")
-    return {"prefix": prefix, "rows": len(rec), "full": float(full), "tol": tol}
+    return {"prefix": prefix, "rows": len(rec), "full": float(full), "tol": tol,
+            "iae_rt": iae_rt, "iae_sim": iae_sim, "recording": str(best_path)}
 
 
 def test_udp_closed_loop_matches_offline_simulation(tmp_path: Path) -> None:

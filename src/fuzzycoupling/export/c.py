@@ -169,6 +169,8 @@ def export_scenario(scenario: Scenario, *, prefix: str = "fc",
         f"{prefix.upper()}_FAULT_* bits */\n",
         f"unsigned {prefix}_safety_fault(const {prefix}_state *s); /* latched "
         f"{prefix.upper()}_FAULT_* bits */\n",
+        f"void {prefix}_skip_ticks({prefix}_state *s, long n);  /* n periods passed "
+        "without a call (a host stall) */\n",
         bottom])
     reset_fields = ("fault_bits, fault_tick, stale, have_prev, prev_x, prev_tick, "
                     "velocity, ramp_started, ramp_start")

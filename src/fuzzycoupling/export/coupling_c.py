@@ -337,6 +337,13 @@ static void @P@_latch_at(@P@_state *s, unsigned bits, long tick)
 
 unsigned @P@_safety_fault(const @P@_state *s) { return s->fault_bits; }
 
+void @P@_skip_ticks(@P@_state *s, long n)
+{
+    if (n <= 0) return;
+    s->tick += n;    /* the schedule moved on: ramp time and velocity use tick * T */
+    s->stale += n;   /* and the watchdog counts the skipped periods */
+}
+
 static double @P@_clamp(@P@_state *s, double tau)
 {
     const double lim = @PU@_TORQUE_LIMIT;
