@@ -251,6 +251,54 @@ static inline double @P@set_pl(int kind, const double *p, int neg, double alpha,
     return alpha * s;
 }
 
+/* the implied set at both ends u, v of an elementary interval with midpoint m: the
+ * same two values as set_pl(u, m) and set_pl(v, m), with the linear piece found once.
+ * *seg / *s_prev carry the piece and its value at v to the next interval, whose u is
+ * this v: on the same piece that value is the same expression of the same doubles,
+ * so it is reused instead of recomputed (one division saved). */
+static inline void @P@set_pl2(int kind, const double *p, int neg, double alpha, int imp,
+                              double u, double v, double m, int *seg, double *s_prev,
+                              double *fu, double *fv)
+{
+    double su, sv;
+    const double p3 = kind == @P@TRI ? p[2] : p[3];
+    int g;
+    if (m <= p[0] || m >= p3) {
+        g = 0;
+        su = 0.0;
+        sv = 0.0;
+    } else if (m < p[1]) {
+        g = 1;
+        su = *seg == 1 ? *s_prev : (u - p[0]) / (p[1] - p[0]);
+        sv = (v - p[0]) / (p[1] - p[0]);
+    } else if (kind == @P@TRI) {
+        g = 3;
+        su = *seg == 3 ? *s_prev : (p[2] - u) / (p[2] - p[1]);
+        sv = (p[2] - v) / (p[2] - p[1]);
+    } else if (m <= p[2]) {
+        g = 2;
+        su = 1.0;
+        sv = 1.0;
+    } else {
+        g = 4;
+        su = *seg == 4 ? *s_prev : (p[3] - u) / (p[3] - p[2]);
+        sv = (p[3] - v) / (p[3] - p[2]);
+    }
+    *seg = g;
+    *s_prev = sv;
+    if (neg) {
+        su = 1.0 - su;
+        sv = 1.0 - sv;
+    }
+    if (imp == @P@IMP_MIN) {
+        *fu = su > alpha ? alpha : su;
+        *fv = sv > alpha ? alpha : sv;
+    } else {
+        *fu = alpha * su;
+        *fv = alpha * sv;
+    }
+}
+
 /* aggregated membership at x using the linear pieces that contain m */
 static inline double @P@agg_piece(double x, double m, int nset, int imp, int agg,
                            const double *alpha, const double (*spar)[4], const int *kind,
@@ -405,6 +453,8 @@ _SYS_WORK = r"""typedef struct @S@work {
     double spar[@S@KMAX][4];     /* its term's parameters */
     int kind[@S@KMAX], neg[@S@KMAX], term[@S@KMAX];
     double fu[@S@KMAX], fv[@S@KMAX];
+    int seg[@S@KMAX];            /* envelope: each set's piece on the last interval */
+    double s_prev[@S@KMAX];      /* and its membership at that interval's end */
     double bp[@S@NBP];           /* breakpoints of the output range */
     double pc[@S@NPIECE][4];     /* linear pieces: u, v, mu(u), mu(v) */
     double mu[@S@N_IN][@S@TMAX]; /* input memberships */
@@ -446,6 +496,7 @@ static int @S@pieces(@S@work *w, int nset, double lo, double hi)
         }
     }
     @P@sort(w->bp, nb);
+    for (j = 0; j < nset; ++j) w->seg[j] = 0;
     for (i = 0; i + 1 < nb; ++i) {
         double u = w->bp[i], v = w->bp[i + 1], m;
         if (!(v > u)) continue;
@@ -480,16 +531,17 @@ static int @S@envelope(@S@work *w, int nset, double u, double v, double m, int n
 {
     const double (*sp)[4] = (const double (*)[4])w->spar;
     int j, q, ju = 0, dominated = 1, walk;
-    double x0, g0;
+    double x0, g0, gv;
     for (j = 0; j < nset; ++j) {
         const double *p = w->spar[j];
         double right = w->kind[j] == @P@TRI ? p[2] : p[3], fu, fv;
         if (!w->neg[j] && (v <= p[0] || u >= right)) {
             fu = 0.0;
             fv = 0.0;
+            w->seg[j] = 0;
         } else {
-            fu = @P@set_pl(w->kind[j], p, w->neg[j], w->alpha[j], @S@IMP, u, m);
-            fv = @P@set_pl(w->kind[j], p, w->neg[j], w->alpha[j], @S@IMP, v, m);
+            @P@set_pl2(w->kind[j], p, w->neg[j], w->alpha[j], @S@IMP, u, v, m, &w->seg[j],
+                       &w->s_prev[j], &fu, &fv);
         }
         w->fu[j] = fu;
         w->fv[j] = fv;
@@ -509,7 +561,14 @@ static int @S@envelope(@S@work *w, int nset, double u, double v, double m, int n
      * overtakes it (mirror-exact crossing formula on [u, v]) */
     j = ju;
     x0 = u;
-    g0 = @P@agg_piece(u, m, nset, @S@IMP, @S@AGG, w->alpha, sp, w->kind, w->neg);
+    /* the aggregate at u and at v is the largest of the values just computed there
+     * (agg_piece would recompute each, to the same doubles) */
+    g0 = 0.0;
+    gv = 0.0;
+    for (q = 0; q < nset; ++q) {
+        if (w->fu[q] > g0) g0 = w->fu[q];
+        if (w->fv[q] > gv) gv = w->fv[q];
+    }
     for (walk = 0; walk < nset; ++walk) {
         double bx = v, g1;
         int bq = -1;
@@ -526,7 +585,8 @@ static int @S@envelope(@S@work *w, int nset, double u, double v, double m, int n
                 }
             }
         }
-        g1 = @P@agg_piece(bx, m, nset, @S@IMP, @S@AGG, w->alpha, sp, w->kind, w->neg);
+        g1 = bx == v ? gv
+                     : @P@agg_piece(bx, m, nset, @S@IMP, @S@AGG, w->alpha, sp, w->kind, w->neg);
         if (bx > x0 && npc < @S@NPIECE) {
             w->pc[npc][0] = x0;
             w->pc[npc][1] = bx;
