@@ -194,3 +194,69 @@ def test_guarded_random_ticks_match_the_servo_safety_layer(tmp_path: Path) -> No
     assert {int(Fault.WATCHDOG), int(Fault.OVERSPEED)} <= {b for f in kinds for b in
                                                           (1, 2, 4, 8) if f & b}
     assert float(np.max(np.abs(tau_c - tau_py))) <= 1e-12 * 0.5
+
+
+@pytest.mark.parametrize("kind", ["spring_damper", "none"])
+def test_every_coupling_type_exports(kind: str, tmp_path: Path) -> None:
+    """The types no shipped scenario uses, over their own simulation and random
+    ticks (NaN included) against build_coupling's object."""
+    sc = load_scenario("reproduce_exp1_adaptive").with_values(coupling__type=kind)
+    c = CCoupling(compile_lib([export_scenario(sc, prefix="k")], tmp_path), "k")
+    x_r, x_fb, f_i = _inputs(sc)
+    out = np.array([c.step(float(a), float(b)) for a, b in zip(x_r, x_fb, strict=True)])
+    np.testing.assert_array_equal(out, f_i)
+    c.reset()
+    py = build_coupling(sc)
+    xr, xi = _random_ticks(np.random.default_rng(15), 20_000)
+    for k in range(xr.size):
+        a, b = py.step(float(xr[k]), float(xi[k])), c.step(float(xr[k]), float(xi[k]))
+        assert a == b and py.fault == c.fault, k
+        if py.fault:
+            py.reset()
+            c.reset()
+
+
+def test_header_compiles_as_cpp_and_names_its_provenance(tmp_path: Path) -> None:
+    """extern "C": a C++ translation unit includes the header and links the C object;
+    the header states the scenario, the protocol version and the safety source."""
+    import shutil
+    import subprocess
+
+    cxx = shutil.which("c++")
+    if cxx is None:
+        pytest.skip("no C++ compiler")
+    text = scenario_text("reproduce_exp1_adaptive")
+    e = export_scenario(load_scenario("reproduce_exp1_adaptive"), prefix="cpp",
+                        scenario_toml=text)
+    assert "'reproduce_exp1_adaptive'" in e.header
+    assert "calibration protocol v1" in e.header
+    assert "servo defaults" in e.header and "Worst case per cpp_step" in e.header
+    d = tmp_path / "cpp"
+    e.write(d)
+    (d / "main.cpp").write_text('#include "cpp.h"\n#include <cstdio>\nint main() {\n'
+                                "  cpp_state s;\n  cpp_init(&s);\n"
+                                "  double t = cpp_guarded_step(&s, 1.744, 0.0, 1);\n"
+                                '  std::printf("%.17g %d\\n", cpp_step(&s, 1.744, 0.0), '
+                                "cpp_fault(&s));\n  return t == 0.0 ? 0 : 1;\n}\n",
+                                encoding="utf-8")
+    cc = subprocess.run(["cc", "-std=c99", "-O2", "-c", str(d / "cpp.c"), "-o",
+                         str(d / "cpp.o")], capture_output=True, text=True)
+    assert cc.returncode == 0, cc.stderr
+    res = subprocess.run([cxx, "-std=c++11", "-Wall", "-Wextra", "-Werror", "-pedantic",
+                          f"-I{d}", str(d / "main.cpp"), str(d / "cpp.o"), "-lm", "-o",
+                          str(d / "main")], capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    run = subprocess.run([str(d / "main")], capture_output=True, text=True)
+    assert run.returncode == 0   # the 0.25 s start ramp: the first guarded torque is 0
+    py = build_coupling(load_scenario("reproduce_exp1_adaptive"))
+    py.step(1.744, 0.0)
+    assert float(run.stdout.split()[0]) == py.step(1.744, 0.0)
+
+
+def test_scenario_table_is_named_as_the_safety_source() -> None:
+    text = scenario_text("paper_exp1_pid") + "\n[safety]\ntorque_limit = 0.7\n"
+    e = export_scenario(parse_scenario(tomllib.loads(text), name="t"), prefix="t",
+                        scenario_toml=text)
+    assert "the scenario's [safety] table" in e.header
+    assert "#define T_TORQUE_LIMIT 0.7" in e.source
+    assert "no calibration protocol" in e.header
