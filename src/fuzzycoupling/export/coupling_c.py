@@ -21,6 +21,7 @@ from fuzzycoupling.coupling import (
     SpringDamperCoupling,
 )
 from fuzzycoupling.coupling import _kernels as ck
+from fuzzycoupling.coupling._base import KernelCoupling
 from fuzzycoupling.coupling.safety import SafetyParam
 from fuzzycoupling.export.ctext import c_double
 from fuzzycoupling.export.fis_c import ExportError
@@ -54,9 +55,9 @@ def coupling_params_c(prefix: str, coupling: Coupling) -> str:
     """``#define`` lines of the coupling's parameters, one per kernel slot."""
     P = prefix.upper()
     kind = coupling_kind(coupling)
-    lines = []
-    if kind in ("pid", "fuzzy"):
-        p = coupling.params  # type: ignore[union-attr]
+    lines: list[str] = []
+    p = coupling.params if isinstance(coupling, KernelCoupling) else None
+    if p is not None and kind in ("pid", "fuzzy"):
         lines += [
             f"#define {P}_K {c_double(p[ck.P_K])}  /* K*g (N*m/rad), eq. (3)-(4) */",
             f"#define {P}_B {c_double(p[ck.P_B])}  /* B*g (N*m*s/rad) */",
@@ -66,8 +67,7 @@ def coupling_params_c(prefix: str, coupling: Coupling) -> str:
             f"#define {P}_BUMPLESS {int(p[ck.P_BUMPLESS] != 0.0)}  "
             "/* 0: e(-T) = 0, the zero initial state of eq. (3) */",
         ]
-    if kind == "fuzzy":
-        p = coupling.params  # type: ignore[union-attr]
+    if p is not None and kind == "fuzzy":
         lines += [
             f"#define {P}_ERROR_SCALE {c_double(p[ck.P_ERROR_SCALE])}  "
             "/* engine input 1 = e / error_scale (rad) */",
@@ -78,8 +78,7 @@ def coupling_params_c(prefix: str, coupling: Coupling) -> str:
             f"#define {P}_NEG_MIRROR {int(p[ck.P_NEG_MIRROR] != 0.0)}  "
             "/* 1: x_r < 0 uses f(-e, -de) */",
         ]
-    if kind == "spring_damper":
-        p = coupling.params  # type: ignore[union-attr]
+    if p is not None and kind == "spring_damper":
         if p[ck.SD_VELOCITY_PORTS] != 0.0:
             raise ExportError("spring_damper coupling with velocity ports: not exported "
                               "(a scenario's coupling has position ports)")

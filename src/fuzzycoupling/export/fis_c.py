@@ -21,12 +21,11 @@ Mamdani output sets (their centroid is adaptive Gauss-Kronrod quadrature in Pyth
 
 from __future__ import annotations
 
-
 from dataclasses import dataclass
 
 import numpy as np
 
-from fuzzycoupling.export.ctext import c_comment, c_double, c_doubles, c_ints
+from fuzzycoupling.export.ctext import c_comment, c_doubles, c_ints
 from fuzzycoupling.fuzzy import Engine
 from fuzzycoupling.fuzzy import _kernel as k
 
@@ -342,7 +341,10 @@ static inline void @P@plateau_add(double *total, double *mean, double u, double 
 """
 
 _SMOOTH_FUNCS = r"""
-static inline double @P@sig(double a, double c, double x) { return 1.0 / (1.0 + exp(-a * (x - c))); }
+static inline double @P@sig(double a, double c, double x)
+{
+    return 1.0 / (1.0 + exp(-a * (x - c)));
+}
 """
 _ZS_FUNCS = r"""
 static inline double @P@zmf(double a, double b, double x)
@@ -466,7 +468,8 @@ _SYS_WORK = r"""typedef struct @S@work {
 
 """
 
-_SYS_PIECES = r"""static int @S@envelope(@S@work *w, int nset, double u, double v, double m, int npc);
+_SYS_PIECES = r"""static int @S@envelope(@S@work *w, int nset, double u, double v, double m,
+                         int npc);
 
 static int @S@add_bp(@S@work *w, int nb, double x, double lo, double hi)
 {
