@@ -2,7 +2,6 @@
 ``.fis`` system, as a header and a source file that reproduce the Python kernels'
 doubles (:func:`export_c`, ``fuzzycoupling export c``)."""
 
-
 from fuzzycoupling.export.c import CExport, export_c, export_fis, export_scenario
 from fuzzycoupling.export.fis_c import ExportError
 
