@@ -99,13 +99,15 @@ def _cc() -> str:
     return cc
 
 
-def _c_step_ns(tmp: Path, X: np.ndarray) -> tuple[np.ndarray, float, float]:
-    """Per-call ns of fc_step in C, the clock-pair overhead, the active fraction."""
+def _c_step_ns(tmp: Path, X: np.ndarray, flags: list[str]
+               ) -> tuple[np.ndarray, float, float]:
+    """Per-call ns of fc_step in C built with ``flags``, the clock-pair overhead, the
+    active fraction."""
     sc = load_scenario("paper_exp1_fuzzy")
     export_scenario(sc, prefix="fc").write(tmp / "fc")
     (tmp / "harness.c").write_text(HARNESS, encoding="utf-8")
     exe = tmp / "harness"
-    subprocess.run([_cc(), *CFLAGS.split(), f"-I{tmp / 'fc'}", str(tmp / "harness.c"),
+    subprocess.run([_cc(), *flags, f"-I{tmp / 'fc'}", str(tmp / "harness.c"),
                     str(tmp / "fc" / "fc.c"), "-lm", "-o", str(exe)], check=True)
     X.astype(np.float64).tofile(tmp / "in.bin")
     out = subprocess.run([str(exe), str(len(X)), str(tmp / "in.bin"), str(tmp / "out.bin")],
@@ -171,7 +173,8 @@ def main() -> None:
     console = Console()
     with tempfile.TemporaryDirectory() as d:
         tmp = Path(d)
-        c_ns, clock_ns, active = _c_step_ns(tmp, X)
+        c_ns, clock_ns, active = _c_step_ns(tmp, X, CFLAGS.split())
+        c3_ns, _, _ = _c_step_ns(tmp, X, [*CFLAGS.split(), "-O3", "-march=native"])
         py_ns = _python_step_ns(X)
         table = Table(title=f"export: one tick of the paper's fuzzy coupling "
                             f"(paper_exp1_fuzzy), {N_CALLS} calls, same inputs")
@@ -179,6 +182,8 @@ def main() -> None:
             table.add_column(col, justify="right" if col != "call" else "left")
         for name, ns in ((f"C fc_step (timed in C; clock pair {clock_ns:.0f} ns "
                           "included)", c_ns),
+                         ("C fc_step, -O3 -march=native (no contraction: same doubles)",
+                          c3_ns),
                          ("Python build_coupling(...).step (numba kernel)", py_ns)):
             table.add_row(name, f"{np.median(ns):.0f}", f"{np.percentile(ns, 99):.0f}",
                           f"{ns.mean():.0f}", f"{ns.max():.0f}")
