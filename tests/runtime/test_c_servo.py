@@ -8,7 +8,6 @@ from __future__ import annotations
 import json
 import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -73,4 +72,3 @@ def test_c_servo_closes_the_loop_like_the_simulation(tmp_path: Path) -> None:
     print(f"C servo: replay IAE {iae_replay:.6g} vs run {iae_run:.6g} "
           f"(allowed {r['tol'] * duration:.3g})")
     assert abs(iae_replay - iae_run) <= r["tol"] * duration
-    assert sys.platform.startswith("linux")

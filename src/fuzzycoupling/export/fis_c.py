@@ -403,8 +403,9 @@ def fis_common_c(prefix: str, kinds: set[int]) -> str:
 _SYS_HEAD = r"""
 /* ---- fuzzy system @NAME@ -------------------------------------------------------
  * @DESC@
- * Worst case of one evaluation: @OPS@ loop iterations (a few flops each); the
- * scratch space lives on the caller's stack (@STACK@ bytes). */
+ * Worst case of one evaluation: @OPS@ loop iterations (a few flops each); every
+ * loop runs at most one of the constants below times.  The scratch space lives on
+ * the caller's stack (@STACK@ bytes). */
 enum {
     @S@N_IN = @N_IN@, @S@N_OUT = @N_OUT@, @S@N_VAR = @N_VAR@, @S@TMAX = @TMAX@,
     @S@PMAX = @PMAX@, @S@N_RULE = @N_RULE@, @S@RULE_ROWS = @RULE_ROWS@,
@@ -961,8 +962,7 @@ def fis_system_c(engine: Engine, fspec: np.ndarray, ispec: np.ndarray, prefix: s
     desc = (f"{engine.type}, and = {engine.and_method}, or = {engine.or_method}, "
             f"implication = {engine.implication}, aggregation = {engine.aggregation}, "
             f"defuzzifier = {engine.defuzzifier}, {t.n_rule} rules; {label}")
-    stack = 8 * (t.kmax * 7 + t.nbp + 4 * t.npiece + t.n_in * (t.tmax + 1) + rows) + \
-        4 * (3 * t.kmax + rows)
+    stack = stack_bytes(t)
     subs = {
         "@NAME@": c_comment(repr(engine.name)), "@DESC@": c_comment(desc),
         "@OPS@": str(operation_bound(t)), "@STACK@": str(stack),
@@ -987,6 +987,13 @@ def fis_system_c(engine: Engine, fspec: np.ndarray, ispec: np.ndarray, prefix: s
     for key, val in subs.items():
         text = text.replace(key, val)
     return text.replace("@S@", f"{prefix}_{system}_").replace("@P@", prefix + "_")
+
+
+def stack_bytes(t: SpecTables) -> int:
+    """Size of the evaluator's scratch struct on the stack (bytes, x86-64 C)."""
+    rows = max(t.n_rule, 1)
+    doubles = t.kmax * 8 + t.nbp + 4 * t.npiece + t.n_in * (t.tmax + 1) + rows
+    return 8 * doubles + 4 * (4 * t.kmax + rows + 1)
 
 
 def input_kinds(tables: SpecTables) -> set[int]:
