@@ -252,39 +252,42 @@ static inline double @P@set_pl(int kind, const double *p, int neg, double alpha,
 
 /* the implied set at both ends u, v of an elementary interval with midpoint m: the
  * same two values as set_pl(u, m) and set_pl(v, m), with the linear piece found once.
- * *seg / *s_prev carry the piece and its value at v to the next interval, whose u is
- * this v: on the same piece that value is the same expression of the same doubles,
- * so it is reused instead of recomputed (one division saved). */
+ * *seg / *s_end carry the piece and its value at the end shared with the next
+ * interval visited (v when dir > 0, u when dir < 0): on the same piece that value is
+ * the same expression of the same doubles, so it is reused, not recomputed. */
 static inline void @P@set_pl2(int kind, const double *p, int neg, double alpha, int imp,
-                              double u, double v, double m, int *seg, double *s_prev,
-                              double *fu, double *fv)
+                              double u, double v, double m, int dir, int *seg,
+                              double *s_end, double *fu, double *fv)
 {
     double su, sv;
     const double p3 = kind == @P@TRI ? p[2] : p[3];
     int g;
     if (m <= p[0] || m >= p3) {
-        g = 0;
+        *seg = 0;
         su = 0.0;
         sv = 0.0;
-    } else if (m < p[1]) {
-        g = 1;
-        su = *seg == 1 ? *s_prev : (u - p[0]) / (p[1] - p[0]);
-        sv = (v - p[0]) / (p[1] - p[0]);
-    } else if (kind == @P@TRI) {
-        g = 3;
-        su = *seg == 3 ? *s_prev : (p[2] - u) / (p[2] - p[1]);
-        sv = (p[2] - v) / (p[2] - p[1]);
-    } else if (m <= p[2]) {
-        g = 2;
+    } else if (kind == @P@TRAP && m >= p[1] && m <= p[2]) {
+        *seg = 0;
         su = 1.0;
         sv = 1.0;
     } else {
-        g = 4;
-        su = *seg == 4 ? *s_prev : (p[3] - u) / (p[3] - p[2]);
-        sv = (p[3] - v) / (p[3] - p[2]);
+        /* rising (x - a) / (b - a), a = p0, b = p1; falling (a - x) / (a - b), a the
+         * right foot, b the right shoulder */
+        const int rising = m < p[1];
+        const double fa = rising ? p[0] : p3;
+        const double fb = rising ? p[1] : (kind == @P@TRI ? p[1] : p[2]);
+        g = rising ? 1 : 2;
+        if (dir > 0) {
+            su = *seg == g ? *s_end : (rising ? (u - fa) / (fb - fa) : (fa - u) / (fa - fb));
+            sv = rising ? (v - fa) / (fb - fa) : (fa - v) / (fa - fb);
+            *s_end = sv;
+        } else {
+            sv = *seg == g ? *s_end : (rising ? (v - fa) / (fb - fa) : (fa - v) / (fa - fb));
+            su = rising ? (u - fa) / (fb - fa) : (fa - u) / (fa - fb);
+            *s_end = su;
+        }
+        *seg = g;
     }
-    *seg = g;
-    *s_prev = sv;
     if (neg) {
         su = 1.0 - su;
         sv = 1.0 - sv;
@@ -459,7 +462,9 @@ _SYS_WORK = r"""typedef struct @S@work {
     int seg[@S@KMAX];            /* envelope: each set's piece on the last interval */
     double s_prev[@S@KMAX];      /* and its membership at that interval's end */
     double bp[@S@NBP];           /* breakpoints of the output range */
+#if @S@STORE_PIECES
     double pc[@S@NPIECE][4];     /* linear pieces: u, v, mu(u), mu(v) */
+#endif
     double mu[@S@N_IN][@S@TMAX]; /* input memberships */
     double xin[@S@N_IN];         /* inputs after clamping */
     double fired[@S@RULE_ROWS];  /* strengths of the rules that fire */
@@ -470,7 +475,7 @@ _SYS_WORK = r"""typedef struct @S@work {
 """
 
 _SYS_PIECES = r"""static int @S@envelope(@S@work *w, int nset, double u, double v, double m,
-                         int npc);
+                         int dir, double (*out)[4]);
 
 static int @S@add_bp(@S@work *w, int nb, double x, double lo, double hi)
 {
@@ -478,12 +483,11 @@ static int @S@add_bp(@S@work *w, int nb, double x, double lo, double hi)
     return nb;
 }
 
-/* cut [lo, hi] into pieces on which the aggregated set is linear (the kernel's
- * build_pieces): vertices, clip points, 0, and under max the crossings of the
- * upper envelope; returns their number */
-static int @S@pieces(@S@work *w, int nset, double lo, double hi)
+/* the sorted breakpoints of [lo, hi] (the kernel's build_pieces): lo, hi, 0, every
+ * vertex and clip point of the implied sets; returns their number */
+static int @S@breakpoints(@S@work *w, int nset, double lo, double hi)
 {
-    int nb = 0, npc = 0, i, j;
+    int nb = 0, j;
     w->bp[nb++] = lo;
     w->bp[nb++] = hi;
     if (lo < 0.0 && 0.0 < hi) w->bp[nb++] = 0.0;
@@ -500,39 +504,102 @@ static int @S@pieces(@S@work *w, int nset, double lo, double hi)
         }
     }
     @P@sort(w->bp, nb);
+    return nb;
+}
+
+/* the pieces of the elementary interval [u, v] (u < v) on which the aggregated set is
+ * linear, left to right, into out (at most KMAX); dir: the direction the intervals
+ * are visited in (+1 left to right, -1 right to left), for the envelope's reuse of
+ * values at shared ends */
+static int @S@interval(@S@work *w, int nset, double u, double v, int dir, double (*out)[4])
+{
+    const double m = 0.5 * (u + v);
+    if (@S@AGG == @P@AGG_PROBOR) {   /* a polynomial piece, integrated by Gauss-Legendre */
+        out[0][0] = u;
+        out[0][1] = v;
+        out[0][2] = 0.0;
+        out[0][3] = 0.0;
+        return 1;
+    }
+    if (@S@AGG == @P@AGG_SUM) {
+        out[0][0] = u;
+        out[0][1] = v;
+        out[0][2] = @P@agg_piece(u, m, nset, @S@IMP, @S@AGG, w->alpha,
+                                 (const double (*)[4])w->spar, w->kind, w->neg);
+        out[0][3] = @P@agg_piece(v, m, nset, @S@IMP, @S@AGG, w->alpha,
+                                 (const double (*)[4])w->spar, w->kind, w->neg);
+        return 1;
+    }
+    return @S@envelope(w, nset, u, v, m, dir, out);
+}
+"""
+
+_SYS_STORED = r"""
+/* all pieces of [lo, hi], left to right, into w->pc (for the bisector, the maxima and
+ * probor); returns their number */
+static int @S@pieces(@S@work *w, int nset, double lo, double hi)
+{
+    int nb = @S@breakpoints(w, nset, lo, hi), npc = 0, i, j;
     for (j = 0; j < nset; ++j) w->seg[j] = 0;
     for (i = 0; i + 1 < nb; ++i) {
-        double u = w->bp[i], v = w->bp[i + 1], m;
+        double u = w->bp[i], v = w->bp[i + 1];
         if (!(v > u)) continue;
-        m = 0.5 * (u + v);
-        if (@S@AGG == @P@AGG_PROBOR) {   /* polynomial pieces: integrated by @S@gl */
-            w->pc[npc][0] = u;
-            w->pc[npc][1] = v;
-            w->pc[npc][2] = 0.0;
-            w->pc[npc][3] = 0.0;
-            ++npc;
-            continue;
-        }
-        if (@S@AGG == @P@AGG_SUM) {
-            w->pc[npc][0] = u;
-            w->pc[npc][1] = v;
-            w->pc[npc][2] = @P@agg_piece(u, m, nset, @S@IMP, @S@AGG, w->alpha,
-                                         (const double (*)[4])w->spar, w->kind, w->neg);
-            w->pc[npc][3] = @P@agg_piece(v, m, nset, @S@IMP, @S@AGG, w->alpha,
-                                         (const double (*)[4])w->spar, w->kind, w->neg);
-            ++npc;
-            continue;
-        }
-        npc = @S@envelope(w, nset, u, v, m, npc);
+        npc += @S@interval(w, nset, u, v, 1, &w->pc[npc]);
     }
     return npc;
 }
 """
 
-_ENVELOPE = r"""
-/* max aggregation on [u, v]: the upper envelope of nset lines, appended to w->pc */
-static int @S@envelope(@S@work *w, int nset, double u, double v, double m, int npc)
+_CENTROID_DIRECT = r"""
+/* centroid without storing the pieces: area and moment summed outward from 0 as the
+ * kernel's _centroid does (right half left to right; left half right to left, the
+ * pieces of each interval reversed), exactly mirror-symmetric; 0 on no area */
+static int @S@centroid(@S@work *w, int nset, double lo, double hi, double *c)
 {
+    double buf[@S@KMAX][4], ar = 0.0, mr = 0.0, al = 0.0, ml = 0.0, area, moment;
+    int nb = @S@breakpoints(w, nset, lo, hi), z = nb - 1, i, j, n, q;
+    for (i = 0; i + 1 < nb; ++i) {
+        if (w->bp[i] >= 0.0) { z = i; break; }
+    }
+    for (j = 0; j < nset; ++j) w->seg[j] = 0;
+    for (i = z; i + 1 < nb; ++i) {
+        double u = w->bp[i], v = w->bp[i + 1];
+        if (!(v > u)) continue;
+        n = @S@interval(w, nset, u, v, 1, buf);
+        for (q = 0; q < n; ++q) {
+            double pu = buf[q][0], pv = buf[q][1], gu = buf[q][2], gv = buf[q][3];
+            double h = pv - pu;
+            ar += 0.5 * h * (gu + gv);
+            mr += h / 6.0 * (gu * (2.0 * pu + pv) + gv * (pu + 2.0 * pv));
+        }
+    }
+    for (j = 0; j < nset; ++j) w->seg[j] = 0;
+    for (i = z - 1; i >= 0; --i) {
+        double u = w->bp[i], v = w->bp[i + 1];
+        if (!(v > u)) continue;
+        n = @S@interval(w, nset, u, v, -1, buf);
+        for (q = n - 1; q >= 0; --q) {
+            double pu = buf[q][0], pv = buf[q][1], gu = buf[q][2], gv = buf[q][3];
+            double h = pv - pu;
+            al += 0.5 * h * (gu + gv);
+            ml += h / 6.0 * (gu * (2.0 * pu + pv) + gv * (pu + 2.0 * pv));
+        }
+    }
+    area = al + ar;
+    moment = ml + mr;
+    if (!(area > 0.0)) return 0;
+    *c = moment / area;
+    return 1;
+}
+"""
+
+_ENVELOPE = r"""
+/* max aggregation on [u, v]: the upper envelope of nset lines, left to right into
+ * out (at most nset pieces: each line is on top over one stretch); returns their number */
+static int @S@envelope(@S@work *w, int nset, double u, double v, double m, int dir,
+                       double (*out)[4])
+{
+    int npc = 0;
     const double (*sp)[4] = (const double (*)[4])w->spar;
     int j, q, ju = 0, dominated = 1, walk;
     double x0, g0, gv;
@@ -544,8 +611,8 @@ static int @S@envelope(@S@work *w, int nset, double u, double v, double m, int n
             fv = 0.0;
             w->seg[j] = 0;
         } else {
-            @P@set_pl2(w->kind[j], p, w->neg[j], w->alpha[j], @S@IMP, u, v, m, &w->seg[j],
-                       &w->s_prev[j], &fu, &fv);
+            @P@set_pl2(w->kind[j], p, w->neg[j], w->alpha[j], @S@IMP, u, v, m, dir,
+                       &w->seg[j], &w->s_prev[j], &fu, &fv);
         }
         w->fu[j] = fu;
         w->fv[j] = fv;
@@ -555,11 +622,11 @@ static int @S@envelope(@S@work *w, int nset, double u, double v, double m, int n
         if (w->fv[j] > w->fv[ju]) { dominated = 0; break; }
     }
     if (dominated) {
-        w->pc[npc][0] = u;
-        w->pc[npc][1] = v;
-        w->pc[npc][2] = w->fu[ju] > 0.0 ? w->fu[ju] : 0.0;
-        w->pc[npc][3] = w->fv[ju] > 0.0 ? w->fv[ju] : 0.0;
-        return npc + 1;
+        out[0][0] = u;
+        out[0][1] = v;
+        out[0][2] = w->fu[ju] > 0.0 ? w->fu[ju] : 0.0;
+        out[0][3] = w->fv[ju] > 0.0 ? w->fv[ju] : 0.0;
+        return 1;
     }
     /* walk the envelope: from the top line at u, jump to the earliest line that
      * overtakes it (mirror-exact crossing formula on [u, v]) */
@@ -591,11 +658,11 @@ static int @S@envelope(@S@work *w, int nset, double u, double v, double m, int n
         }
         g1 = bx == v ? gv
                      : @P@agg_piece(bx, m, nset, @S@IMP, @S@AGG, w->alpha, sp, w->kind, w->neg);
-        if (bx > x0 && npc < @S@NPIECE) {
-            w->pc[npc][0] = x0;
-            w->pc[npc][1] = bx;
-            w->pc[npc][2] = g0;
-            w->pc[npc][3] = g1;
+        if (bx > x0 && npc < @S@KMAX) {
+            out[npc][0] = x0;
+            out[npc][1] = bx;
+            out[npc][2] = g0;
+            out[npc][3] = g1;
             ++npc;
         }
         if (bq < 0) break;
@@ -827,7 +894,7 @@ _OUTPUT_MAMDANI = r"""
 /* Mamdani output o: implied sets merged per term, then exact defuzzification */
 static double @S@output(@S@work *w, int nfired, int o)
 {
-    int vo = @S@N_IN + o, nset = 0, qq, j, npc;
+    int vo = @S@N_IN + o, nset = 0, qq, j, npc = 0;
     double lo = @S@VAR[vo][0], hi = @S@VAR[vo][1], dflt = @S@VAR[vo][2];
     const int merge = @S@AGG == @P@AGG_MAX || (@S@AGG == @P@AGG_SUM && @S@IMP == @P@IMP_PROD);
     for (qq = 0; qq < nfired; ++qq) {
@@ -866,13 +933,20 @@ static double @S@output(@S@work *w, int nfired, int o)
         return @S@TCENT[o][w->term[0]];
     }
     w->nset = nset;
-    npc = @S@pieces(w, nset, lo, hi);
 @DEFUZZ_CALL@
 }
 """
 
 _CALL_CENTROID = """    {
+        double c;
+        (void)npc;
+        if (!@S@centroid(w, nset, lo, hi, &c)) return dflt;
+        c = c > lo ? c : lo;   /* min(max(c, lo), hi) */
+        return c < hi ? c : hi;
+    }"""
+_CALL_CENTROID_STORED = """    {
         double area, moment, c;
+        npc = @S@pieces(w, nset, lo, hi);
         @S@area_moment(w, npc, &area, &moment);
         if (!(area > 0.0)) return dflt;
         c = moment / area;
@@ -881,11 +955,13 @@ _CALL_CENTROID = """    {
     }"""
 _CALL_BISECTOR = """    {
         double area, moment;
+        npc = @S@pieces(w, nset, lo, hi);
         @S@area_moment(w, npc, &area, &moment);
         if (!(area > 0.0)) return dflt;
         return @S@bisector(w, npc, area, lo, hi);
     }"""
-_CALL_MAXIMA = "    return @S@maxima(w, npc);"
+_CALL_MAXIMA = """    npc = @S@pieces(w, nset, lo, hi);
+    return @S@maxima(w, npc);"""
 
 _OP_NAMES = {
     "and": {k.AND_MIN: "min", k.AND_PROD: "prod"},
@@ -942,21 +1018,27 @@ def fis_system_c(engine: Engine, fspec: np.ndarray, ispec: np.ndarray, prefix: s
     tcent = np.where(np.isfinite(t.tcent), t.tcent, 0.0)
     names = _describe(engine)
     parts = [_SYS_HEAD]
+    stored = t.defuzz != k.DEF_CENTROID or t.agg == k.AGG_PROBOR
     if not t.sugeno:
-        parts += [_SYS_TCENT, _SYS_WORK, _SYS_PIECES, _ENVELOPE]
-        if t.defuzz in (k.DEF_CENTROID, k.DEF_BISECTOR):
+        parts += [_SYS_TCENT, f"#define @S@STORE_PIECES {int(stored)}\n", _SYS_WORK,
+                  _SYS_PIECES, _ENVELOPE]
+        if stored:
+            parts.append(_SYS_STORED)
             if t.agg == k.AGG_PROBOR:
                 parts.append(_gl_tables(t.kmax))
-            parts.append(_DEFUZZ)
+            if t.defuzz in (k.DEF_CENTROID, k.DEF_BISECTOR):
+                parts.append(_DEFUZZ)
+        else:
+            parts.append(_CENTROID_DIRECT)
         if t.defuzz == k.DEF_BISECTOR:
             parts.append(_BISECTOR)
         if t.defuzz in (k.DEF_MOM, k.DEF_SOM, k.DEF_LOM):
             parts.append(_MAXIMA)
-        call = {k.DEF_CENTROID: _CALL_CENTROID, k.DEF_BISECTOR: _CALL_BISECTOR}.get(
-            t.defuzz, _CALL_MAXIMA)
+        call = {k.DEF_CENTROID: _CALL_CENTROID_STORED if stored else _CALL_CENTROID,
+                k.DEF_BISECTOR: _CALL_BISECTOR}.get(t.defuzz, _CALL_MAXIMA)
         parts.append(_OUTPUT_MAMDANI.replace("@DEFUZZ_CALL@", call))
     else:
-        parts += [_SYS_WORK, _OUTPUT_SUGENO]
+        parts += ["#define @S@STORE_PIECES 0\n", _SYS_WORK, _OUTPUT_SUGENO]
     parts.append(_INFER)
     text = "".join(parts)
     desc = (f"{engine.type}, and = {engine.and_method}, or = {engine.or_method}, "
@@ -992,7 +1074,9 @@ def fis_system_c(engine: Engine, fspec: np.ndarray, ispec: np.ndarray, prefix: s
 def stack_bytes(t: SpecTables) -> int:
     """Size of the evaluator's scratch struct on the stack (bytes, x86-64 C)."""
     rows = max(t.n_rule, 1)
-    doubles = t.kmax * 8 + t.nbp + 4 * t.npiece + t.n_in * (t.tmax + 1) + rows
+    stored = not t.sugeno and (t.defuzz != k.DEF_CENTROID or t.agg == k.AGG_PROBOR)
+    doubles = t.kmax * 8 + t.nbp + t.n_in * (t.tmax + 1) + rows + 4 * (
+        t.npiece if stored else t.kmax)
     return 8 * doubles + 4 * (4 * t.kmax + rows + 1)
 
 
