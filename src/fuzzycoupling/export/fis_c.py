@@ -996,6 +996,25 @@ def _table(a: np.ndarray, fmt: str, comments: list[str] | None = None) -> str:
     return "\n".join(lines)
 
 
+def _rule_text(engine: Engine) -> list[str]:
+    """One comment per rule: ``e is NB and de is not Z -> f is NVB (weight)``."""
+    variables = engine.inputs + engine.outputs
+    n_in = len(engine.inputs)
+
+    def clause(vi: int, idx: int) -> str:
+        v = variables[vi]
+        return f"{v.name} is {'not ' if idx < 0 else ''}{v.terms[abs(idx) - 1].name}"
+
+    out = []
+    for rule in engine.rules:
+        ante = f" {rule.connective} ".join(clause(i, x) for i, x in enumerate(rule.antecedent)
+                                           if x)
+        cons = ", ".join(clause(n_in + o, x) for o, x in enumerate(rule.consequent) if x)
+        out.append(f"{ante or 'always'} -> {cons or 'nothing'}"
+                   + ("" if rule.weight == 1.0 else f" (weight {rule.weight!r})"))
+    return out
+
+
 def _describe(engine: Engine) -> list[str]:
     """One comment per variable: name, range and terms."""
     out = []
@@ -1057,7 +1076,8 @@ def fis_system_c(engine: Engine, fspec: np.ndarray, ispec: np.ndarray, prefix: s
         "@CLAMP@": str(int(t.clamp)),
         "@VAR@": _table(t.var, "d", names), "@NTERM@": c_ints(t.nterm),
         "@KIND@": _table(t.kind, "i"), "@PAR@": _table(t.par, "d"),
-        "@RULE@": _table(rule, "i"), "@RULEW@": c_doubles(t.rule_w if t.n_rule else [0.0]),
+        "@RULE@": _table(rule, "i", _rule_text(engine) if t.n_rule else None),
+        "@RULEW@": c_doubles(t.rule_w if t.n_rule else [0.0]),
         "@RULEOR@": c_ints(t.rule_or if t.n_rule else [0]),
         "@GROUP@": c_ints(t.groups), "@RLIST@": c_ints(t.rlist if t.n_rule else [0]),
         "@TCENT@": _table(tcent, "d"), "@TCENT_HAS@": _table(tc_has, "i"),
