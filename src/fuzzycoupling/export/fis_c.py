@@ -484,25 +484,43 @@ static int @S@add_bp(@S@work *w, int nb, double x, double lo, double hi)
 }
 
 /* the sorted breakpoints of [lo, hi] (the kernel's build_pieces): lo, hi, 0, every
- * vertex and clip point of the implied sets; returns their number */
+ * vertex and clip point of the implied sets; returns their number.  The points are
+ * generated nearly in order (sets by left foot, each set's points left to right) so
+ * that the insertion sort has little to move; the sorted array does not depend on
+ * the order they were generated in (equal doubles are interchangeable). */
 static int @S@breakpoints(@S@work *w, int nset, double lo, double hi)
 {
-    int nb = 0, j;
-    w->bp[nb++] = lo;
-    w->bp[nb++] = hi;
-    if (lo < 0.0 && 0.0 < hi) w->bp[nb++] = 0.0;
-    for (j = 0; j < nset; ++j) {
-        const double *p = w->spar[j];
-        double level = w->neg[j] ? 1.0 - w->alpha[j] : w->alpha[j];
-        int r, nv = w->kind[j] == @P@TRI ? 3 : 4;
-        for (r = 0; r < nv; ++r) nb = @S@add_bp(w, nb, p[r], lo, hi);
-        if (@S@IMP == @P@IMP_MIN && 0.0 < level && level < 1.0) {
-            double fb = w->kind[j] == @P@TRI ? p[1] : p[2];
-            double fc = w->kind[j] == @P@TRI ? p[2] : p[3];
-            if (p[1] > p[0]) nb = @S@add_bp(w, nb, p[0] + level * (p[1] - p[0]), lo, hi);
-            if (fc > fb) nb = @S@add_bp(w, nb, fc - level * (fc - fb), lo, hi);
-        }
+    int nb = 0, j, q, order[@S@KMAX];
+    for (j = 0; j < nset; ++j) {   /* set indices by left foot (insertion) */
+        for (q = j; q > 0 && w->spar[order[q - 1]][0] > w->spar[j][0]; --q)
+            order[q] = order[q - 1];
+        order[q] = j;
     }
+    w->bp[nb++] = lo;
+    if (lo < 0.0 && 0.0 < hi) w->bp[nb++] = 0.0;
+    for (q = 0; q < nset; ++q) {
+        const double *p;
+        double level, rise = 0.0, fall = 0.0;
+        int tri, clip_rise = 0, clip_fall = 0;
+        j = order[q];
+        p = w->spar[j];
+        tri = w->kind[j] == @P@TRI;
+        level = w->neg[j] ? 1.0 - w->alpha[j] : w->alpha[j];
+        if (@S@IMP == @P@IMP_MIN && 0.0 < level && level < 1.0) {
+            double fb = tri ? p[1] : p[2], fc = tri ? p[2] : p[3];
+            clip_rise = p[1] > p[0];
+            clip_fall = fc > fb;
+            if (clip_rise) rise = p[0] + level * (p[1] - p[0]);
+            if (clip_fall) fall = fc - level * (fc - fb);
+        }
+        nb = @S@add_bp(w, nb, p[0], lo, hi);
+        if (clip_rise) nb = @S@add_bp(w, nb, rise, lo, hi);
+        nb = @S@add_bp(w, nb, p[1], lo, hi);
+        if (!tri) nb = @S@add_bp(w, nb, p[2], lo, hi);
+        if (clip_fall) nb = @S@add_bp(w, nb, fall, lo, hi);
+        nb = @S@add_bp(w, nb, tri ? p[2] : p[3], lo, hi);
+    }
+    w->bp[nb++] = hi;
     @P@sort(w->bp, nb);
     return nb;
 }
