@@ -26,6 +26,7 @@ ALLOWED = {
     "analysis": {"files", "fuzzy", "models", "coupling", "sim"},
     "runtime": {"files", "fuzzy", "models", "coupling", "sim"},
     "experiments": {"files", "fuzzy", "models", "coupling", "sim", "analysis"},
+    "export": {"files", "fuzzy", "models", "coupling", "sim"},
 }
 PACKAGES = tuple(ALLOWED)
 

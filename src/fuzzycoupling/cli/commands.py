@@ -1,5 +1,6 @@
 """The ``fuzzycoupling`` app and its simulation commands; each other area registers its
-commands from a sibling module (``fis``, ``runtime``, ``analysis``, ``experiments``)."""
+commands from a sibling module (``fis``, ``runtime``, ``analysis``, ``experiments``,
+``export``)."""
 
 from __future__ import annotations
 
@@ -96,9 +97,9 @@ def scenarios_show(name: Annotated[str, typer.Argument(help="A shipped scenario.
 
 
 def _register_areas() -> None:
-    from fuzzycoupling.cli import analysis, experiments, fis, runtime
+    from fuzzycoupling.cli import analysis, experiments, export, fis, runtime
 
-    for area in (fis, experiments, runtime, analysis):
+    for area in (fis, experiments, runtime, analysis, export):
         area.register(app)
 
 
