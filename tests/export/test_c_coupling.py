@@ -21,7 +21,7 @@ from c_build import CCoupling, compile_lib
 
 from fuzzycoupling.coupling import SafetyLimits
 from fuzzycoupling.coupling.safety import Fault
-from fuzzycoupling.export import export_scenario
+from fuzzycoupling.export import ExportError, export_scenario
 from fuzzycoupling.runtime import SafetyLayer, Sample
 from fuzzycoupling.sim import (
     Scenario,
@@ -34,7 +34,13 @@ from fuzzycoupling.sim import (
     simulate,
 )
 
-SHIPPED = scenario_names()
+#: every shipped scenario whose coupling exports (the PO/PC is not exported yet)
+SHIPPED = [n for n in scenario_names() if load_scenario(n).coupling.type != "passivity"]
+
+
+def test_passivity_is_refused_clearly() -> None:
+    with pytest.raises(ExportError, match=r"not exported; allowed types: .*passivity: not yet"):
+        export_scenario(load_scenario("reproduce_exp1_passivity"), prefix="p")
 
 
 def _inputs(sc: Scenario) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

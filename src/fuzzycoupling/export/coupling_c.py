@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 
 from fuzzycoupling.coupling import (
+    AdamsHannafordCoupling,
     Coupling,
     FuzzyCoupling,
     NullCoupling,
@@ -31,17 +32,22 @@ __all__ = ["coupling_kind", "coupling_params_c", "coupling_step_c", "header_defi
 
 
 def coupling_kind(coupling: Coupling) -> str:
-    """``"pid"``, ``"fuzzy"``, ``"spring_damper"`` or ``"none"``."""
+    """``"pid"``, ``"fuzzy"``, ``"spring_damper"`` (also for Adams-Hannaford on
+    positions) or ``"none"``."""
     if isinstance(coupling, FuzzyCoupling):
         return "fuzzy"
     if isinstance(coupling, PIDCoupling):
         return "pid"
     if isinstance(coupling, SpringDamperCoupling):
         return "spring_damper"
+    if isinstance(coupling, AdamsHannafordCoupling) and coupling.ports == "position":
+        # on sampled positions the Adams-Hannaford network is the spring-damper element
+        # (same kernel, same parameter slots): exported as that element
+        return "spring_damper"
     if isinstance(coupling, NullCoupling):
         return "none"
     raise ExportError(f"coupling {coupling!r}: not exported; allowed types: pid, fuzzy, "
-                      "spring_damper, none")
+                      "spring_damper, adams_hannaford, none (passivity: not yet)")
 
 
 def _limit(x: float) -> str:
