@@ -24,6 +24,7 @@ ALLOWED = {
     "analysis": {"fuzzy", "models", "coupling", "sim"},
     "runtime": {"fuzzy", "models", "coupling", "sim"},
     "experiments": {"fuzzy", "models", "coupling", "sim", "analysis"},
+    "studio": {"fuzzy", "models", "coupling", "sim", "analysis"},
 }
 PACKAGES = tuple(ALLOWED)
 

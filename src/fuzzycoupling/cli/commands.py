@@ -160,9 +160,9 @@ def scenarios_show(name: Annotated[str, typer.Argument(help="A shipped scenario.
 
 
 def _register_areas() -> None:
-    from fuzzycoupling.cli import analysis, experiments, runtime
+    from fuzzycoupling.cli import analysis, experiments, runtime, studio
 
-    for area in (experiments, runtime, analysis):
+    for area in (experiments, runtime, analysis, studio):
         area.register(app)
 
 

@@ -1,0 +1,64 @@
+"""Command line of :mod:`fuzzycoupling.studio`: ``studio``, the tuning page on a local
+server; a thin layer, added by :func:`register`."""
+
+from __future__ import annotations
+
+import sys
+from typing import Annotated
+
+import typer
+
+__all__ = ["register"]
+
+_INSTALL = 'the studio needs Dash: pip install "fuzzycoupling[studio]" (or ".[studio]" ' \
+           "in a checkout)"
+
+
+def studio(
+    scenario: Annotated[str, typer.Argument(help="Scenario TOML file or shipped name.")]
+    = "reproduce_exp1_adaptive",
+    port: Annotated[int, typer.Option("--port", help="TCP port (0: any free port).")]
+    = 8050,
+    no_browser: Annotated[bool, typer.Option("--no-browser", help="Do not open a "
+                                             "browser.")] = False,
+    host: Annotated[str, typer.Option("--host", help="Bind address.")] = "127.0.0.1",
+    allow_remote: Annotated[bool, typer.Option("--allow-remote", help="Allow a "
+                                               "non-loopback bind address.")] = False,
+) -> None:
+    """Open the tuning studio: edit the coupling, see both step responses, the fuzzy
+    surface and the stability figures; export TOML, .fis and the CLI command.
+    Prints the URL; Ctrl-C stops it."""
+    from fuzzycoupling.sim import ScenarioError
+    from fuzzycoupling.studio.server import check_host, serve
+
+    try:
+        bind = check_host(host, allow_remote)
+    except ValueError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from None
+    try:
+        from fuzzycoupling.studio.app import create_app
+    except ImportError as exc:
+        typer.echo(f"error: {_INSTALL} ({exc})", err=True)
+        raise typer.Exit(2) from None
+    try:
+        app = create_app(scenario)
+    except ScenarioError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from None
+
+    def ready(url: str) -> None:
+        typer.echo(f"fuzzycoupling studio: {url}  (Ctrl-C stops it)")
+        sys.stdout.flush()
+
+    try:
+        serve(app.server, bind, port, open_browser=not no_browser, on_ready=ready)
+    except OSError as exc:
+        typer.echo(f"error: cannot listen on {bind}:{port}: {exc}", err=True)
+        raise typer.Exit(2) from None
+    typer.echo("studio stopped")
+
+
+def register(app: typer.Typer) -> None:
+    """Add ``studio`` to ``app``."""
+    app.command("studio")(studio)

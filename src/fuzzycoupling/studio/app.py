@@ -1,0 +1,293 @@
+"""The studio's Dash page: layout and callbacks over :mod:`.model` and :mod:`.figures`.
+
+Data flow: the picker or an upload sets the fields and the ``base`` store (the loaded
+scenario's TOML); any field change re-runs :func:`.model.parse_values` and
+:func:`.model.run_pair` and redraws; the validated scenario goes to the ``current``
+store (TOML), from which the stability panel, the downloads and the CLI command are
+derived.  A bad value or file writes the schema's message to ``#error`` and leaves
+every figure as it was (``no_update``).
+"""
+
+from __future__ import annotations
+
+import base64
+import binascii
+import tomllib
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+import dash
+from dash import Input, Output, State, dcc, html
+
+from fuzzycoupling.analysis import scenario_to_toml
+from fuzzycoupling.sim import Scenario, ScenarioError, parse_scenario, scenario_names
+from fuzzycoupling.studio import export, figures
+from fuzzycoupling.studio import model as m
+
+__all__ = ["create_app"]
+
+_ASSETS = str(Path(__file__).with_name("assets"))
+_KEYS = [p.key for p in m.PARAMETERS]
+_FIELD_INPUTS = [Input(f"param-{k}", "value") for k in _KEYS]
+_METRIC_LABELS = {"iae": "IAE (rad·s)", "ise": "ISE (rad²·s)", "itae": "ITAE (rad·s²)",
+                  "overshoot": "overshoot (fraction)", "settling_time": "settling time (s)",
+                  "peak_force": "peak force (N·m)"}
+_BAD = (ScenarioError, ValueError, TypeError)
+
+
+@lru_cache(maxsize=32)
+def _scenario(text: str) -> Scenario:
+    """A scenario from TOML text (cached: the stores hold text)."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"not valid TOML: {exc}") from None
+    return parse_scenario(data, name=str(data.get("name", "scenario")))
+
+
+def _fmt(v: float) -> str:
+    """As ``fuzzycoupling run`` prints it."""
+    return f"{v:.6g}"
+
+
+def _field(p: m.Parameter, value: float) -> html.Div:
+    children: list[Any] = [
+        html.Label(p.label, htmlFor=f"param-{p.key}", className="param-label"),
+        dcc.Input(id=f"param-{p.key}", type="text", inputMode="decimal", debounce=True,
+                  value=repr(value), className="param-input", autoComplete="off"),
+    ]
+    if p.slider is not None:
+        lo, hi = p.slider
+        children.append(dcc.Slider(id=f"slider-{p.key}", min=lo, max=hi, step=(hi - lo) / 200,
+                                   value=min(max(value, lo), hi), marks=None,
+                                   allow_direct_input=False, updatemode="mouseup",
+                                   className="param-slider"))
+    return html.Div(children, className="param")
+
+
+def _parameters_panel(s: Scenario) -> html.Div:
+    values = m.scenario_values(s)
+    groups = (("coupling", "Coupling (eq. 3-4)"), ("delay", "Delays"), ("device", "Device"))
+    out: list[Any] = []
+    for section, title in groups:
+        out.append(html.H3(title))
+        out += [_field(p, values[p.key]) for p in m.PARAMETERS if p.section == section]
+    return html.Div(out, className="panel params")
+
+
+def _metrics_table(run: m.StudioRun) -> html.Table:
+    head = html.Tr([html.Th("metric"), html.Th("adaptive (fuzzy)"), html.Th("constant (PID)")])
+    rows = [head]
+    for key in m.METRIC_KEYS:
+        a = float(getattr(run.adaptive_metrics, key))
+        c = float(getattr(run.constant_metrics, key))
+        rows.append(html.Tr([
+            html.Td(_METRIC_LABELS[key]),
+            html.Td(_fmt(a), id=f"metric-{key}-adaptive", title=repr(a), className="num"),
+            html.Td(_fmt(c), id=f"metric-{key}-constant", title=repr(c), className="num"),
+        ]))
+    return html.Table(rows, className="metrics")
+
+
+def _header(name: str) -> html.Div:
+    return html.Div([
+        html.H1("fuzzycoupling tuning studio"),
+        html.Div([
+            html.Label("scenario", htmlFor="scenario-picker"),
+            dcc.Dropdown(id="scenario-picker", options=scenario_names(), value=name,
+                         clearable=False, className="picker"),
+            dcc.Upload(html.Button("Upload TOML…", id="upload-button"), id="upload",
+                       accept=".toml", multiple=False),
+        ], className="toolbar"),
+    ], className="header")
+
+
+def _export_panel() -> html.Div:
+    buttons = [html.Button("Scenario TOML (adaptive)", id="export-toml"),
+               html.Button("Scenario TOML (constant)", id="export-toml-constant"),
+               html.Button("Fuzzy system .fis", id="export-fis")]
+    if export.c_available():
+        buttons.append(html.Button("C (zip)", id="export-c"))
+    return html.Div([
+        html.H3("Export"), html.Div(buttons, className="buttons"),
+        dcc.Download(id="download"),
+        html.Div([html.Span("Equivalent CLI command "),
+                  dcc.Clipboard(target_id="cli-command", title="copy", className="copy")]),
+        html.Pre(id="cli-command", className="cli"),
+    ], className="panel export")
+
+
+def _layout(s: Scenario, name: str) -> html.Div:
+    text = scenario_to_toml(s)
+    main = html.Div([
+        html.Div(id="error", role="alert", className="error"),
+        html.Div([html.H3("Step response"), dcc.Graph(id="step-graph",
+                                                      config={"displaylogo": False}),
+                  html.Div(id="metrics")], className="panel"),
+        html.Div([
+            html.Div([html.H3("Fuzzy surface f(Δx/error_scale, Δẋ/rate_scale)"),
+                      dcc.Graph(id="surface-graph", config={"displaylogo": False}),
+                      html.Div("Hover over the surface to see which rules fire.",
+                               id="fired-rules", className="rules")],
+                     className="panel half"),
+            html.Div([html.H3("Stability"), html.Div(id="stability"),
+                      html.Button("Compute z-width map", id="zwidth-button"),
+                      dcc.Loading(dcc.Graph(id="zwidth-graph", config={"displaylogo": False},
+                                            figure=figures.zwidth_figure(
+                                                None, s.coupling.K, s.coupling.B)))],
+                     className="panel half"),
+        ], className="row"),
+        _export_panel(),
+    ], className="main")
+    return html.Div([
+        _header(name),
+        html.Div([_parameters_panel(s), main], className="body"),
+        dcc.Store(id="base", data=text), dcc.Store(id="current", data=text),
+    ])
+
+
+def create_app(source: str | Path = "reproduce_exp1_adaptive") -> dash.Dash:
+    """The studio for scenario ``source`` (a shipped name or a TOML path).
+
+    Raises
+    ------
+    ScenarioError
+        If ``source`` is not a valid scenario.
+    """
+    from fuzzycoupling.sim import load_scenario
+
+    s = load_scenario(source)
+    app = dash.Dash(__name__, title="fuzzycoupling studio", serve_locally=True,
+                    assets_folder=_ASSETS, update_title=None)
+    name = str(source) if str(source) in scenario_names() else None
+    app.layout = _layout(s, name or scenario_names()[0])
+    _register(app)
+    return app
+
+
+def _register(app: dash.Dash) -> None:
+    _register_scenario(app)
+    _register_update(app)
+    _register_panels(app)
+    export.register(app, _scenario)
+    for p in m.PARAMETERS:
+        if p.slider is not None:
+            app.clientside_callback(
+                """function(text, slider) {
+                    const t = dash_clientside.callback_context.triggered;
+                    const nu = dash_clientside.no_update;
+                    if (t.length && t[0].prop_id.startsWith('slider-')) {
+                        return [String(slider), nu];
+                    }
+                    const v = Number(text);
+                    return [nu, Number.isFinite(v) ? v : nu];
+                }""",
+                Output(f"param-{p.key}", "value", allow_duplicate=True),
+                Output(f"slider-{p.key}", "value"),
+                Input(f"param-{p.key}", "value"), Input(f"slider-{p.key}", "value"),
+                prevent_initial_call=True)
+
+
+def _upload_text(contents: str, filename: str | None) -> str:
+    try:
+        raw = base64.b64decode(contents.split(",", 1)[1], validate=True)
+        return raw.decode("utf-8")
+    except (IndexError, binascii.Error, UnicodeDecodeError):
+        raise ScenarioError(f"{filename or 'upload'}: not a UTF-8 text file") from None
+
+
+def _register_scenario(app: dash.Dash) -> None:
+    @app.callback(
+        *[Output(f"param-{k}", "value", allow_duplicate=True) for k in _KEYS],
+        Output("base", "data"), Output("error", "children", allow_duplicate=True),
+        Input("scenario-picker", "value"), Input("upload", "contents"),
+        State("upload", "filename"), prevent_initial_call=True)
+    def load(name: str, contents: str | None, filename: str | None) -> list[Any]:
+        keep = [dash.no_update] * (len(_KEYS) + 1)
+        try:
+            if dash.ctx.triggered_id == "upload" and contents:
+                text = _upload_text(contents, filename)
+                try:
+                    data = tomllib.loads(text)
+                except tomllib.TOMLDecodeError as exc:
+                    raise ScenarioError(f"{filename}: not valid TOML: {exc}") from None
+                s = parse_scenario(data, name=Path(filename or "upload").stem)
+            else:
+                from fuzzycoupling.sim import load_scenario
+
+                s = load_scenario(name)
+        except ScenarioError as exc:
+            return [*keep, str(exc)]
+        values = m.scenario_values(s)
+        return [*(repr(values[k]) for k in _KEYS), scenario_to_toml(s), ""]
+
+
+def _register_update(app: dash.Dash) -> None:
+    @app.callback(
+        Output("step-graph", "figure"), Output("surface-graph", "figure"),
+        Output("metrics", "children"), Output("current", "data"),
+        Output("error", "children"), *_FIELD_INPUTS, Input("base", "data"))
+    def update(*args: Any) -> list[Any]:
+        *texts, base = args
+        try:
+            s = m.parse_values(_scenario(base), dict(zip(_KEYS, texts, strict=True)))
+            run = m.run_pair(s)
+        except _BAD as exc:
+            return [dash.no_update] * 4 + [str(exc)]
+        return [figures.step_figure(run), figures.surface_figure(s, run),
+                _metrics_table(run), scenario_to_toml(run.adaptive), ""]
+
+
+def _stability_view(st: m.Stability, K: float) -> html.Div:
+    def verdict(ok: bool, yes: str, no: str) -> html.Span:
+        return html.Span(yes if ok else no, className="ok" if ok else "bad")
+
+    return html.Div([
+        html.P([html.B("Colgate passivity "), "(b > g·K·T/2 + g·|B|): ",
+                verdict(st.passive, "passive", "not passive"),
+                f", margin {st.passivity_margin:.4g} N·m·s/rad; largest passive K at this "
+                f"B: {st.max_passive_K:.4g} N·m/rad (now {K:.4g})"], id="passivity"),
+        html.P([html.B("Llewellyn two-port "), "(impedance causality, δ = 1): ",
+                verdict(st.absolutely_stable, "absolutely stable",
+                        "not absolutely stable"),
+                f", worst slack {st.llewellyn_margin:.4g} at ω = {st.omega_worst:.4g} rad/s"],
+               id="llewellyn"),
+    ])
+
+
+def _register_panels(app: dash.Dash) -> None:
+    @app.callback(Output("stability", "children"), Input("current", "data"))
+    def stability(text: str) -> Any:
+        try:
+            s = _scenario(text)
+            return _stability_view(m.stability(s), s.coupling.K)
+        except _BAD as exc:
+            return html.P(f"stability: {exc}", className="bad")
+
+    @app.callback(Output("zwidth-graph", "figure"), Input("zwidth-button", "n_clicks"),
+                  State("current", "data"), prevent_initial_call=True)
+    def zwidth(_: int, text: str) -> Any:
+        s = _scenario(text)
+        return figures.zwidth_figure(m.zwidth(s), s.coupling.K, s.coupling.B)
+
+    @app.callback(Output("zwidth-graph", "figure", allow_duplicate=True),
+                  Input("current", "data"), prevent_initial_call=True)
+    def move_point(text: str) -> Any:
+        s = _scenario(text)
+        patch = dash.Patch()
+        patch["data"][0]["x"] = [s.coupling.B]
+        patch["data"][0]["y"] = [s.coupling.K]
+        return patch
+
+    @app.callback(Output("fired-rules", "children"), Input("surface-graph", "hoverData"),
+                  State("current", "data"), prevent_initial_call=True)
+    def rules(hover: dict[str, Any] | None, text: str) -> Any:
+        if not hover or not hover.get("points"):
+            return dash.no_update
+        pt = hover["points"][0]
+        e, de = float(pt["x"]), float(pt["y"])
+        fired = m.fired_rules(_scenario(text), e, de)
+        items = [html.Li(f"{rule}  (strength {mu:.3f})") for rule, mu in fired]
+        return [html.B(f"Rules firing at Δx/e_s = {e:.3f}, Δẋ/r_s = {de:.3f}:"),
+                html.Ul(items)]

@@ -1,0 +1,304 @@
+"""What the tuning studio computes, without any web framework: the editable
+parameters, a scenario with the page's values, the adaptive/constant pair and their
+metrics, the fuzzy surface and the rules that fire, the stability figures.
+
+Every number comes from the library's own path: a page's values become a scenario
+through :func:`fuzzycoupling.sim.parse_scenario` (so a bad value gets the schema's
+own :class:`~fuzzycoupling.sim.ScenarioError`), the controller from
+:func:`fuzzycoupling.sim.build_coupling` inside :func:`fuzzycoupling.sim.simulate`,
+and the figures from :func:`fuzzycoupling.sim.compute_metrics` — what
+``fuzzycoupling run`` does with the same file.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fuzzycoupling.analysis import (
+    analytic_boundary,
+    haptic_two_port,
+    llewellyn,
+    nyquist_grid,
+    scenario_to_toml,
+    wall_passivity,
+)
+from fuzzycoupling.analysis.sweep import SweepSpec
+from fuzzycoupling.analysis.zwidth import zwidth_map, zwidth_scenario
+from fuzzycoupling.coupling import PIDCoupling
+from fuzzycoupling.fuzzy import Engine
+from fuzzycoupling.sim import (
+    CouplingSpec,
+    Metrics,
+    Scenario,
+    ScenarioError,
+    Trace,
+    compute_metrics,
+    paper_engines,
+    parse_scenario,
+    simulate,
+)
+
+__all__ = [
+    "METRIC_KEYS",
+    "PARAMETERS",
+    "Parameter",
+    "Stability",
+    "StudioRun",
+    "ZWidth",
+    "adaptive_and_constant",
+    "fired_rules",
+    "fuzzy_surface",
+    "parse_values",
+    "run_pair",
+    "scenario_values",
+    "stability",
+    "zwidth",
+]
+
+Array = NDArray[np.float64]
+
+#: the figures of the metrics table, in the order ``fuzzycoupling run`` prints them
+METRIC_KEYS = ("iae", "ise", "itae", "overshoot", "settling_time", "peak_force")
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One editable value: TOML ``section`` and ``key`` (the page's field is
+    ``param-<key>``), a label with its unit, and a slider range (None: no slider)."""
+
+    section: str
+    key: str
+    label: str
+    slider: tuple[float, float] | None = None
+
+
+PARAMETERS: tuple[Parameter, ...] = (
+    Parameter("coupling", "K", "K (N·m/rad)", (0.0, 10.0)),
+    Parameter("coupling", "B", "B (N·m·s/rad)", (0.0, 0.5)),
+    Parameter("coupling", "Ki", "Ki (N·m/(rad·s))", (0.0, 2.0)),
+    Parameter("coupling", "dead_zone", "dead zone d (normalized)", (0.0, 0.95)),
+    Parameter("coupling", "error_scale", "error scale (rad)"),
+    Parameter("coupling", "rate_scale", "rate scale (rad/s)"),
+    Parameter("coupling", "weight_gain", "weight gain g", (0.0, 2.0)),
+    Parameter("delay", "feedback", "feedback delay (s)"),
+    Parameter("delay", "computation", "computation delay (s)"),
+    Parameter("device", "actuator_gain", "actuator gain (N·m/unit)"),
+    Parameter("device", "coulomb_friction", "Coulomb friction (N·m)"),
+    Parameter("device", "viscous_friction", "viscous friction (N·m·s/rad)"),
+    Parameter("device", "torque_limit", "torque limit (N·m)"),
+)
+
+_FUZZY_ONLY = ("dead_zone", "error_scale", "rate_scale", "weight_gain")
+
+
+def scenario_values(s: Scenario) -> dict[str, float]:
+    """The page's values of ``s``, keyed by TOML key."""
+    return {p.key: float(getattr(getattr(s, p.section), p.key)) for p in PARAMETERS}
+
+
+def _number(text: object) -> object:
+    """A field's text as a float where it reads as one; anything else is passed on
+    unchanged, for the schema to refuse with its own message."""
+    if isinstance(text, int | float) and not isinstance(text, bool):
+        return float(text)
+    if isinstance(text, str):
+        try:
+            return float(text.strip())
+        except ValueError:
+            return text
+    return text
+
+
+def parse_values(base: Scenario, values: Mapping[str, object]) -> Scenario:
+    """``base`` with the page's ``values`` (text or numbers, by TOML key) and an
+    adaptive (``fuzzy``) coupling, validated by :func:`parse_scenario`.
+
+    Raises
+    ------
+    ScenarioError
+        The schema's message for the first bad value (section, key, value, what is
+        allowed).
+    """
+    data: dict[str, Any] = tomllib.loads(scenario_to_toml(base))
+    coupling = dict(data.get("coupling", {}))
+    spec = base.coupling
+    for k in ("K", "B", "Ki", *_FUZZY_ONLY):
+        coupling.setdefault(k, getattr(spec, k))
+    coupling["type"] = "fuzzy"
+    data["coupling"] = coupling
+    by_key = {p.key: p for p in PARAMETERS}
+    for key, text in values.items():
+        p = by_key.get(key)
+        if p is None:
+            raise ScenarioError(f"unknown studio parameter {key!r}; allowed: "
+                                f"{', '.join(by_key)}")
+        data.setdefault(p.section, {})[key] = _number(text)
+    return parse_scenario(data, name=base.name)
+
+
+def adaptive_and_constant(s: Scenario) -> tuple[Scenario, Scenario]:
+    """The scenario with the fuzzy coupling (eq. 4) and with the constant PID coupling
+    (eq. 3) of the same K, B, Ki: the pair the page compares."""
+    c = s.coupling
+    adaptive = s.replace(coupling=CouplingSpec(
+        type="fuzzy", K=c.K, B=c.B, Ki=c.Ki, dead_zone=c.dead_zone,
+        error_scale=c.error_scale, rate_scale=c.rate_scale, weight_gain=c.weight_gain))
+    constant = s.replace(coupling=CouplingSpec(type="pid", K=c.K, B=c.B, Ki=c.Ki))
+    return adaptive, constant
+
+
+@dataclass(frozen=True, eq=False)
+class StudioRun:
+    """Both runs of one set of values: scenarios, traces and metrics."""
+
+    adaptive: Scenario
+    constant: Scenario
+    adaptive_trace: Trace
+    constant_trace: Trace
+    adaptive_metrics: Metrics
+    constant_metrics: Metrics
+
+
+def run_pair(s: Scenario) -> StudioRun:
+    """Simulate the adaptive and the constant coupling of ``s`` as ``run`` would."""
+    adaptive, constant = adaptive_and_constant(s)
+    ta, tc = simulate(adaptive), simulate(constant)
+    return StudioRun(adaptive, constant, ta, tc, compute_metrics(ta), compute_metrics(tc))
+
+
+# --------------------------------------------------------------------------- fuzzy
+def _engine(s: Scenario) -> Engine:
+    """The rule table in use: Fig. 3's upper table for a positive reference, else the
+    lower one (the reference's sign picks it, as in :class:`FuzzyCoupling`)."""
+    upper, lower = paper_engines(s.coupling.dead_zone)
+    amplitude = getattr(s.environment, "amplitude", getattr(s.environment, "position", 1.0))
+    return upper if amplitude >= 0.0 else lower
+
+
+@lru_cache(maxsize=64)
+def _surface(dead_zone: float, upper: bool, n: int) -> tuple[Array, Array]:
+    pos, neg = paper_engines(dead_zone)
+    u = np.linspace(-1.0, 1.0, n)
+    E, DE = np.meshgrid(u, u, indexing="xy")
+    F = np.asarray((pos if upper else neg).evaluate(E, DE), dtype=float)
+    F.setflags(write=False)
+    return u, F
+
+
+def fuzzy_surface(s: Scenario, n: int = 61) -> tuple[Array, Array]:
+    """``(u, F)``: the normalized input grid u on [-1, 1] and ``F[j, i] =
+    f(u[i], u[j])`` (rows: Δẋ/rate_scale, columns: Δx/error_scale)."""
+    upper, _ = paper_engines(s.coupling.dead_zone)
+    return _surface(s.coupling.dead_zone, _engine(s) is upper, n)
+
+
+def trajectory(trace: Trace) -> tuple[Array, Array]:
+    """The run's path over the surface: Δx/error_scale and Δẋ/rate_scale as the
+    coupling sees them (the encoder angle, backward difference), clipped to the
+    engine's input range as the engine clamps them."""
+    c = trace.scenario.coupling
+    e = trace.x_r - trace.x_i_measured
+    de = np.diff(e, prepend=e[0]) / trace.period
+    return (np.clip(e / c.error_scale, -1.0, 1.0), np.clip(de / c.rate_scale, -1.0, 1.0))
+
+
+def fired_rules(s: Scenario, e: float, de: float) -> list[tuple[str, float]]:
+    """The rules of the table in use that fire at normalized inputs (e, de), with
+    their firing strengths (AND = min), strongest first."""
+    eng = _engine(s)
+    a, b = eng.inputs
+    out = eng.outputs[0]
+    e = float(np.clip(e, *a.range))
+    de = float(np.clip(de, *b.range))
+    fired = []
+    for rule in eng.rules:
+        i, j = rule.antecedent
+        o = rule.consequent[0]
+        mu = min(float(a.terms[i - 1](e)), float(b.terms[j - 1](de))) * rule.weight
+        if mu > 0.0:
+            text = f"Δx {a.terms[i - 1].name} ∧ Δẋ {b.terms[j - 1].name} → f {out.terms[o - 1].name}"
+            fired.append((text, mu))
+    return sorted(fired, key=lambda r: -r[1])
+
+
+# --------------------------------------------------------------------------- stability
+@dataclass(frozen=True)
+class Stability:
+    """Colgate's passivity margin (N·m·s/rad) of the sampled coupling on the device and
+    Llewellyn's verdict of the device-plus-coupling two-port (impedance causality)."""
+
+    passive: bool
+    passivity_margin: float
+    max_passive_K: float
+    absolutely_stable: bool
+    llewellyn_margin: float
+    omega_worst: float
+
+
+def _device_damping(s: Scenario) -> float:
+    op = s.operator
+    return s.device.viscous_friction + getattr(op, "damping", 0.0) * op.radius ** 2
+
+
+def stability(s: Scenario) -> Stability:
+    """Both verdicts for the linear part of ``s``'s coupling (δ = 1), gains times the
+    actuator gain as :func:`~fuzzycoupling.sim.build_coupling` applies them; the
+    device damping includes the operator's."""
+    c, g, T = s.coupling, s.device.actuator_gain, s.sim.period
+    b = _device_damping(s)
+    w = wall_passivity(c.K * g, c.B * g, T, b)
+    op = s.operator
+    plant = s.device.plant(extra_inertia=op.mass * op.radius ** 2,
+                           extra_damping=getattr(op, "damping", 0.0) * op.radius ** 2)
+    net = haptic_two_port(plant, PIDCoupling(c.K * g, c.B * g, c.Ki * g, T),
+                          causality="impedance", omega=nyquist_grid(T, 400))
+    r = llewellyn(net)
+    return Stability(passive=w.passive, passivity_margin=w.margin,
+                     max_passive_K=w.max_stiffness / g, absolutely_stable=r.absolutely_stable,
+                     llewellyn_margin=r.margin, omega_worst=r.omega_worst)
+
+
+@dataclass(frozen=True, eq=False)
+class ZWidth:
+    """A small z-width map in the scenario's (K, B): ``stable[i, j]`` for ``K[i]``,
+    ``B[j]``; the analytic boundary ``(boundary_B, boundary_K)`` and its label."""
+
+    K: Array
+    B: Array
+    stable: NDArray[np.bool_]
+    boundary_K: Array
+    boundary_B: Array
+    label: str
+
+
+def zwidth(s: Scenario, n: int = 10) -> ZWidth:
+    """Renderability of a direct sampled wall (:func:`zwidth_scenario`: the linear
+    part of the current device, its delays, 0.1 rad inside) over an n × n grid of
+    (K, B) that covers the current point and the device's edge, by the simulation
+    stability criterion; with Colgate's analytic boundary."""
+    c, g, T = s.coupling, s.device.actuator_gain, s.sim.period
+    dev = dataclasses.replace(s.device, coulomb_friction=0.0, torque_limit=float("inf"))
+    base = zwidth_scenario(period=T, duration=1.0, device=dev,
+                           feedback_delay=s.delay.feedback,
+                           computation_delay=s.delay.computation)
+    b = dev.viscous_friction
+    b_max = max(2.0 * c.B, 4.0 * b / g, 1e-3)
+    k_max = max(2.0 * c.K, 2.4 * (b + 0.5 * g * b_max) / (g * T))
+    Ks = np.linspace(k_max / n, k_max, n)
+    Bs = np.linspace(0.0, b_max, n)
+    zm = zwidth_map(base, Ks, Bs)
+    spec = SweepSpec(scenario=base, method="grid", keys=("coupling.K", "coupling.B"),
+                     points=tuple((float(k), float(bb)) for k in Ks for bb in Bs))
+    edge = analytic_boundary(spec)
+    if edge is None:  # (coupling.K, coupling.B) always has one
+        raise ScenarioError("z-width: no analytic boundary for (coupling.K, coupling.B)")
+    return ZWidth(K=Ks, B=Bs, stable=zm.stable, boundary_K=np.asarray(edge.x),
+                  boundary_B=np.asarray(edge.y), label=edge.label)
