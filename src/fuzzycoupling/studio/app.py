@@ -54,7 +54,7 @@ def _fmt(v: float) -> str:
 def _field(p: m.Parameter, value: float) -> html.Div:
     children: list[Any] = [
         html.Label(p.label, htmlFor=f"param-{p.key}", className="param-label"),
-        dcc.Input(id=f"param-{p.key}", type="text", inputMode="decimal", debounce=True,
+        dcc.Input(id=f"param-{p.key}", type="text", debounce=True,
                   value=repr(value), className="param-input", autoComplete="off"),
     ]
     if p.slider is not None:
@@ -144,6 +144,7 @@ def _layout(s: Scenario, name: str) -> html.Div:
         _header(name),
         html.Div([_parameters_panel(s), main], className="body"),
         dcc.Store(id="base", data=text), dcc.Store(id="current", data=text),
+        dcc.Store(id="surface-key"), dcc.Store(id="trajectory"),
     ])
 
 
@@ -173,7 +174,7 @@ def _register(app: dash.Dash) -> None:
     export.register(app, _scenario)
     for p in m.PARAMETERS:
         if p.slider is not None:
-            app.clientside_callback(
+            app.clientside_callback(  # type: ignore[no-untyped-call]
                 """function(text, slider) {
                     const t = dash_clientside.callback_context.triggered;
                     const nu = dash_clientside.no_update;
@@ -225,8 +226,8 @@ def _register_scenario(app: dash.Dash) -> None:
 
 def _register_update(app: dash.Dash) -> None:
     @app.callback(
-        Output("step-graph", "figure"), Output("surface-graph", "figure"),
-        Output("metrics", "children"), Output("current", "data"),
+        Output("step-graph", "figure"), Output("metrics", "children"),
+        Output("current", "data"), Output("trajectory", "data"),
         Output("error", "children"), *_FIELD_INPUTS, Input("base", "data"))
     def update(*args: Any) -> list[Any]:
         *texts, base = args
@@ -235,8 +236,20 @@ def _register_update(app: dash.Dash) -> None:
             run = m.run_pair(s)
         except _BAD as exc:
             return [dash.no_update] * 4 + [str(exc)]
-        return [figures.step_figure(run), figures.surface_figure(s, run),
-                _metrics_table(run), scenario_to_toml(run.adaptive), ""]
+        return [figures.step_figure(run), _metrics_table(run), scenario_to_toml(run.adaptive),
+                figures.trajectory_data(run), ""]
+
+    # after the step plot: the surface follows the stored trajectory, and only a new
+    # dead zone or rule table sends the heat map again
+    @app.callback(
+        Output("surface-graph", "figure"), Output("surface-key", "data"),
+        Input("trajectory", "data"), State("current", "data"), State("surface-key", "data"))
+    def surface(traj: dict[str, Any], text: str, shown: str | None) -> list[Any]:
+        s = _scenario(text)
+        key = figures.surface_key(s)
+        if key == shown:
+            return [figures.trajectory_patch(traj), dash.no_update]
+        return [figures.surface_figure(s, traj), key]
 
 
 def _stability_view(st: m.Stability, K: float) -> html.Div:

@@ -4,6 +4,7 @@ installed, and the equivalent command line."""
 
 from __future__ import annotations
 
+import base64
 import importlib.util
 import io
 import shlex
@@ -86,7 +87,8 @@ def register(app: dash.Dash, scenario: Callable[[str], Scenario]) -> None:
             upper, _ = paper_engines(s.coupling.dead_zone)
             return {"content": str(upper), "filename": toml_filename(s, "upper")[:-5] + ".fis"}
         if which == "export-c":
-            return dash.dcc.send_bytes(_c_zip(adaptive), toml_filename(s, "c")[:-5] + ".zip")
+            return {"content": base64.b64encode(_c_zip(adaptive)).decode("ascii"),
+                    "filename": toml_filename(s, "c")[:-5] + ".zip", "base64": True}
         return dash.no_update
 
     @app.callback(Output("cli-command", "children"), Input("current", "data"))

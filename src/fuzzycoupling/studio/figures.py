@@ -1,117 +1,181 @@
 """Plotly figures of the studio: step responses, the fuzzy surface with the run's
-trajectory, the z-width map.  Pure functions of :mod:`.model` results."""
+trajectory, the z-width map.  Pure functions of :mod:`.model` results.
+
+Figures are plain plotly.js dicts with arrays as base64 typed arrays: building and
+validating ``plotly.graph_objects`` figures costs more than the two simulations, and
+the page redraws on every change.
+"""
 
 from __future__ import annotations
 
+import base64
+from typing import Any
+
 import numpy as np
-import plotly.graph_objects as go
 from numpy.typing import NDArray
-from plotly.subplots import make_subplots
 
-from fuzzycoupling.sim import Scenario
-from fuzzycoupling.studio.model import StudioRun, ZWidth, fuzzy_surface, trajectory
+from fuzzycoupling.sim import Scenario, paper_engines
+from fuzzycoupling.studio.model import (
+    StudioRun,
+    ZWidth,
+    engine_in_use,
+    fuzzy_surface,
+    trajectory,
+)
 
-__all__ = ["step_figure", "surface_figure", "zwidth_figure"]
+__all__ = ["step_figure", "surface_figure", "surface_key", "trajectory_data", "trajectory_patch",
+           "zwidth_figure"]
+
+Figure = dict[str, Any]
 
 ADAPTIVE = "#1f6fb4"
 CONSTANT = "#d9731c"
+DELTA = "#2a9d5c"
 REFERENCE = "#444444"
-_MAX_POINTS = 1200  # per trace: enough for the eye, small enough for a fast redraw
+_MAX_POINTS = 700  # per trace: enough for the eye, small enough for a fast redraw
+_GRID = "#e6e9ef"
+_FONT = {"family": "system-ui, sans-serif", "size": 12, "color": "#1d2430"}
+
+
+def _array(a: NDArray[np.float64], stride: int = 1) -> dict[str, str]:
+    """A plotly.js typed array (float32: plotting needs no more); 2-D keeps its shape."""
+    data = np.ascontiguousarray(np.asarray(a)[::stride], dtype="<f4")
+    out = {"dtype": "f4", "bdata": base64.b64encode(data.tobytes()).decode("ascii")}
+    if data.ndim == 2:
+        out["shape"] = f"{data.shape[0]}, {data.shape[1]}"
+    return out
 
 
 def _stride(n: int) -> int:
     return max(1, -(-n // _MAX_POINTS))
 
 
-def _every(a: NDArray[np.float64], k: int) -> NDArray[np.float64]:
-    return np.ascontiguousarray(a[::k])
+def _axis(title: str, **kw: Any) -> dict[str, Any]:
+    return {"title": {"text": title}, "gridcolor": _GRID, "zerolinecolor": "#c9ced8",
+            "linecolor": "#9aa3b2", "ticks": "outside", **kw}
 
 
-def _layout(fig: go.Figure, height: int) -> None:
-    fig.update_layout(height=height, margin={"l": 60, "r": 20, "t": 30, "b": 40},
-                      template="plotly_white", uirevision="keep",
-                      legend={"orientation": "h", "y": 1.06, "x": 0.0})
+def _layout(height: int, **kw: Any) -> dict[str, Any]:
+    return {"height": height, "margin": {"l": 60, "r": 60, "t": 30, "b": 40},
+            "paper_bgcolor": "white", "plot_bgcolor": "white", "font": _FONT,
+            "uirevision": "keep", "hovermode": "closest", **kw}
 
 
-def step_figure(run: StudioRun) -> go.Figure:
-    """x_r and x_i of both couplings on top; f_i (N·m) and δ below."""
+def _line(x: Any, y: Any, name: str, color: str, *, xaxis: str = "x", yaxis: str = "y",
+          dash: str = "solid", width: float = 1.6, **kw: Any) -> dict[str, Any]:
+    return {"type": "scatter", "mode": "lines", "x": x, "y": y, "name": name,
+            "xaxis": xaxis, "yaxis": yaxis,
+            "line": {"color": color, "dash": dash, "width": width}, **kw}
+
+
+def step_figure(run: StudioRun) -> Figure:
+    """x_r and x_i of both couplings on top; f_i (N·m) and δ below, one time axis."""
     ta, tc = run.adaptive_trace, run.constant_trace
     k = _stride(ta.t.size)
-    t = _every(ta.t, k)
-    fig = make_subplots(rows=2, cols=1, shared_xaxes=True, vertical_spacing=0.08,
-                        row_heights=[0.58, 0.42], specs=[[{}], [{"secondary_y": True}]])
-    line = {"width": 1.6}
-    fig.add_scatter(x=t, y=_every(ta.x_r, k), name="x_r (reference)", row=1, col=1,
-                    line={"color": REFERENCE, "dash": "dot", "width": 1.2})
-    fig.add_scatter(x=t, y=_every(ta.x_i, k), name="x_i adaptive (fuzzy)", row=1, col=1,
-                    line={**line, "color": ADAPTIVE})
-    fig.add_scatter(x=t, y=_every(tc.x_i, k), name="x_i constant (PID)", row=1, col=1,
-                    line={**line, "color": CONSTANT})
-    fig.add_scatter(x=t, y=_every(ta.f_i, k), name="f_i adaptive", row=2, col=1,
-                    line={**line, "color": ADAPTIVE}, showlegend=False)
-    fig.add_scatter(x=t, y=_every(tc.f_i, k), name="f_i constant", row=2, col=1,
-                    line={**line, "color": CONSTANT}, showlegend=False)
-    fig.add_scatter(x=t, y=_every(ta.set_point_weight, k), name="δ adaptive", row=2, col=1,
-                    secondary_y=True, line={"color": "#2a9d5c", "width": 1.2})
-    fig.update_yaxes(title_text="angle (rad)", row=1, col=1)
-    fig.update_yaxes(title_text="f_i (N·m)", row=2, col=1, secondary_y=False)
-    fig.update_yaxes(title_text="δ = 1 + g·f", row=2, col=1, secondary_y=True,
-                     showgrid=False, color="#2a9d5c")
-    fig.update_xaxes(title_text="t (s)", row=2, col=1)
-    _layout(fig, 470)
-    return fig
+    t = _array(ta.t, k)
+    data = [
+        _line(t, _array(ta.x_r, k), "x_r (reference)", REFERENCE, dash="dot", width=1.2,
+              xaxis="x2"),
+        _line(t, _array(ta.x_i, k), "x_i adaptive (fuzzy)", ADAPTIVE, xaxis="x2"),
+        _line(t, _array(tc.x_i, k), "x_i constant (PID)", CONSTANT, xaxis="x2"),
+        _line(t, _array(ta.f_i, k), "f_i adaptive", ADAPTIVE, yaxis="y2", showlegend=False),
+        _line(t, _array(tc.f_i, k), "f_i constant", CONSTANT, yaxis="y2", showlegend=False),
+        _line(t, _array(ta.set_point_weight, k), "δ adaptive (right axis)", DELTA,
+              yaxis="y3", width=1.2),
+    ]
+    layout = _layout(
+        470,
+        legend={"orientation": "h", "y": 1.08, "x": 0.0},
+        xaxis=_axis("t (s)", anchor="y2", domain=[0.0, 1.0]),
+        xaxis2=_axis("", anchor="y", matches="x", showticklabels=False, domain=[0.0, 1.0]),
+        yaxis=_axis("angle (rad)", anchor="x2", domain=[0.45, 1.0]),
+        yaxis2=_axis("f_i (N·m)", anchor="x", domain=[0.0, 0.37]),
+        yaxis3=_axis("δ = 1 + g·f", anchor="x", overlaying="y2", side="right",
+                     showgrid=False, color=DELTA),
+    )
+    return {"data": data, "layout": layout}
 
 
-def surface_figure(s: Scenario, run: StudioRun) -> go.Figure:
-    """f(Δx/error_scale, Δẋ/rate_scale) as a heat map, the dead zone |u| <= d/2 on
-    both inputs outlined, and the adaptive run's trajectory over it."""
-    u, F = fuzzy_surface(s)
+def surface_key(s: Scenario) -> str:
+    """What decides the surface itself (not the trajectory): dead zone and rule table."""
+    upper, _ = paper_engines(s.coupling.dead_zone)
+    return f"{s.coupling.dead_zone!r}/{engine_in_use(s) is upper}"
+
+
+def trajectory_data(run: StudioRun) -> dict[str, Any]:
+    """The adaptive run's path over the surface as the page stores it (JSON): typed
+    arrays ``x``, ``y`` (decimated) and the start point ``x0``, ``y0``."""
     e, de = trajectory(run.adaptive_trace)
     k = _stride(e.size)
-    fig = go.Figure()
-    fig.add_heatmap(x=u, y=u, z=F, zmin=-1.0, zmax=1.0, colorscale="RdBu_r",
-                    colorbar={"title": {"text": "f"}, "thickness": 12},
-                    hovertemplate="Δx/e_s %{x:.3f}<br>Δẋ/r_s %{y:.3f}<br>f %{z:.4f}"
-                                  "<extra></extra>", name="f")
-    fig.add_scatter(x=_every(e, k), y=_every(de, k), mode="lines", name="trajectory",
-                    line={"color": "black", "width": 1.5}, hoverinfo="skip")
-    fig.add_scatter(x=e[:1], y=de[:1], mode="markers", name="start", hoverinfo="skip",
-                    marker={"color": "black", "size": 7, "symbol": "circle-open"})
+    return {"x": _array(e, k), "y": _array(de, k), "x0": float(e[0]), "y0": float(de[0])}
+
+
+def _trajectory_traces(traj: dict[str, Any]) -> list[dict[str, Any]]:
+    path = _line(traj["x"], traj["y"], "trajectory", "black", width=1.5, hoverinfo="skip")
+    start = {"type": "scatter", "mode": "markers", "x": [traj["x0"]], "y": [traj["y0"]],
+             "hoverinfo": "skip", "name": "start",
+             "marker": {"color": "black", "size": 8, "symbol": "circle-open"}}
+    return [path, start]
+
+
+def trajectory_patch(traj: dict[str, Any]) -> Any:
+    """A :class:`dash.Patch` of :func:`surface_figure` that moves only the trajectory:
+    the browser keeps the heat map it has."""
+    import dash
+
+    patch = dash.Patch()
+    for i, trace in enumerate(_trajectory_traces(traj), start=1):
+        patch["data"][i]["x"] = trace["x"]
+        patch["data"][i]["y"] = trace["y"]
+    return patch
+
+
+def surface_figure(s: Scenario, traj: dict[str, Any]) -> Figure:
+    """f(Δx/error_scale, Δẋ/rate_scale) as a heat map, the dead zone |u| <= d/2 on
+    both inputs outlined, and the trajectory (:func:`trajectory_data`) over it."""
+    u, F = fuzzy_surface(s)
     h = 0.5 * s.coupling.dead_zone
-    fig.add_shape(type="rect", x0=-h, x1=h, y0=-h, y1=h, line={"color": "#111", "width": 2,
-                                                               "dash": "dash"})
-    fig.add_annotation(x=h, y=h, text=f"dead zone d = {s.coupling.dead_zone:g}",
-                       showarrow=False, xanchor="left", yanchor="bottom",
-                       font={"size": 11})
-    fig.update_xaxes(title_text="Δx / error_scale", range=[-1.02, 1.02])
-    fig.update_yaxes(title_text="Δẋ / rate_scale", range=[-1.02, 1.02])
-    _layout(fig, 420)
-    fig.update_layout(showlegend=False)
-    return fig
+    heat = {"type": "heatmap", "x": _array(u), "y": _array(u),
+            "z": _array(F), "zmin": -1.0, "zmax": 1.0,
+            "colorscale": "RdBu", "reversescale": True, "name": "f",
+            "colorbar": {"title": {"text": "f"}, "thickness": 12},
+            "hovertemplate": "Δx/error_scale %{x:.3f}<br>Δẋ/rate_scale %{y:.3f}"
+                             "<br>f %{z:.4f}<extra></extra>"}
+    layout = _layout(
+        420, showlegend=False,
+        xaxis=_axis("Δx / error_scale", range=[-1.02, 1.02]),
+        yaxis=_axis("Δẋ / rate_scale", range=[-1.02, 1.02]),
+        shapes=[{"type": "rect", "x0": -h, "x1": h, "y0": -h, "y1": h,
+                 "line": {"color": "#111", "width": 2, "dash": "dash"}}],
+        annotations=[{"x": h, "y": h, "text": f"dead zone d = {s.coupling.dead_zone:g}",
+                      "showarrow": False, "xanchor": "left", "yanchor": "bottom"}],
+    )
+    return {"data": [heat, *_trajectory_traces(traj)], "layout": layout}
 
 
-def zwidth_figure(z: ZWidth | None, K: float, B: float) -> go.Figure:
+def zwidth_figure(z: ZWidth | None, K: float, B: float) -> Figure:
     """Renderable (green) and unstable (red) grid points, Colgate's boundary, and the
-    current (K, B); an empty frame with a hint before the first computation."""
-    fig = go.Figure()
+    current (K, B); a hint before the first computation."""
     # first trace: the callback that follows the fields moves it by index
-    fig.add_scatter(x=[B], y=[K], mode="markers", name="current (K, B)",
-                    marker={"color": ADAPTIVE, "size": 14, "symbol": "star"})
+    data: list[dict[str, Any]] = [{
+        "type": "scatter", "mode": "markers", "x": [B], "y": [K], "name": "current (K, B)",
+        "marker": {"color": ADAPTIVE, "size": 15, "symbol": "star",
+                   "line": {"color": "white", "width": 1}}}]
+    notes: list[dict[str, Any]] = []
+    yaxis = _axis("K (N·m/rad)")
     if z is not None:
         KK, BB = np.meshgrid(z.K, z.B, indexing="ij")
         ok = z.stable
-        fig.add_scatter(x=BB[ok], y=KK[ok], mode="markers", name="renderable",
-                        marker={"color": "#2a9d5c", "size": 9, "symbol": "square"})
-        fig.add_scatter(x=BB[~ok], y=KK[~ok], mode="markers", name="unstable",
-                        marker={"color": "#c0392b", "size": 9, "symbol": "x"})
-        fig.add_scatter(x=z.boundary_B, y=z.boundary_K, mode="lines", name=z.label,
-                        line={"color": "black"})
-        fig.update_yaxes(range=[0.0, float(z.K[-1]) * 1.05])
+        for mask, name, color, symbol in ((ok, "renderable", DELTA, "square"),
+                                          (~ok, "unstable", "#c0392b", "x")):
+            data.append({"type": "scatter", "mode": "markers", "x": BB[mask].tolist(),
+                         "y": KK[mask].tolist(), "name": name,
+                         "marker": {"color": color, "size": 9, "symbol": symbol}})
+        data.append(_line(z.boundary_B.tolist(), z.boundary_K.tolist(), z.label, "black"))
+        yaxis["range"] = [0.0, float(z.K[-1]) * 1.05]
     else:
-        fig.add_annotation(text="press “Compute z-width map”", showarrow=False,
-                           x=0.5, y=0.5, xref="paper", yref="paper")
-    fig.update_xaxes(title_text="B (N·m·s/rad)")
-    fig.update_yaxes(title_text="K (N·m/rad)")
-    _layout(fig, 340)
-    fig.update_layout(legend={"orientation": "h", "y": -0.25, "font": {"size": 10}})
-    return fig
+        notes.append({"text": "press “Compute z-width map”", "showarrow": False,
+                      "x": 0.5, "y": 0.5, "xref": "paper", "yref": "paper"})
+    layout = _layout(340, xaxis=_axis("B (N·m·s/rad)"), yaxis=yaxis, annotations=notes,
+                     legend={"orientation": "h", "y": -0.3, "font": {"size": 10}})
+    return {"data": data, "layout": layout}

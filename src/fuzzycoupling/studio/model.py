@@ -54,12 +54,14 @@ __all__ = [
     "StudioRun",
     "ZWidth",
     "adaptive_and_constant",
+    "engine_in_use",
     "fired_rules",
     "fuzzy_surface",
     "parse_values",
     "run_pair",
     "scenario_values",
     "stability",
+    "trajectory",
     "zwidth",
 ]
 
@@ -175,7 +177,7 @@ def run_pair(s: Scenario) -> StudioRun:
 
 
 # --------------------------------------------------------------------------- fuzzy
-def _engine(s: Scenario) -> Engine:
+def engine_in_use(s: Scenario) -> Engine:
     """The rule table in use: Fig. 3's upper table for a positive reference, else the
     lower one (the reference's sign picks it, as in :class:`FuzzyCoupling`)."""
     upper, lower = paper_engines(s.coupling.dead_zone)
@@ -197,7 +199,7 @@ def fuzzy_surface(s: Scenario, n: int = 61) -> tuple[Array, Array]:
     """``(u, F)``: the normalized input grid u on [-1, 1] and ``F[j, i] =
     f(u[i], u[j])`` (rows: Δẋ/rate_scale, columns: Δx/error_scale)."""
     upper, _ = paper_engines(s.coupling.dead_zone)
-    return _surface(s.coupling.dead_zone, _engine(s) is upper, n)
+    return _surface(s.coupling.dead_zone, engine_in_use(s) is upper, n)
 
 
 def trajectory(trace: Trace) -> tuple[Array, Array]:
@@ -213,7 +215,7 @@ def trajectory(trace: Trace) -> tuple[Array, Array]:
 def fired_rules(s: Scenario, e: float, de: float) -> list[tuple[str, float]]:
     """The rules of the table in use that fire at normalized inputs (e, de), with
     their firing strengths (AND = min), strongest first."""
-    eng = _engine(s)
+    eng = engine_in_use(s)
     a, b = eng.inputs
     out = eng.outputs[0]
     e = float(np.clip(e, *a.range))
@@ -224,8 +226,8 @@ def fired_rules(s: Scenario, e: float, de: float) -> list[tuple[str, float]]:
         o = rule.consequent[0]
         mu = min(float(a.terms[i - 1](e)), float(b.terms[j - 1](de))) * rule.weight
         if mu > 0.0:
-            text = f"Δx {a.terms[i - 1].name} ∧ Δẋ {b.terms[j - 1].name} → f {out.terms[o - 1].name}"
-            fired.append((text, mu))
+            names = (a.terms[i - 1].name, b.terms[j - 1].name, out.terms[o - 1].name)
+            fired.append(("Δx {} ∧ Δẋ {} → f {}".format(*names), mu))
     return sorted(fired, key=lambda r: -r[1])
 
 

@@ -1,0 +1,124 @@
+"""The studio's computations without a browser: the page's values go through the
+schema, its numbers are those of ``fuzzycoupling run``, its exports read back."""
+
+from __future__ import annotations
+
+import json
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from fuzzycoupling.analysis import scenario_to_toml
+from fuzzycoupling.cli import app
+from fuzzycoupling.sim import ScenarioError, load_scenario, parse_scenario
+from fuzzycoupling.studio import (
+    METRIC_KEYS,
+    PARAMETERS,
+    check_host,
+    fired_rules,
+    fuzzy_surface,
+    parse_values,
+    run_pair,
+    scenario_values,
+    stability,
+)
+from fuzzycoupling.studio.export import cli_command
+
+runner = CliRunner()
+BASE = "reproduce_exp1_adaptive"
+
+
+def run_metrics(path: Path, out: Path) -> dict[str, float]:
+    """``fuzzycoupling run`` in-process; its metrics.json."""
+    result = runner.invoke(app, ["run", str(path), "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    metrics: dict[str, float] = json.loads((out / "metrics.json").read_text())
+    return metrics
+
+
+def test_every_parameter_is_a_scenario_value() -> None:
+    s = load_scenario(BASE)
+    values = scenario_values(s)
+    assert set(values) == {p.key for p in PARAMETERS}
+    assert values["K"] == s.coupling.K and values["feedback"] == s.delay.feedback
+    assert parse_values(s, {k: repr(v) for k, v in values.items()}) == s
+
+
+@pytest.mark.parametrize(("key", "text", "message"), [
+    ("K", "inf", "[coupling] K = inf: must be finite"),
+    ("K", "nan", "[coupling] K = nan: must be finite"),
+    ("B", "-0.5", "[coupling] B = -0.5: must be >= 0"),
+    ("dead_zone", "1.5", "dead_zone = 1.5: must satisfy 0 <= d < 1"),
+    ("error_scale", "0", "[coupling] error_scale = 0.0: must be > 0"),
+    ("torque_limit", "abc", "[device] torque_limit = 'abc': must be a number"),
+    ("feedback", "0.0005", "[delay] feedback = 0.0005: must be a whole number"),
+])
+def test_bad_values_get_the_schemas_message(key: str, text: str, message: str) -> None:
+    with pytest.raises(ScenarioError) as info:
+        parse_values(load_scenario(BASE), {key: text})
+    assert message in str(info.value)
+
+
+def test_the_pair_is_what_run_gives(tmp_path: Path) -> None:
+    s = parse_values(load_scenario(BASE), {"K": "2.5", "dead_zone": "0.2"})
+    pair = run_pair(s)
+    for variant, sc, metrics in (("adaptive", pair.adaptive, pair.adaptive_metrics),
+                                 ("constant", pair.constant, pair.constant_metrics)):
+        path = tmp_path / f"{variant}.toml"
+        path.write_text(scenario_to_toml(sc))
+        ref = run_metrics(path, tmp_path / variant)
+        for key in METRIC_KEYS:
+            assert repr(getattr(metrics, key)) == repr(ref[key]), (variant, key)
+    assert pair.adaptive.coupling.type == "fuzzy" and pair.constant.coupling.type == "pid"
+    assert pair.constant.coupling.K == 2.5
+
+
+def test_the_shipped_pair_is_the_shipped_constant_scenario() -> None:
+    pair = run_pair(load_scenario(BASE))
+    const = load_scenario("reproduce_exp1_constant")
+    assert pair.constant.replace(name=const.name, description=const.description) == const
+
+
+def test_surface_is_zero_on_the_dead_zone_and_only_z_fires_there() -> None:
+    s = parse_values(load_scenario(BASE), {"dead_zone": "0.3"})
+    u, F = fuzzy_surface(s)
+    inside = np.abs(u) <= 0.15
+    assert np.all(F[np.ix_(inside, inside)] == 0.0)
+    assert [r for r, _ in fired_rules(s, 0.1, -0.1)] == ["Δx Z ∧ Δẋ Z → f Z"]
+    fired = fired_rules(s, 0.6, 0.6)
+    assert fired[0][0].endswith("→ f PM") or len(fired) > 1
+    assert all(0.0 < mu <= 1.0 for _, mu in fired)
+
+
+def test_stability_is_colgates_condition_with_the_actuator_gain() -> None:
+    s = load_scenario(BASE)
+    g, T = s.device.actuator_gain, s.sim.period
+    st = stability(s)
+    b = s.device.viscous_friction
+    assert st.passivity_margin == pytest.approx(b - g * s.coupling.K * T / 2 - g * s.coupling.B)
+    light = parse_values(s, {"K": "10", "B": "0.001", "viscous_friction": "0.1"})
+    assert stability(light).passive and stability(light).absolutely_stable
+
+
+def test_cli_command_writes_the_adaptive_scenario() -> None:
+    s = parse_values(load_scenario(BASE), {"K": "4"})
+    cmd = cli_command(s)
+    text = cmd.split("<<'EOF'\n", 1)[1].split("EOF\n", 1)[0]
+    assert parse_scenario(tomllib.loads(text), name=s.name) == run_pair(s).adaptive
+    assert cmd.endswith("--out studio_out")
+
+
+@pytest.mark.parametrize("host", ["127.0.0.1", "::1", "localhost"])
+def test_loopback_hosts_are_allowed(host: str) -> None:
+    assert check_host(host, False) in {"127.0.0.1", "::1"}
+
+
+def test_other_hosts_need_allow_remote() -> None:
+    with pytest.raises(ValueError, match="--allow-remote"):
+        check_host("0.0.0.0", False)
+    assert check_host("0.0.0.0", True) == "0.0.0.0"
+    result = runner.invoke(app, ["studio", "--host", "0.0.0.0", "--no-browser"])
+    assert result.exit_code == 2 and "--allow-remote" in result.output
