@@ -201,6 +201,7 @@ def test_zwidth_on_demand_and_screenshot(page: Any) -> None:
     page.wait_for_function("() => document.querySelector('#zwidth-graph')"
                            ".innerText.includes('renderable')", timeout=WAIT)
     path = artifacts_dir() / "studio.png"
+    page.evaluate("() => window.scrollTo(0, 0)")
     page.screenshot(path=str(path), full_page=True)
     print(f"\nstudio screenshot: {path}")
     assert path.stat().st_size > 50_000

@@ -107,7 +107,9 @@ def test_cli_command_writes_the_adaptive_scenario() -> None:
     s = parse_values(load_scenario(BASE), {"K": "4"})
     cmd = cli_command(s)
     text = cmd.split("<<'EOF'\n", 1)[1].split("EOF\n", 1)[0]
-    assert parse_scenario(tomllib.loads(text), name=s.name) == run_pair(s).adaptive
+    read = parse_scenario(tomllib.loads(text), name=s.name)
+    assert read == run_pair(s).adaptive.replace(description=read.description)
+    assert "studio" in read.description
     assert cmd.endswith("--out studio_out")
 
 
@@ -122,3 +124,29 @@ def test_other_hosts_need_allow_remote() -> None:
     assert check_host("0.0.0.0", True) == "0.0.0.0"
     result = runner.invoke(app, ["studio", "--host", "0.0.0.0", "--no-browser"])
     assert result.exit_code == 2 and "--allow-remote" in result.output
+
+
+def test_the_command_line_does_not_load_the_web_framework() -> None:
+    import subprocess
+    import sys
+
+    code = ("import sys; from fuzzycoupling.cli import app; "
+            "print(any(m.split('.')[0] in ('dash', 'plotly', 'flask') for m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == "False"
+
+
+@pytest.mark.parametrize("available", [False, True])
+def test_the_c_download_appears_only_with_the_c_export(
+        monkeypatch: pytest.MonkeyPatch, available: bool) -> None:
+    pytest.importorskip("dash", reason="the studio extra (dash) is not installed")
+    from fuzzycoupling.studio import app as studio_app
+    from fuzzycoupling.studio import export
+
+    monkeypatch.setattr(export, "c_available", lambda: available)
+    page = studio_app.create_app(BASE)
+    ids = {c.id for c in page.layout._traverse() if getattr(c, "id", None)}
+    assert ("export-c" in ids) is available
+    assert {f"param-{p.key}" for p in PARAMETERS} <= ids
+    assert {"error", "export-toml", "export-fis", "cli-command"} <= ids

@@ -3,6 +3,7 @@ server; a thin layer, added by :func:`register`."""
 
 from __future__ import annotations
 
+import os
 import sys
 from typing import Annotated
 
@@ -12,6 +13,15 @@ __all__ = ["register"]
 
 _INSTALL = 'the studio needs Dash: pip install "fuzzycoupling[studio]" (or ".[studio]" ' \
            "in a checkout)"
+
+
+def _single_threaded_blas() -> None:
+    """One BLAS thread, unless the user chose otherwise: the studio's linear algebra is
+    on 3×3 matrices (each run's exact discretization), where waking BLAS threads costs
+    more than the work (a run took 23 ms instead of 5 ms on a busy 2-core machine).
+    Must run before numpy loads."""
+    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
 
 
 def studio(
@@ -28,6 +38,7 @@ def studio(
     """Open the tuning studio: edit the coupling, see both step responses, the fuzzy
     surface and the stability figures; export TOML, .fis and the CLI command.
     Prints the URL; Ctrl-C stops it."""
+    _single_threaded_blas()
     from fuzzycoupling.sim import ScenarioError
     from fuzzycoupling.studio.server import check_host, serve
 

@@ -23,7 +23,7 @@ from fuzzycoupling.analysis import scenario_to_toml
 from fuzzycoupling.sim import Scenario, paper_engines
 from fuzzycoupling.studio.model import adaptive_and_constant
 
-__all__ = ["c_available", "cli_command", "register", "toml_filename"]
+__all__ = ["c_available", "cli_command", "downloadable", "register", "toml_filename"]
 
 
 def c_available() -> bool:
@@ -37,11 +37,17 @@ def toml_filename(s: Scenario, variant: str) -> str:
     return f"{stem}_{variant}.toml"
 
 
+def downloadable(s: Scenario) -> Scenario:
+    """``s`` as the page hands it out: the description says where it came from (the
+    loaded file's no longer describes the values)."""
+    return s.replace(description=f"tuned in the fuzzycoupling studio, from {s.name!r}")
+
+
 def cli_command(s: Scenario) -> str:
     """A shell snippet that writes the adaptive scenario and runs it: ``run`` prints
     the figures of the page's adaptive column."""
     name = toml_filename(s, "adaptive")
-    text = scenario_to_toml(adaptive_and_constant(s)[0])
+    text = scenario_to_toml(downloadable(adaptive_and_constant(s)[0]))
     return (f"cat > {shlex.quote(name)} <<'EOF'\n{text}EOF\n"
             f"fuzzycoupling run {shlex.quote(name)} --out studio_out")
 
@@ -76,7 +82,7 @@ def register(app: dash.Dash, scenario: Callable[[str], Scenario]) -> None:
     def download(*args: Any) -> Any:
         s = scenario(args[-1])
         which = dash.ctx.triggered_id
-        adaptive, constant = adaptive_and_constant(s)
+        adaptive, constant = (downloadable(v) for v in adaptive_and_constant(s))
         if which == "export-toml":
             return {"content": scenario_to_toml(adaptive),
                     "filename": toml_filename(s, "adaptive")}

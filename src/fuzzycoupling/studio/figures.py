@@ -34,6 +34,9 @@ DELTA = "#2a9d5c"
 REFERENCE = "#444444"
 _MAX_POINTS = 700  # per trace: enough for the eye, small enough for a fast redraw
 _GRID = "#e6e9ef"
+#: f < 0 blue (δ < 1, a softer set point), f > 0 red, white at f = 0 (the dead zone)
+_DIVERGING = [[0.0, "#2166ac"], [0.25, "#92c5de"], [0.5, "#f7f7f7"], [0.75, "#f4a582"],
+              [1.0, "#b2182b"]]
 _FONT = {"family": "system-ui, sans-serif", "size": 12, "color": "#1d2430"}
 
 
@@ -137,7 +140,7 @@ def surface_figure(s: Scenario, traj: dict[str, Any]) -> Figure:
     h = 0.5 * s.coupling.dead_zone
     heat = {"type": "heatmap", "x": _array(u), "y": _array(u),
             "z": _array(F), "zmin": -1.0, "zmax": 1.0,
-            "colorscale": "RdBu", "reversescale": True, "name": "f",
+            "colorscale": _DIVERGING, "name": "f",
             "colorbar": {"title": {"text": "f"}, "thickness": 12},
             "hovertemplate": "Δx/error_scale %{x:.3f}<br>Δẋ/rate_scale %{y:.3f}"
                              "<br>f %{z:.4f}<extra></extra>"}
