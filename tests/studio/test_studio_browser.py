@@ -171,7 +171,7 @@ def test_toml_download_round_trips(page: Any, tmp_path: Path) -> None:
 def test_update_latency(page: Any) -> None:
     page.evaluate(WATCH_JS)
     latencies = []
-    values = [3.0 + 0.05 * i for i in range(24)]
+    values = [3.0 + 0.05 * i for i in range(42)]
     for v in values:
         old = shown(page, "adaptive")[0]
         n = page.evaluate("() => window.__plots.length")

@@ -133,9 +133,9 @@ def _layout(s: Scenario, name: str) -> html.Div:
                      className="panel half"),
             html.Div([html.H3("Stability"), html.Div(id="stability"),
                       html.Button("Compute z-width map", id="zwidth-button"),
-                      dcc.Loading(dcc.Graph(id="zwidth-graph", config={"displaylogo": False},
-                                            figure=figures.zwidth_figure(
-                                                None, s.coupling.K, s.coupling.B)))],
+                      dcc.Graph(id="zwidth-graph", config={"displaylogo": False},
+                                figure=figures.zwidth_figure(None, s.coupling.K,
+                                                             s.coupling.B))],
                      className="panel half"),
         ], className="row"),
         _export_panel(),
@@ -270,28 +270,30 @@ def _stability_view(st: m.Stability, K: float) -> html.Div:
 
 
 def _register_panels(app: dash.Dash) -> None:
-    @app.callback(Output("stability", "children"), Input("current", "data"))
-    def stability(text: str) -> Any:
+    # one request after each change for everything derived from the current values
+    @app.callback(Output("stability", "children"),
+                  Output("zwidth-graph", "figure", allow_duplicate=True),
+                  Output("cli-command", "children"), Input("current", "data"),
+                  prevent_initial_call="initial_duplicate")
+    def follow(text: str) -> list[Any]:
+        s = _scenario(text)
+        patch = dash.Patch()  # the map stays; only the current point moves
+        patch["data"][0]["x"] = [s.coupling.B]
+        patch["data"][0]["y"] = [s.coupling.K]
         try:
-            s = _scenario(text)
-            return _stability_view(m.stability(s), s.coupling.K)
+            view: Any = _stability_view(m.stability(s), s.coupling.K)
         except _BAD as exc:
-            return html.P(f"stability: {exc}", className="bad")
+            view = html.P(f"stability: {exc}", className="bad")
+        return [view, patch, export.cli_command(s)]
 
     @app.callback(Output("zwidth-graph", "figure"), Input("zwidth-button", "n_clicks"),
-                  State("current", "data"), prevent_initial_call=True)
+                  State("current", "data"), prevent_initial_call=True,
+                  running=[(Output("zwidth-button", "disabled"), True, False),
+                           (Output("zwidth-button", "children"), "Computing…",
+                            "Compute z-width map")])
     def zwidth(_: int, text: str) -> Any:
         s = _scenario(text)
         return figures.zwidth_figure(m.zwidth(s), s.coupling.K, s.coupling.B)
-
-    @app.callback(Output("zwidth-graph", "figure", allow_duplicate=True),
-                  Input("current", "data"), prevent_initial_call=True)
-    def move_point(text: str) -> Any:
-        s = _scenario(text)
-        patch = dash.Patch()
-        patch["data"][0]["x"] = [s.coupling.B]
-        patch["data"][0]["y"] = [s.coupling.K]
-        return patch
 
     @app.callback(Output("fired-rules", "children"), Input("surface-graph", "hoverData"),
                   State("current", "data"), prevent_initial_call=True)

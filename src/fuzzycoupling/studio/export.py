@@ -70,8 +70,8 @@ def _c_zip(s: Scenario) -> bytes:
 
 
 def register(app: dash.Dash, scenario: Callable[[str], Scenario]) -> None:
-    """Add the download and CLI-command callbacks; ``scenario`` reads the ``current``
-    store's TOML text."""
+    """Add the download callback; ``scenario`` reads the ``current`` store's TOML
+    text."""
     inputs = [Input("export-toml", "n_clicks"), Input("export-toml-constant", "n_clicks"),
               Input("export-fis", "n_clicks")]
     if c_available():
@@ -96,7 +96,3 @@ def register(app: dash.Dash, scenario: Callable[[str], Scenario]) -> None:
             return {"content": base64.b64encode(_c_zip(adaptive)).decode("ascii"),
                     "filename": toml_filename(s, "c")[:-5] + ".zip", "base64": True}
         return dash.no_update
-
-    @app.callback(Output("cli-command", "children"), Input("current", "data"))
-    def command(text: str) -> str:
-        return cli_command(scenario(text))
