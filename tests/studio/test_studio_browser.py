@@ -207,6 +207,23 @@ def test_zwidth_on_demand_and_screenshot(page: Any) -> None:
     assert path.stat().st_size > 50_000
 
 
+def test_a_valid_upload_and_the_picker_load_their_scenario(page: Any,
+                                                          tmp_path: Path) -> None:
+    good = tmp_path / "mine.toml"
+    good.write_text(scenario_to_toml(load_scenario(BASE).with_values(coupling__K=2.0)))
+    old = shown(page, "adaptive")[0]
+    page.set_input_files("#upload input[type=file]", str(good))
+    wait_iae_change(page, old)
+    assert page.locator("#param-K").input_value() == "2.0"
+    assert shown(page, "adaptive")[1] == run_metrics(good, tmp_path / "up")["iae"]
+    old = shown(page, "adaptive")[0]
+    page.click("#scenario-picker")
+    page.get_by_text("reproduce_exp2_adaptive", exact=True).click()
+    wait_iae_change(page, old)
+    ref = run_metrics(_shipped("reproduce_exp2_adaptive", tmp_path), tmp_path / "e2")
+    assert shown(page, "adaptive")[1] == ref["iae"]
+
+
 def test_nothing_is_fetched_from_outside(page: Any, studio: Studio) -> None:
     foreign = [u for u in page.requests
                if not u.startswith(studio.url) and not u.startswith(("data:", "blob:"))]

@@ -90,13 +90,13 @@ def _metrics_table(run: m.StudioRun) -> html.Table:
     return html.Table(rows, className="metrics")
 
 
-def _header(name: str) -> html.Div:
+def _header(name: str | None, label: str) -> html.Div:
     return html.Div([
         html.H1("fuzzycoupling tuning studio"),
         html.Div([
             html.Label("scenario", htmlFor="scenario-picker"),
             dcc.Dropdown(id="scenario-picker", options=scenario_names(), value=name,
-                         clearable=False, className="picker"),
+                         placeholder=label, clearable=False, className="picker"),
             dcc.Upload(html.Button("Upload TOML…", id="upload-button"), id="upload",
                        accept=".toml", multiple=False),
         ], className="toolbar"),
@@ -118,7 +118,7 @@ def _export_panel() -> html.Div:
     ], className="panel export")
 
 
-def _layout(s: Scenario, name: str) -> html.Div:
+def _layout(s: Scenario, name: str | None) -> html.Div:
     text = scenario_to_toml(s)
     main = html.Div([
         html.Div(id="error", role="alert", className="error"),
@@ -141,7 +141,7 @@ def _layout(s: Scenario, name: str) -> html.Div:
         _export_panel(),
     ], className="main")
     return html.Div([
-        _header(name),
+        _header(name, f"file: {s.name}"),
         html.Div([_parameters_panel(s), main], className="body"),
         dcc.Store(id="base", data=text), dcc.Store(id="current", data=text),
         dcc.Store(id="surface-key"), dcc.Store(id="trajectory"),
@@ -162,7 +162,7 @@ def create_app(source: str | Path = "reproduce_exp1_adaptive") -> dash.Dash:
     app = dash.Dash(__name__, title="fuzzycoupling studio", serve_locally=True,
                     assets_folder=_ASSETS, update_title=None)
     name = str(source) if str(source) in scenario_names() else None
-    app.layout = _layout(s, name or scenario_names()[0])
+    app.layout = _layout(s, name)
     _register(app)
     return app
 
@@ -204,7 +204,7 @@ def _register_scenario(app: dash.Dash) -> None:
         Output("base", "data"), Output("error", "children", allow_duplicate=True),
         Input("scenario-picker", "value"), Input("upload", "contents"),
         State("upload", "filename"), prevent_initial_call=True)
-    def load(name: str, contents: str | None, filename: str | None) -> list[Any]:
+    def load(name: str | None, contents: str | None, filename: str | None) -> list[Any]:
         keep = [dash.no_update] * (len(_KEYS) + 1)
         try:
             if dash.ctx.triggered_id == "upload" and contents:
@@ -214,10 +214,12 @@ def _register_scenario(app: dash.Dash) -> None:
                 except tomllib.TOMLDecodeError as exc:
                     raise ScenarioError(f"{filename}: not valid TOML: {exc}") from None
                 s = parse_scenario(data, name=Path(filename or "upload").stem)
-            else:
+            elif name is not None:
                 from fuzzycoupling.sim import load_scenario
 
                 s = load_scenario(name)
+            else:
+                return [*keep, dash.no_update]
         except ScenarioError as exc:
             return [*keep, str(exc)]
         values = m.scenario_values(s)
