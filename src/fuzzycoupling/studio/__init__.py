@@ -6,7 +6,7 @@ builds the Dash page on it (the ``studio`` extra), :func:`create_app` imports it
 first use so that this package imports without Dash.
 """
 
-from typing import Any
+from typing import Any as _Any
 
 from fuzzycoupling.studio.model import (
     METRIC_KEYS,
@@ -51,7 +51,7 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str) -> Any:
+def __getattr__(name: str) -> _Any:
     if name == "create_app":
         from fuzzycoupling.studio.app import create_app
 
