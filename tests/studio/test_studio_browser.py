@@ -104,6 +104,21 @@ def test_changing_K_updates_the_iae_to_that_of_run(page: Any, tmp_path: Path) ->
     assert shown(page, "constant")[1] == run_metrics(path, tmp_path / "kc")["iae"]
 
 
+def test_a_field_applies_on_blur_too(page: Any, tmp_path: Path) -> None:
+    old = shown(page, "adaptive")[0]
+    field = page.locator("#param-K")
+    field.fill("2.5")
+    assert shown(page, "adaptive")[0] == old  # typing alone changes nothing
+    field.blur()
+    wait_iae_change(page, old)
+    path = tmp_path / "k.toml"
+    path.write_text(scenario_to_toml(load_scenario(BASE).with_values(coupling__K=2.5)))
+    assert shown(page, "adaptive")[1] == run_metrics(path, tmp_path / "k")["iae"]
+    old = shown(page, "adaptive")[0]
+    set_field(page, "K", "2.75")  # the value the tests after this one expect
+    wait_iae_change(page, old)
+
+
 @pytest.mark.parametrize(("key", "text", "message"), [
     ("K", "inf", "[coupling] K = inf: must be finite"),
     ("B", "-1", "[coupling] B = -1.0: must be >= 0"),
