@@ -186,11 +186,11 @@ def test_toml_download_round_trips(page: Any, tmp_path: Path) -> None:
 def test_update_latency(page: Any) -> None:
     page.evaluate(WATCH_JS)
     latencies = []
-    values = [3.0 + 0.05 * i for i in range(42)]
+    values = [f"{3.0 + 0.05 * i:.2f}" for i in range(42)]
     for v in values:
         old = shown(page, "adaptive")[0]
         n = page.evaluate("() => window.__plots.length")
-        set_field(page, "K", repr(v))
+        set_field(page, "K", v)
         wait_iae_change(page, old)
         page.wait_for_function("n => window.__plots.length > n", arg=n, timeout=WAIT)
         latencies.append(page.evaluate(
