@@ -295,7 +295,11 @@ def _register_panels(app: dash.Dash) -> None:
                             "Compute z-width map")])
     def zwidth(_: int, text: str) -> Any:
         s = _scenario(text)
-        return figures.zwidth_figure(m.zwidth(s), s.coupling.K, s.coupling.B)
+        try:
+            zmap = m.zwidth(s)
+        except _BAD as exc:
+            return figures.zwidth_figure(None, s.coupling.K, s.coupling.B, f"z-width: {exc}")
+        return figures.zwidth_figure(zmap, s.coupling.K, s.coupling.B)
 
     @app.callback(Output("fired-rules", "children"), Input("surface-graph", "hoverData"),
                   State("current", "data"), prevent_initial_call=True)

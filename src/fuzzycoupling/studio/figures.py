@@ -156,9 +156,10 @@ def surface_figure(s: Scenario, traj: dict[str, Any]) -> Figure:
     return {"data": [heat, *_trajectory_traces(traj)], "layout": layout}
 
 
-def zwidth_figure(z: ZWidth | None, K: float, B: float) -> Figure:
+def zwidth_figure(z: ZWidth | None, K: float, B: float,
+                  note: str = "press “Compute z-width map”") -> Figure:
     """Renderable (green) and unstable (red) grid points, Colgate's boundary, and the
-    current (K, B); a hint before the first computation."""
+    current (K, B); without a map, ``note`` instead (a hint, or why it failed)."""
     # first trace: the callback that follows the fields moves it by index
     data: list[dict[str, Any]] = [{
         "type": "scatter", "mode": "markers", "x": [B], "y": [K], "name": "current (K, B)",
@@ -177,7 +178,7 @@ def zwidth_figure(z: ZWidth | None, K: float, B: float) -> Figure:
         data.append(_line(z.boundary_B.tolist(), z.boundary_K.tolist(), z.label, "black"))
         yaxis["range"] = [0.0, float(z.K[-1]) * 1.05]
     else:
-        notes.append({"text": "press “Compute z-width map”", "showarrow": False,
+        notes.append({"text": note, "showarrow": False,
                       "x": 0.5, "y": 0.5, "xref": "paper", "yref": "paper"})
     layout = _layout(340, xaxis=_axis("B (N·m·s/rad)"), yaxis=yaxis, annotations=notes,
                      legend={"orientation": "h", "y": -0.3, "font": {"size": 10}})
