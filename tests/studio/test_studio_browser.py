@@ -24,7 +24,8 @@ from fuzzycoupling.cli import app
 from fuzzycoupling.sim import load_scenario
 
 BASE = "reproduce_exp1_adaptive"
-WAIT = 120_000  # ms: the first callbacks of a cold server compile kernels
+WAIT = 120_000  # ms, for one change
+FIRST_WAIT = 600_000  # ms: the first callbacks of a cold install compile the kernels
 runner = CliRunner()
 
 #: the page's plot redraws, timestamped in the page (performance.now(), ms)
@@ -71,8 +72,8 @@ def page(studio: Studio, browser: Any) -> Iterator[Any]:
     requests: list[str] = []
     pg.on("request", lambda r: requests.append(r.url))
     pg.goto(studio.url)
-    pg.wait_for_selector("#metric-iae-adaptive", timeout=WAIT)
-    pg.wait_for_selector("#passivity", timeout=WAIT)
+    pg.wait_for_selector("#metric-iae-adaptive", timeout=FIRST_WAIT)
+    pg.wait_for_selector("#passivity", timeout=FIRST_WAIT)
     pg.requests = requests
     yield pg
     pg.close()
