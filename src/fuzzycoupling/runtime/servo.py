@@ -248,8 +248,8 @@ def run_servo(device: Device | Callable[[], Device], config: ServoScenario, *,
     try:
         sample = wait_first_sample(dev, 0.0 if loop.stop.is_set() else start_timeout,
                                    _startup_check(loop, "first sample"))
-        if sample is None and loop.stop.is_set():
-            loop.safety.latch(Fault.ESTOP, 0)  # stopped during start-up
+        if loop.stop.is_set():  # stopped during start-up, even as a sample arrived
+            loop.safety.latch(Fault.ESTOP, 0)
             loop.ended = "stopped"
         elif sample is None:
             loop.safety.latch(Fault.DEVICE_LOST, 0)
