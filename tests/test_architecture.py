@@ -27,6 +27,7 @@ ALLOWED = {
     "runtime": {"files", "fuzzy", "models", "coupling", "sim"},
     "experiments": {"files", "fuzzy", "models", "coupling", "sim", "analysis"},
     "export": {"files", "fuzzy", "models", "coupling", "sim"},
+    "studio": {"files", "fuzzy", "models", "coupling", "sim", "analysis"},
 }
 PACKAGES = tuple(ALLOWED)
 

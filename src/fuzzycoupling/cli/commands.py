@@ -97,9 +97,9 @@ def scenarios_show(name: Annotated[str, typer.Argument(help="A shipped scenario.
 
 
 def _register_areas() -> None:
-    from fuzzycoupling.cli import analysis, experiments, export, fis, runtime
+    from fuzzycoupling.cli import analysis, experiments, export, fis, runtime, studio
 
-    for area in (fis, experiments, runtime, analysis, export):
+    for area in (fis, experiments, runtime, analysis, export, studio):
         area.register(app)
 
 
