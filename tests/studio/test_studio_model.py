@@ -4,6 +4,7 @@ schema, its numbers are those of ``fuzzycoupling run``, its exports read back.""
 from __future__ import annotations
 
 import json
+import math
 import tomllib
 from pathlib import Path
 
@@ -71,7 +72,9 @@ def test_the_pair_is_what_run_gives(tmp_path: Path) -> None:
         path.write_text(scenario_to_toml(sc))
         ref = run_metrics(path, tmp_path / variant)
         for key in METRIC_KEYS:
-            assert repr(getattr(metrics, key)) == repr(ref[key]), (variant, key)
+            # metrics.json writes a metric that does not exist (nan) as null
+            want = math.nan if ref[key] is None else ref[key]
+            assert repr(getattr(metrics, key)) == repr(want), (variant, key)
     assert pair.adaptive.coupling.type == "fuzzy" and pair.constant.coupling.type == "pid"
     assert pair.constant.coupling.K == 2.5
 

@@ -417,8 +417,6 @@ def read_scenario_text(source: str | Path) -> tuple[str, str]:
     path ending in ``.toml``, or one that exists, is a file; anything else a name."""
     path = Path(source)
     if path.suffix == ".toml" or path.exists():
-        if not path.is_file():
-            raise ScenarioError(f"scenario file {str(path)!r} not found")
         return read_text(path, ScenarioError, what="scenario file"), path.stem
     return scenario_text(str(source)), str(source)
 
