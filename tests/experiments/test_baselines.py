@@ -205,3 +205,21 @@ def test_robustness_ratio_equals_single_runs() -> None:
     assert set(doc["paper_ratios"]) == set(PAPER_RATIOS)
     assert all(math.isfinite(v) for r in m.ratio.values() for a in r.values()
                for v in a.ravel())
+
+
+def test_tune_searches_a_baselines_gains() -> None:
+    """``tune`` accepts the baseline types: an Adams-Hannaford coupling's K and B (the
+    tuned gains are then stated, not the rule's), a passivity coupling's wrapped gains."""
+    from fuzzycoupling.analysis import scenario_to_toml, tune
+
+    s = parse_scenario(tomllib.loads(_with_coupling(
+        "reproduce_exp1_constant", '[coupling]\ntype = "adams_hannaford"\n')))
+    s = s.with_values(sim__duration=0.5)
+    res = tune(s, screen=8, starts=1, max_evaluations=12)
+    assert set(res.parameters) == {"K", "B"} and res.scenario.coupling.design == ""
+    again = parse_scenario(tomllib.loads(scenario_to_toml(res.scenario)))
+    assert again.coupling.K == res.scenario.coupling.K
+    p = load_scenario("reproduce_exp2_passivity").with_values(sim__duration=0.5)
+    res = tune(p, screen=8, starts=1, max_evaluations=12)
+    assert res.scenario.coupling.type == "passivity"
+    assert "error_scale" in res.parameters

@@ -6,7 +6,8 @@ selects its gains "using IAE principle").  Constraint: the run must be judged
 ``stable`` by :class:`~fuzzycoupling.analysis.criterion.StabilityCriterion`; a run
 that is not scores ``UNSTABLE_PENALTY + growth`` so the search is pushed back.
 θ is the coupling's parameters (pid: K, B, Ki; fuzzy: also dead_zone, error_scale,
-rate_scale, weight_gain; spring_damper: K, B) within :data:`BOUNDS`, searched in a
+rate_scale, weight_gain; spring_damper, adams_hannaford: K, B; passivity: its wrapped
+coupling's) within :data:`BOUNDS`, searched in a
 unit cube (log scale for the scale-like ones).  Search: a seeded Sobol screen of
 ``screen`` points on the batch simulator, then bounded Nelder–Mead (scipy) from the
 ``starts`` best stable points, the scenario's own gains and the Ziegler–Nichols
@@ -26,6 +27,7 @@ then gives K, Ki, B (:func:`fuzzycoupling.coupling.ziegler_nichols`).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -37,7 +39,7 @@ from fuzzycoupling.analysis._evaluate import apply_values, evaluate_points
 from fuzzycoupling.analysis.criterion import StabilityCriterion, StabilityVerdict
 from fuzzycoupling.coupling import PIDGains, ziegler_nichols
 from fuzzycoupling.models import discretize
-from fuzzycoupling.sim import Scenario, iae, simulate
+from fuzzycoupling.sim import CouplingSpec, Scenario, coupling_keys, iae, simulate
 
 __all__ = ["BOUNDS", "UNSTABLE_PENALTY", "TuningResult", "UltimateCycle", "loop_response",
            "tune", "ultimate_cycle"]
@@ -52,9 +54,16 @@ BOUNDS: dict[str, tuple[float, float, bool]] = {
     "rate_scale": (0.5, 100.0, True),
     "weight_gain": (0.0, 2.0, False),
 }
-_KEYS = {"pid": ("K", "B", "Ki"), "spring_damper": ("K", "B"),
-         "fuzzy": ("K", "B", "Ki", "dead_zone", "error_scale", "rate_scale", "weight_gain")}
 UNSTABLE_PENALTY = 1e3
+
+
+def _tunable(spec: CouplingSpec) -> tuple[str, ...]:
+    """The coupling's parameters ``tune`` searches: its gains (a passivity coupling's
+    are its wrapped coupling's; an Adams-Hannaford coupling's K and B, whether the
+    rule chose them or not) that :data:`BOUNDS` bounds."""
+    kind = spec.wraps if spec.type == "passivity" else spec.type
+    keys = coupling_keys(dataclasses.replace(spec, type=kind, design=""))
+    return tuple(k for k in keys if k in BOUNDS)
 
 
 @dataclass(frozen=True)
@@ -166,10 +175,10 @@ def tune(scenario: Scenario, *, criterion: StabilityCriterion | None = None,
     stability criterion (see the module docstring).  Deterministic for ``seed``."""
     crit = criterion or StabilityCriterion()
     ctype = scenario.coupling.type
-    if ctype not in _KEYS:
-        raise ValueError(f"coupling.type = {ctype!r}: nothing to tune; use one of "
-                         f"{sorted(_KEYS)}")
-    keys = _KEYS[ctype]
+    keys = _tunable(scenario.coupling)
+    if not keys:
+        raise ValueError(f"coupling.type = {ctype!r}: nothing to tune; use a coupling "
+                         "with gains (pid, fuzzy, spring_damper, adams_hannaford, passivity)")
     n_eval = 0
 
     def values(u: np.ndarray) -> dict[str, float]:

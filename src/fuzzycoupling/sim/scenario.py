@@ -229,6 +229,8 @@ class Scenario:
             current = getattr(self, sec)
             if sec == "safety" and current is None:
                 current = SafetyLimits()  # a first safety value adds the table
+            if sec == "coupling" and ("K" in vals or "B" in vals) and "design" not in vals:
+                vals = {**vals, "design": ""}  # gains given: no longer the rule's
             out[sec] = dataclasses.replace(current, **vals)
         return dataclasses.replace(self, **out)
 
