@@ -70,6 +70,33 @@ def test_all_lists_the_public_names(package: str) -> None:
         "without listing them in __all__")
 
 
+def _private_imports_across_packages() -> list[str]:
+    """``from fuzzycoupling.X._m import ...``, ``from fuzzycoupling.X import _m`` and
+    ``import fuzzycoupling.X._m`` written outside package X (cli included)."""
+    found = []
+    for path in SRC.rglob("*.py"):
+        here = path.relative_to(SRC).parts[0]
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for node in ast.walk(tree):
+            targets: list[str] = []
+            if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+                targets = [node.module] + [f"{node.module}.{a.name}" for a in node.names]
+            elif isinstance(node, ast.Import):
+                targets = [a.name for a in node.names]
+            for t in targets:
+                parts = t.split(".")
+                if parts[0] != "fuzzycoupling" or len(parts) < 3 or parts[1] == here:
+                    continue
+                if any(p.startswith("_") and not p.startswith("__") for p in parts[2:]):
+                    found.append(f"{path.relative_to(SRC)}:{node.lineno}: {t}")
+    return found
+
+
+def test_no_private_imports_across_packages() -> None:
+    bad = _private_imports_across_packages()
+    assert not bad, "private modules imported from another package:\n" + "\n".join(bad)
+
+
 def test_top_level_all() -> None:
     import fuzzycoupling
 

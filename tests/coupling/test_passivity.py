@@ -7,7 +7,7 @@ from collections import deque
 import numpy as np
 
 from fuzzycoupling.coupling import PassivityController, PIDCoupling, SpringDamperCoupling
-from fuzzycoupling.coupling._kernels import passivity_step
+from fuzzycoupling.coupling.kernels import passivity_step
 
 T = 1e-3
 MASS = 0.1  # kg

@@ -23,7 +23,7 @@ from fuzzycoupling.models import (
     discretize,
     quantize_array,
 )
-from fuzzycoupling.sim._loop import expm_zoh
+from fuzzycoupling.sim.loop import expm_zoh
 
 
 def test_all_names_exist() -> None:

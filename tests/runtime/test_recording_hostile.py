@@ -102,3 +102,21 @@ def test_damaged_recordings_fuzz(tmp_path: Path, data: bytes) -> None:
         assert str(exc)
     else:
         assert all(len(v) == len(rec) for v in rec.columns.values())
+
+
+def test_an_infinite_tick_is_refused(tmp_path: Path) -> None:
+    """Found by the fuzz test: a tick cell of 1e30913 (inf as a float) is refused
+    with the recording's error, not an OverflowError."""
+
+    path = tmp_path / "r.csv"
+    rec = Recorder(path, {"scenario": "x"})
+    for k in range(3):
+        rec.push((k, k * 1e-3, k * 1e-3, k, 1e-4, 1, 1.0, 0.5, 0.1, 0.2, 0.2, 0.1, 0.0, 0.0,
+                  1.0, 0.0, 0))
+    rec.close({})
+    lines = path.read_text(encoding="utf-8").splitlines()
+    i = next(j for j, ln in enumerate(lines) if ln.startswith("2,"))
+    lines[i] = "1e30913" + lines[i][1:]
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    with pytest.raises(RecordingError, match="tick = '1e30913'"):
+        read_recording(path)

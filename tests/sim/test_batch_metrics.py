@@ -15,7 +15,7 @@ from fuzzycoupling.sim import (
     simulate,
     simulate_batch,
 )
-from fuzzycoupling.sim._loop import SIGNALS
+from fuzzycoupling.sim.loop import SIGNALS
 
 
 def _variants() -> list:  # type: ignore[type-arg]

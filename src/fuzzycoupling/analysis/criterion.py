@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzycoupling.models._validate import check_real
+from fuzzycoupling.models.validate import check_real
 from fuzzycoupling.sim import Trace
 
 __all__ = ["STATUSES", "StabilityCriterion", "StabilityVerdict", "assess"]

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass
 
-from fuzzycoupling.models._validate import check_real
+from fuzzycoupling.models.validate import check_real
 
 __all__ = ["WallPassivity", "passivity_boundary_stiffness", "wall_passivity"]
 

@@ -4,7 +4,7 @@ motor (:mod:`.safety`).
 
 Every coupling follows :class:`Coupling`: constructed with its sampling period
 ``T``, ``reset()``, ``step(a, b) -> float``, ``components`` and ``fault``.  The
-per-tick update of each is one compiled kernel in :mod:`._kernels`.
+per-tick update of each is one compiled kernel in :mod:`.kernels`.
 """
 
 from fuzzycoupling.coupling.fuzzy import FuzzyComponents, FuzzyCoupling

@@ -7,9 +7,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzycoupling.coupling import _kernels as k
-from fuzzycoupling.coupling._base import KernelCoupling, step_input
+from fuzzycoupling.coupling import kernels as k
 from fuzzycoupling.coupling._validate import check_gain, check_positive
+from fuzzycoupling.coupling.base import KernelCoupling, step_input
 from fuzzycoupling.coupling.pid import FirstSample, _pid_params
 from fuzzycoupling.fuzzy import Engine, paper_engine
 
@@ -139,6 +139,6 @@ class FuzzyCoupling(KernelCoupling):
     @property
     def engine_arrays(self) -> tuple[NDArray[np.generic], ...]:
         """``(pos_fspec, pos_ispec, neg_fspec, neg_ispec)`` for
-        :func:`~fuzzycoupling.coupling._kernels.fuzzy_step` (the negative pair is the
+        :func:`~fuzzycoupling.coupling.kernels.fuzzy_step` (the negative pair is the
         positive one when derived by reflection)."""
         return self._engine_arrays

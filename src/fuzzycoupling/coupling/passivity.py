@@ -7,9 +7,9 @@ from typing import Literal
 
 import numpy as np
 
-from fuzzycoupling.coupling import _kernels as k
-from fuzzycoupling.coupling._base import KernelCoupling, step_input
+from fuzzycoupling.coupling import kernels as k
 from fuzzycoupling.coupling._validate import check_choice, check_positive
+from fuzzycoupling.coupling.base import KernelCoupling, step_input
 from fuzzycoupling.coupling.protocol import Coupling
 
 __all__ = ["PassivityComponents", "PassivityController"]

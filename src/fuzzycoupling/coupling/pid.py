@@ -8,8 +8,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzycoupling.coupling import _kernels as k
-from fuzzycoupling.coupling._base import KernelCoupling, step_input
+from fuzzycoupling.coupling import kernels as k
 from fuzzycoupling.coupling._validate import (
     check_choice,
     check_gain,
@@ -17,6 +16,7 @@ from fuzzycoupling.coupling._validate import (
     check_period,
     check_positive,
 )
+from fuzzycoupling.coupling.base import KernelCoupling, step_input
 
 __all__ = ["PIDComponents", "PIDCoupling", "PIDGains", "ziegler_nichols"]
 

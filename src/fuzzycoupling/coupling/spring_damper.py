@@ -7,14 +7,14 @@ from typing import Literal
 
 import numpy as np
 
-from fuzzycoupling.coupling import _kernels as k
-from fuzzycoupling.coupling._base import KernelCoupling, step_input
+from fuzzycoupling.coupling import kernels as k
 from fuzzycoupling.coupling._validate import (
     check_choice,
     check_gain,
     check_period,
     check_positive,
 )
+from fuzzycoupling.coupling.base import KernelCoupling, step_input
 
 __all__ = ["AdamsHannafordCoupling", "SpringDamperComponents", "SpringDamperCoupling",
            "VirtualCouplingDesign", "adams_hannaford_design", "colgate_design"]

@@ -1,7 +1,7 @@
 """C99 source of a scenario's coupling and safety layer, from the objects
 :func:`fuzzycoupling.sim.build_coupling` and :func:`fuzzycoupling.sim.build_safety`
 return: their parameter arrays (slot layouts of
-:mod:`fuzzycoupling.coupling._kernels` and :mod:`fuzzycoupling.coupling.safety`) are
+:mod:`fuzzycoupling.coupling.kernels` and :mod:`fuzzycoupling.coupling.safety`) are
 printed as named constants, and the step functions are the kernels' statements in
 the kernels' order (``pid_step``, ``fuzzy_step``, ``spring_damper_step``,
 ``safety_check``/``safety_output``/``safety_hold``), so the C step returns the same
@@ -21,8 +21,8 @@ from fuzzycoupling.coupling import (
     SafetyLimits,
     SpringDamperCoupling,
 )
-from fuzzycoupling.coupling import _kernels as ck
-from fuzzycoupling.coupling._base import KernelCoupling
+from fuzzycoupling.coupling import kernels as ck
+from fuzzycoupling.coupling.base import KernelCoupling
 from fuzzycoupling.coupling.safety import SafetyParam
 from fuzzycoupling.export.ctext import c_double
 from fuzzycoupling.export.fis_c import ExportError

@@ -1,5 +1,5 @@
 """C99 source of a compiled fuzzy system: the exact mode of
-:func:`fuzzycoupling.fuzzy._kernel.infer_row`, statement for statement.
+:func:`fuzzycoupling.fuzzy.kernel.infer_row`, statement for statement.
 
 The generated evaluator reads the tables of the system's compiled spec
 (``engine.spec.fspec`` / ``ispec``, the arrays the numba kernel runs) printed with
@@ -27,7 +27,7 @@ import numpy as np
 
 from fuzzycoupling.export.ctext import c_comment, c_doubles, c_ints
 from fuzzycoupling.fuzzy import Engine
-from fuzzycoupling.fuzzy import _kernel as k
+from fuzzycoupling.fuzzy import kernel as k
 
 __all__ = ["ExportError", "SpecTables", "fis_common_c", "fis_system_c", "spec_tables"]
 
@@ -45,7 +45,7 @@ class ExportError(ValueError):
 @dataclass(frozen=True)
 class SpecTables:
     """The tables of a compiled spec (``engine.spec``), cut out by the header offsets
-    of :func:`fuzzycoupling.fuzzy._kernel.pack`."""
+    of :func:`fuzzycoupling.fuzzy.kernel.pack`."""
 
     n_in: int
     n_out: int
@@ -172,7 +172,7 @@ def operation_bound(t: SpecTables) -> int:
 # --------------------------------------------------------------------------- C text
 _COMMON = r"""
 /* ---- fuzzy inference, shared by every system of this file ------------------------
- * A port of fuzzycoupling.fuzzy._kernel (exact mode), same operation order. */
+ * A port of fuzzycoupling.fuzzy.kernel (exact mode), same operation order. */
 /* shape codes (MATLAB: trimf, trapmf, gaussmf, ...) and operator codes */
 #define @P@TRI 1
 #define @P@TRAP 2
@@ -393,7 +393,7 @@ _CASES = {
 
 def fis_common_c(prefix: str, kinds: set[int]) -> str:
     """The helpers every exported system of one file shares, for input shapes
-    ``kinds`` (codes of :mod:`fuzzycoupling.fuzzy._kernel`)."""
+    ``kinds`` (codes of :mod:`fuzzycoupling.fuzzy.kernel`)."""
     smooth = ""
     if kinds & {k.SIG, k.DSIG, k.PSIG}:
         smooth += _SMOOTH_FUNCS

@@ -30,7 +30,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzycoupling.fuzzy import _kernel as k
+from fuzzycoupling.fuzzy import kernel as k
 from fuzzycoupling.fuzzy.membership import (
     Concave,
     Constant,

@@ -7,7 +7,7 @@ Mamdani and Sugeno).  Two evaluation modes exist:
 * **exact** (default): inputs outside their range are clamped to it (or refused,
   with ``on_out_of_range="error"``); NaN or inf inputs raise :class:`ValueError`
   naming the input; Mamdani outputs are defuzzified exactly over the output
-  range (see :mod:`fuzzycoupling.fuzzy._kernel`); when no rule fires, an output
+  range (see :mod:`fuzzycoupling.fuzzy.kernel`); when no rule fires, an output
   takes its declared ``default``.
 * **matlab** (``matlab=True``): reproduces ``evalfis``: Mamdani defuzzification
   over ``num_samples`` (101) points of the output range; a NaN input, or no rule
@@ -30,7 +30,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzycoupling.fuzzy import _kernel as k
+from fuzzycoupling.fuzzy import kernel as k
 from fuzzycoupling.fuzzy.membership import Constant, Linear, Term
 
 __all__ = [
@@ -395,11 +395,11 @@ def rule_table(table: Sequence[Sequence[str]], inputs: tuple[InputVariable, Inpu
 
 @dataclass(frozen=True)
 class CompiledSpec:
-    """A system compiled for the kernel: two flat arrays (see ``_kernel.pack``).
+    """A system compiled for the kernel: two flat arrays (see ``kernel.pack``).
 
     Compiled code evaluates row ``n`` of ``X`` into ``Y`` with
-    ``_kernel.infer_row(X, Y, n, spec.fspec, spec.ispec, fwork, iwork)``, where
-    ``fwork, iwork = _kernel.make_work(spec.ispec)`` is scratch space reused across calls.
+    ``kernel.infer_row(X, Y, n, spec.fspec, spec.ispec, fwork, iwork)``, where
+    ``fwork, iwork = kernel.make_work(spec.ispec)`` is scratch space reused across calls.
     """
 
     fspec: NDArray[np.float64]
@@ -620,7 +620,7 @@ class Engine:
 
     @property
     def spec(self) -> CompiledSpec:
-        """The compiled arrays, for calling :func:`~fuzzycoupling.fuzzy._kernel.infer_row`
+        """The compiled arrays, for calling :func:`~fuzzycoupling.fuzzy.kernel.infer_row`
         from other compiled code (only for systems the kernel evaluates: :attr:`compiled`)."""
         if self._spec is None:
             raise ValueError(f"engine {self.name!r} is evaluated by the numpy path (it uses "

@@ -4,7 +4,7 @@ Every term is a small frozen value with a name and its parameters, in the
 parameter order MATLAB's Fuzzy Logic Toolbox uses (``Triangle.params`` is
 ``(a, b, c)`` as in ``trimf``).  Calling a term evaluates its membership on
 a scalar or an array; the evaluation is the same compiled scalar function the
-inference kernel uses (:func:`fuzzycoupling.fuzzy._kernel.mf_value`), so there
+inference kernel uses (:func:`fuzzycoupling.fuzzy.kernel.mf_value`), so there
 is one implementation of each shape.
 
 The boundary conventions follow MATLAB exactly, including degenerate shapes:
@@ -21,7 +21,7 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzycoupling.fuzzy import _kernel as k
+from fuzzycoupling.fuzzy import kernel as k
 
 __all__ = [
     "Bell",

@@ -15,8 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzycoupling.models._kernels import ring_push
-from fuzzycoupling.models._validate import check_int, check_real
+from fuzzycoupling.models.kernels import ring_push
+from fuzzycoupling.models.validate import check_int, check_real
 
 __all__ = ["DelayLine", "Delays", "delay_samples"]
 

@@ -30,8 +30,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzycoupling.models._kernels import quantize
-from fuzzycoupling.models._validate import check_choice, check_int, check_real
+from fuzzycoupling.models.kernels import quantize
+from fuzzycoupling.models.validate import check_choice, check_int, check_real
 
 __all__ = ["ENCODER_LOCATIONS", "Sensors", "quantize_array"]
 
@@ -40,7 +40,7 @@ ENCODER_LOCATIONS = ("motor", "joint")
 
 def quantize_array(x: ArrayLike, q: float) -> NDArray[np.float64]:
     """Round every element of ``x`` to the nearest multiple of ``q`` (the compiled
-    per-sample :func:`~fuzzycoupling.models._kernels.quantize`)."""
+    per-sample :func:`~fuzzycoupling.models.kernels.quantize`)."""
     xa = np.asarray(x, dtype=np.float64)
     out = np.empty_like(xa)
     flat_in, flat_out = xa.reshape(-1), out.reshape(-1)

@@ -3,7 +3,7 @@ sensors of a scenario, advanced in sub-steps of ``1 / physics_rate`` (10 kHz by
 default) with the commanded torque held between commands.
 
 The device integration is the simulator's own compiled interval
-(:func:`fuzzycoupling.sim._loop.device_interval`: exact zero-order hold, Coulomb
+(:func:`fuzzycoupling.sim.loop.device_interval`: exact zero-order hold, Coulomb
 friction with located velocity reversals), so a torque held over ten 0.1 ms
 sub-steps moves the link exactly as one 1 ms step of :func:`fuzzycoupling.sim.simulate`
 does.  The sensors follow the simulator too: encoder quantization, force sensor
@@ -19,10 +19,10 @@ import time
 import numba as nb
 import numpy as np
 
-from fuzzycoupling.models._kernels import gaussian, quantize, rng_seed
+from fuzzycoupling.models.kernels import gaussian, quantize, rng_seed
 from fuzzycoupling.runtime.packet import Sample
 from fuzzycoupling.sim import Scenario
-from fuzzycoupling.sim import _loop as L
+from fuzzycoupling.sim import loop as L
 from fuzzycoupling.sim.simulate import device_rows
 
 __all__ = ["DevicePhysics", "RealTimePhysics"]

@@ -318,7 +318,8 @@ def _parse_recording(fh: BinaryIO, name: str) -> Recording:
                                  f"{line[:200]!r}") from None
         tick = row[0]
         last = values[-len(COLUMNS)] if values else -1.0
-        if not (tick >= 0 and tick == math.floor(tick) and tick > last):
+        if not (math.isfinite(tick) and tick >= 0 and tick == math.floor(tick)
+                and tick > last):
             raise RecordingError(f"{name}, line {line_no}: tick = {cells[0]!r}: ticks are "
                                  f"whole numbers >= 0 in increasing order (previous "
                                  f"{last:g})")

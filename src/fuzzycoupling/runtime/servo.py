@@ -51,7 +51,7 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 from fuzzycoupling.coupling import Coupling, FuzzyCoupling, PIDCoupling
-from fuzzycoupling.coupling import _kernels as ck
+from fuzzycoupling.coupling import kernels as ck
 from fuzzycoupling.runtime.config import ServoScenario
 from fuzzycoupling.runtime.device import Device
 from fuzzycoupling.runtime.environment import VirtualEnvironment

@@ -1,5 +1,5 @@
 """``simulate`` and ``simulate_batch``: pack scenarios into flat arrays and run the one
-compiled loop of :mod:`fuzzycoupling.sim._loop`.  ``simulate(s)`` is
+compiled loop of :mod:`fuzzycoupling.sim.loop`.  ``simulate(s)`` is
 ``simulate_batch([s])[0]``."""
 
 from __future__ import annotations
@@ -21,11 +21,11 @@ from fuzzycoupling.coupling import (
     PIDCoupling,
     SpringDamperCoupling,
 )
-from fuzzycoupling.coupling import _kernels as ck
-from fuzzycoupling.coupling._base import KernelCoupling
+from fuzzycoupling.coupling import kernels as ck
+from fuzzycoupling.coupling.base import KernelCoupling
 from fuzzycoupling.coupling.safety import SAFETY_NPARAMS, SAFETY_STATE_SIZE
 from fuzzycoupling.models import DelayedWall, FreeMass, Step, Wall, delay_samples, discretize
-from fuzzycoupling.sim import _loop as L
+from fuzzycoupling.sim import loop as L
 from fuzzycoupling.sim.controller import build_coupling, build_safety, paper_engines
 from fuzzycoupling.sim.scenario import Scenario
 from fuzzycoupling.sim.trace import Trace

@@ -3,7 +3,7 @@ single simulation is a batch of one, so batch and single runs are the same numbe
 
 Per tick k (t_k = kT), in order: sense (encoder, velocity estimate, force sensor,
 all read at t_k from the left), delay the feedback, read the VE output x_r[k], run
-the coupling kernel of :mod:`fuzzycoupling.coupling._kernels`, delay and saturate
+the coupling kernel of :mod:`fuzzycoupling.coupling.kernels`, delay and saturate
 the command, advance the VE with f_r[k], then integrate the device over
 [t_k, t_k+1) with the command held (zero-order hold).
 
@@ -24,7 +24,7 @@ import math
 import numba as nb
 import numpy as np
 
-from fuzzycoupling.coupling._kernels import (
+from fuzzycoupling.coupling.kernels import (
     PC_FAULT,
     S_D,
     S_DELTA,
@@ -40,7 +40,7 @@ from fuzzycoupling.coupling._kernels import (
     spring_damper_step,
 )
 from fuzzycoupling.coupling.safety import SafetyState, safety_check, safety_hold, safety_output
-from fuzzycoupling.models._kernels import gaussian, quantize, ring_push, rng_seed
+from fuzzycoupling.models.kernels import gaussian, quantize, ring_push, rng_seed
 
 SAFETY_OUT = int(SafetyState.COUPLING_OUT)
 

@@ -20,7 +20,7 @@ def step_input(value: object) -> float:
 
 
 class KernelCoupling:
-    """Owner of one compiled coupling kernel's arrays (slot layouts in ``_kernels``).
+    """Owner of one compiled coupling kernel's arrays (slot layouts in ``kernels``).
 
     Subclasses set ``_params`` (read-only) and ``_state`` in ``__init__`` and name the
     slots of the sampling period and of the latched fault flag.

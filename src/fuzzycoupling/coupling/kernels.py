@@ -2,7 +2,7 @@
 
 Change notes
 - SIGNATURE CHANGE of ``fuzzy_step`` and ``make_fuzzy_work``: the fuzzy kernel
-  (:mod:`fuzzycoupling.fuzzy._kernel`) now packs a system into two arrays
+  (:mod:`fuzzycoupling.fuzzy.kernel`) now packs a system into two arrays
   ``engine.spec.fspec, engine.spec.ispec`` and evaluates with ``infer_row``; the
   old 8-array ``spec.arrays()``/``infer_point`` API is gone.  Now:
   ``fuzzy_step(params, state, x_r, x_i, pos_fspec, pos_ispec, neg_fspec, neg_ispec,
@@ -54,7 +54,7 @@ import math
 import numba as nb
 import numpy as np
 
-from fuzzycoupling.fuzzy._kernel import infer_row, make_work
+from fuzzycoupling.fuzzy.kernel import infer_row, make_work
 
 # --------------------------------------------------------------------------- PID / fuzzy
 # params (float64); PID uses slots 0..6, fuzzy uses 0..10.
