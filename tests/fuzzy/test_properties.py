@@ -99,3 +99,12 @@ def _paper(d: float | tuple[float, float], sign: int) -> Engine:
     if key not in _PAPER_CACHE:
         _PAPER_CACHE[key] = paper_engine(d, reference_sign=sign)
     return _PAPER_CACHE[key]
+
+
+def test_z_and_s_shapes_with_a_subnormal_width_stay_in_the_unit_interval() -> None:
+    """Found by the property test above: with b − a = 5e-324 the midpoint 0.5·(a + b)
+    rounds to b, and 1 − 2t² came out −1 at x = b."""
+    from fuzzycoupling.fuzzy import SShape, ZShape
+
+    assert float(ZShape("t", -5e-324, 0.0)(0.0)) == 0.0
+    assert float(SShape("t", -5e-324, 0.0)(0.0)) == 1.0

@@ -28,6 +28,7 @@ class KernelCoupling:
 
     _T_SLOT: ClassVar[int]
     _FAULT_SLOT: ClassVar[int]
+    _KERNEL_NAME: ClassVar[str]
     _params: NDArray[np.float64]
     _state: NDArray[np.float64]
 
@@ -44,6 +45,13 @@ class KernelCoupling:
     def fault(self) -> bool:
         """True once a NaN/inf input (or overflow) was seen; cleared by :meth:`reset`."""
         return bool(self._state[self._FAULT_SLOT])
+
+    @property
+    def kernel_name(self) -> str:
+        """Which compiled kernel steps these arrays (``"pid"``, ``"fuzzy"``,
+        ``"spring_damper"``, ...): what the simulator's loop and the C export
+        dispatch on."""
+        return self._KERNEL_NAME
 
     @property
     def params(self) -> NDArray[np.float64]:

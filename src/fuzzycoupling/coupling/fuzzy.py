@@ -80,6 +80,7 @@ class FuzzyCoupling(KernelCoupling):
 
     _T_SLOT = k.P_T
     _FAULT_SLOT = k.S_FAULT
+    _KERNEL_NAME = "fuzzy"
 
     _owner = "FuzzyCoupling"
 

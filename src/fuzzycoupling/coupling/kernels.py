@@ -1,24 +1,12 @@
 """Compiled per-tick updates of every coupling (numba, nopython).
 
-Change notes
-- SIGNATURE CHANGE of ``fuzzy_step`` and ``make_fuzzy_work``: the fuzzy kernel
-  (:mod:`fuzzycoupling.fuzzy.kernel`) now packs a system into two arrays
-  ``engine.spec.fspec, engine.spec.ispec`` and evaluates with ``infer_row``; the
-  old 8-array ``spec.arrays()``/``infer_point`` API is gone.  Now:
-  ``fuzzy_step(params, state, x_r, x_i, pos_fspec, pos_ispec, neg_fspec, neg_ispec,
-  X, Y, fwork, iwork)`` and ``make_fuzzy_work(pos_ispec, neg_ispec) -> (X, Y, fwork,
-  iwork)``.  ``pid_step``, ``spring_damper_*``, ``passivity_step`` and every slot
-  layout are unchanged.
-- anti-windup in ``pid_step``/``fuzzy_step`` is integrator clamping (the integrator
-  moves at most to where the command meets the limit), not "hold the whole step".
-
 Each coupling algorithm is written once here, as a function over plain float64
 arrays that updates ``state`` in place and returns the command.  The Python
 classes in :mod:`fuzzycoupling.coupling` only own these arrays and call these
 functions; the batch simulator calls them directly from its own compiled loops.
 
-Signatures (stable; a change will be announced at the top of this file)
-------------------------------------------------------------------------
+Signatures
+----------
 ``pid_step(params, state, x_r, x_i) -> f_i``
     Eq. (3).  ``params``: ``PID_NPARAMS`` slots ``P_*``; ``state``: ``STATE_SIZE``
     slots ``S_*``.

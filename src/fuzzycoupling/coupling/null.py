@@ -27,6 +27,11 @@ class NullCoupling:
         return 0.0
 
     @property
+    def kernel_name(self) -> str:
+        """``"none"``: the simulator's loop and the C export write the zero."""
+        return "none"
+
+    @property
     def components(self) -> object:
         return None
 

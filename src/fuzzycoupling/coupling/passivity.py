@@ -65,6 +65,7 @@ class PassivityController(KernelCoupling):
 
     _T_SLOT = k.PC_T
     _FAULT_SLOT = k.PC_FAULT
+    _KERNEL_NAME = "passivity"
 
     def __init__(self, coupling: Coupling, *, alpha_max: float = float("inf"),
                  v2_floor: float = 1e-6,

@@ -79,6 +79,7 @@ class PIDCoupling(KernelCoupling):
 
     _T_SLOT = k.P_T
     _FAULT_SLOT = k.S_FAULT
+    _KERNEL_NAME = "pid"
 
     _owner = "PIDCoupling"
 

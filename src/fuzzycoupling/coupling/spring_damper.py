@@ -71,6 +71,16 @@ class _SpringDamper(KernelCoupling):
         return self._causality
 
     @property
+    def kernel_name(self) -> str:
+        """``"spring_damper"`` (impedance causality on positions: also the
+        Adams-Hannaford network on sampled positions, the same element),
+        ``"spring_damper_velocity"`` or ``"spring_damper_admittance"``."""
+        if self._causality == "admittance":
+            return "spring_damper_admittance"
+        return "spring_damper_velocity" if self._params[k.SD_VELOCITY_PORTS] else \
+            "spring_damper"
+
+    @property
     def components(self) -> SpringDamperComponents:
         s = self._state
         return SpringDamperComponents(

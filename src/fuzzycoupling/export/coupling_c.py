@@ -13,13 +13,8 @@ from __future__ import annotations
 import math
 
 from fuzzycoupling.coupling import (
-    AdamsHannafordCoupling,
     Coupling,
-    FuzzyCoupling,
-    NullCoupling,
-    PIDCoupling,
     SafetyLimits,
-    SpringDamperCoupling,
 )
 from fuzzycoupling.coupling import kernels as ck
 from fuzzycoupling.coupling.base import KernelCoupling
@@ -34,18 +29,9 @@ __all__ = ["coupling_kind", "coupling_params_c", "coupling_step_c", "header_defi
 def coupling_kind(coupling: Coupling) -> str:
     """``"pid"``, ``"fuzzy"``, ``"spring_damper"`` (also for Adams-Hannaford on
     positions) or ``"none"``."""
-    if isinstance(coupling, FuzzyCoupling):
-        return "fuzzy"
-    if isinstance(coupling, PIDCoupling):
-        return "pid"
-    if isinstance(coupling, SpringDamperCoupling):
-        return "spring_damper"
-    if isinstance(coupling, AdamsHannafordCoupling) and coupling.ports == "position":
-        # on sampled positions the Adams-Hannaford network is the spring-damper element
-        # (same kernel, same parameter slots): exported as that element
-        return "spring_damper"
-    if isinstance(coupling, NullCoupling):
-        return "none"
+    kind = getattr(coupling, "kernel_name", None)
+    if kind in ("fuzzy", "pid", "spring_damper", "none"):
+        return str(kind)
     raise ExportError(f"coupling {coupling!r}: not exported; allowed types: pid, fuzzy, "
                       "spring_damper, adams_hannaford, none (passivity: not yet)")
 
@@ -85,9 +71,6 @@ def coupling_params_c(prefix: str, coupling: Coupling) -> str:
             "/* 1: x_r < 0 uses f(-e, -de) */",
         ]
     if p is not None and kind == "spring_damper":
-        if p[ck.SD_VELOCITY_PORTS] != 0.0:
-            raise ExportError("spring_damper coupling with velocity ports: not exported "
-                              "(a scenario's coupling has position ports)")
         lines += [
             f"#define {P}_K {c_double(p[ck.SD_K])}  /* spring K*g (N*m/rad) */",
             f"#define {P}_B {c_double(p[ck.SD_B])}  /* damper B*g (N*m*s/rad) */",

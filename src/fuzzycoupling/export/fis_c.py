@@ -355,8 +355,13 @@ static inline double @P@zmf(double a, double b, double x)
     double t;
     if (a >= b) return x < 0.5 * (a + b) ? 1.0 : 0.0;
     if (x <= a) return 1.0;
-    if (x <= 0.5 * (a + b)) { t = (x - a) / (b - a); return 1.0 - 2.0 * t * t; }
-    if (x <= b) { t = (b - x) / (b - a); return 2.0 * t * t; }
+    /* the clamps act only where the midpoint rounds past an end (b - a subnormal) */
+    if (x <= 0.5 * (a + b)) {
+        t = (x - a) / (b - a);
+        t = 1.0 - 2.0 * t * t;
+        return t > 0.0 ? t : 0.0;
+    }
+    if (x <= b) { t = (b - x) / (b - a); t = 2.0 * t * t; return t < 1.0 ? t : 1.0; }
     return 0.0;
 }
 
@@ -365,8 +370,8 @@ static inline double @P@smf(double a, double b, double x)
     double t;
     if (a >= b) return x >= 0.5 * (a + b) ? 1.0 : 0.0;
     if (x <= a) return 0.0;
-    if (x <= 0.5 * (a + b)) { t = (x - a) / (b - a); return 2.0 * t * t; }
-    if (x <= b) { t = (x - b) / (b - a); return 1.0 - 2.0 * t * t; }
+    if (x <= 0.5 * (a + b)) { t = (x - a) / (b - a); t = 2.0 * t * t; return t < 1.0 ? t : 1.0; }
+    if (x <= b) { t = (x - b) / (b - a); t = 1.0 - 2.0 * t * t; return t > 0.0 ? t : 0.0; }
     return 1.0;
 }
 """

@@ -119,12 +119,14 @@ def _zmf(a: float, b: float, x: float) -> float:
         return 1.0 if x < 0.5 * (a + b) else 0.0
     if x <= a:
         return 1.0
+    # the max/min only act where the midpoint rounds past an end (b - a subnormal):
+    # the degree stays in [0, 1]
     if x <= 0.5 * (a + b):
         t = (x - a) / (b - a)
-        return 1.0 - 2.0 * t * t
+        return max(0.0, 1.0 - 2.0 * t * t)
     if x <= b:
         t = (b - x) / (b - a)
-        return 2.0 * t * t
+        return min(1.0, 2.0 * t * t)
     return 0.0
 
 
@@ -136,10 +138,10 @@ def _smf(a: float, b: float, x: float) -> float:
         return 0.0
     if x <= 0.5 * (a + b):
         t = (x - a) / (b - a)
-        return 2.0 * t * t
+        return min(1.0, 2.0 * t * t)
     if x <= b:
         t = (x - b) / (b - a)
-        return 1.0 - 2.0 * t * t
+        return max(0.0, 1.0 - 2.0 * t * t)
     return 1.0
 
 

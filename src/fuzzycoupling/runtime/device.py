@@ -50,19 +50,13 @@ class Device(Protocol):
     def close(self) -> None: ...
 
 
-class SimulatedDevice:
-    """The scenario's test bed, stepped in real time in this process.
+class _InProcessDevice:
+    """What the in-process devices share: the model, counters, a safe close."""
 
-    Physics advances lazily to the wall clock on every ``read``/``write`` (sub-steps
-    of ``1 / physics_rate``), so it is real time without a thread of its own.  The
-    scenario's ``[delay]`` is not simulated (a real link brings its own).
-    """
-
-    #: a lockstep device sets the pace itself: the servo loop does not sleep
     lockstep = False
+    _physics: DevicePhysics
 
-    def __init__(self, scenario: Scenario, physics_rate: float = 10_000.0) -> None:
-        self._rt = RealTimePhysics(DevicePhysics(scenario, physics_rate, seed=scenario.sim.seed))
+    def __init__(self) -> None:
         self._last: Sample | None = None
         self._last_step = -1
         self.drops = DropCounts()
@@ -71,24 +65,39 @@ class SimulatedDevice:
     @property
     def physics(self) -> DevicePhysics:
         """The model being stepped."""
-        return self._rt.physics
+        return self._physics
+
+    def close(self) -> None:
+        self._physics.set_torque(0.0)
+
+
+class SimulatedDevice(_InProcessDevice):
+    """The scenario's test bed, stepped in real time in this process.
+
+    Physics advances lazily to the wall clock on every ``read``/``write`` (sub-steps
+    of ``1 / physics_rate``), so it is real time without a thread of its own.  The
+    scenario's ``[delay]`` is not simulated (a real link brings its own).
+    ``lockstep`` is False: the servo loop keeps the pace.
+    """
+
+    def __init__(self, scenario: Scenario, physics_rate: float = 10_000.0) -> None:
+        super().__init__()
+        self._physics = DevicePhysics(scenario, physics_rate, seed=scenario.sim.seed)
+        self._rt = RealTimePhysics(self._physics)
 
     def read(self) -> Sample | None:
         self._rt.advance()
-        if self._rt.physics.steps != self._last_step:
-            self._last_step = self._rt.physics.steps
+        if self._physics.steps != self._last_step:
+            self._last_step = self._physics.steps
             self._last = self._rt.sample()
         return self._last
 
     def write(self, torque: float, flags: int = 0) -> None:
         self._rt.advance()
-        self._rt.physics.set_torque(torque)
-
-    def close(self) -> None:
-        self._rt.physics.set_torque(0.0)
+        self._physics.set_torque(torque)
 
 
-class LockstepDevice:
+class LockstepDevice(_InProcessDevice):
     """The scenario's test bed advanced exactly one period per command, whatever the
     wall clock does (``sim://?lockstep=1``): a servo run against it is the
     simulation of :func:`fuzzycoupling.sim.simulate` of the same file.
@@ -103,6 +112,7 @@ class LockstepDevice:
     lockstep = True
 
     def __init__(self, scenario: Scenario, period: float | None = None) -> None:
+        super().__init__()
         T = scenario.sim.period if period is None else float(period)
         self.period = T
         self._physics = DevicePhysics(scenario, seed=scenario.sim.seed, period=T)
@@ -110,15 +120,6 @@ class LockstepDevice:
         self._fb: deque[float] = deque([0.0] * fb)
         self._comp: deque[float] = deque([0.0] * comp)
         self._period_ns = T * 1e9
-        self._last: Sample | None = None
-        self._last_step = -1
-        self.drops = DropCounts()
-        self.errors = 0
-
-    @property
-    def physics(self) -> DevicePhysics:
-        """The model being stepped."""
-        return self._physics
 
     def read(self) -> Sample | None:
         ph = self._physics
@@ -142,9 +143,6 @@ class LockstepDevice:
             tau = self._comp.popleft()
         ph.set_torque(tau)
         ph.step(1)
-
-    def close(self) -> None:
-        self._physics.set_torque(0.0)
 
 
 def _keep(last: Sample | None, new: Sample, first_in_read: bool) -> Sample:

@@ -13,13 +13,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzycoupling.coupling import (
-    AdamsHannafordCoupling,
     Coupling,
     FuzzyCoupling,
-    NullCoupling,
     PassivityController,
-    PIDCoupling,
-    SpringDamperCoupling,
 )
 from fuzzycoupling.coupling import kernels as ck
 from fuzzycoupling.coupling.base import KernelCoupling
@@ -44,18 +40,16 @@ def _stack(rows: list[NDArray[Any]]) -> NDArray[Any]:
     return out
 
 
-_KERNEL_CODES: tuple[tuple[type[Any], int], ...] = (
-    (FuzzyCoupling, L.C_FUZZY), (PIDCoupling, L.C_PID),
-    (SpringDamperCoupling, L.C_SPRING_DAMPER), (NullCoupling, L.C_NONE),
-    # on positions the Adams-Hannaford network is the spring-damper element
-    (AdamsHannafordCoupling, L.C_SPRING_DAMPER))
+#: the loop's code of each coupling kernel (``Coupling.kernel_name``)
+_KERNEL_CODES = {"fuzzy": L.C_FUZZY, "pid": L.C_PID, "spring_damper": L.C_SPRING_DAMPER,
+                 "none": L.C_NONE}
 
 
 def _kernel_code(coupling: Coupling) -> int:
-    for cls, code in _KERNEL_CODES:
-        if type(coupling) is cls and getattr(coupling, "ports", "position") == "position":
-            return code
-    raise TypeError(f"coupling: the simulator's loop has no kernel for {coupling!r}")
+    code = _KERNEL_CODES.get(getattr(coupling, "kernel_name", ""))
+    if code is None:
+        raise TypeError(f"coupling: the simulator's loop has no kernel for {coupling!r}")
+    return code
 
 
 class _Engines:
