@@ -1,9 +1,9 @@
 """The package's shape: data flows one way, and each package's public names are listed.
 
-Layers (lower never imports higher): ``files`` (reading and writing files) under
-everything; fuzzy and models at the bottom; coupling on
-fuzzy; sim composes them; analysis, runtime and experiments call the simulator; the
-CLI calls everything.
+Layers (lower never imports higher): ``validate`` (the value checks every constructor
+uses) and ``files`` (reading and writing files) under everything; fuzzy and models at
+the bottom; coupling on fuzzy; sim composes them; analysis, runtime and experiments
+call the simulator; the CLI calls everything.
 """
 
 from __future__ import annotations
@@ -17,17 +17,19 @@ import pytest
 SRC = Path(__file__).resolve().parents[1] / "src" / "fuzzycoupling"
 
 #: what each package may import from fuzzycoupling
+_BASE = {"validate", "files"}
 ALLOWED = {
+    "validate": set(),
     "files": set(),
-    "fuzzy": {"files"},
-    "models": {"files"},
-    "coupling": {"files", "fuzzy"},
-    "sim": {"files", "fuzzy", "models", "coupling"},
-    "analysis": {"files", "fuzzy", "models", "coupling", "sim"},
-    "runtime": {"files", "fuzzy", "models", "coupling", "sim"},
-    "experiments": {"files", "fuzzy", "models", "coupling", "sim", "analysis"},
-    "export": {"files", "fuzzy", "models", "coupling", "sim"},
-    "studio": {"files", "fuzzy", "models", "coupling", "sim", "analysis"},
+    "fuzzy": _BASE,
+    "models": _BASE,
+    "coupling": _BASE | {"fuzzy"},
+    "sim": _BASE | {"fuzzy", "models", "coupling"},
+    "analysis": _BASE | {"fuzzy", "models", "coupling", "sim"},
+    "runtime": _BASE | {"fuzzy", "models", "coupling", "sim"},
+    "experiments": _BASE | {"fuzzy", "models", "coupling", "sim", "analysis"},
+    "export": _BASE | {"fuzzy", "models", "coupling", "sim"},
+    "studio": _BASE | {"fuzzy", "models", "coupling", "sim", "analysis"},
 }
 PACKAGES = tuple(ALLOWED)
 
@@ -48,6 +50,11 @@ def _imported_packages(package: str) -> set[str]:
                     found.add(parts[1])
     found.discard(package)
     return found
+
+
+def test_every_package_has_a_layer() -> None:
+    on_disk = {p.name for p in SRC.iterdir() if (p / "__init__.py").is_file()}
+    assert on_disk - {"scenarios", "cli"} == set(PACKAGES)
 
 
 @pytest.mark.parametrize("package", PACKAGES)

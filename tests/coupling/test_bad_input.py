@@ -67,39 +67,55 @@ def test_overflow_latches_fault(name: str) -> None:
 
 
 @pytest.mark.parametrize(("make", "exc", "match"), [
-    (lambda: PIDCoupling(-1.0, 0.1, 0.0, T), ValueError, r"PIDCoupling\.K .*-1\.0"),
-    (lambda: PIDCoupling(1.0, math.nan, 0.0, T), ValueError, r"PIDCoupling\.B .*>= 0"),
-    (lambda: PIDCoupling(1.0, 0.1, math.inf, T), ValueError, r"PIDCoupling\.Ki"),
-    (lambda: PIDCoupling(1.0, 0.1, 0.0, 0.0), ValueError, r"PIDCoupling\.T .*> 0.*0\.0"),
-    (lambda: PIDCoupling(1.0, 0.1, 0.0, "1"), TypeError, r"PIDCoupling\.T .*real number"),
+    # one format (fuzzycoupling.validate): "{field} = {value!r}: must be {rule}"
+    (lambda: PIDCoupling(-1.0, 0.1, 0.0, T), ValueError, r"^PIDCoupling\.K = -1\.0: must be >= 0$"),
+    (lambda: PIDCoupling(1.0, math.nan, 0.0, T), ValueError,
+     r"^PIDCoupling\.B = nan: must be finite and >= 0$"),
+    (lambda: PIDCoupling(1.0, 0.1, math.inf, T), ValueError,
+     r"^PIDCoupling\.Ki = inf: must be finite and >= 0$"),
+    (lambda: PIDCoupling(1.0, 0.1, 0.0, 0.0), ValueError, r"^PIDCoupling\.T = 0\.0: must be > 0$"),
+    (lambda: PIDCoupling(1.0, 0.1, 0.0, "1"), TypeError,
+     r"^PIDCoupling\.T = '1': must be a number > 0$"),
+    (lambda: PIDCoupling(1.0, 0.1, 0.0, 10**400), ValueError,
+     r"^PIDCoupling\.T = an integer of 401 digits: must be finite and > 0 "),
     (lambda: PIDCoupling(1.0, 0.1, 0.0, T, output_limits=(1.0, -1.0)), ValueError,
-     r"PIDCoupling\.output_limits .*low < high"),
+     r"^PIDCoupling\.output_limits = \(1\.0, -1\.0\): must be a pair \(low, high\) with "
+     r"low < high"),
+    (lambda: PIDCoupling(1.0, 0.1, 0.0, T, output_limits=(math.nan, 1.0)), ValueError,
+     r"^PIDCoupling\.output_limits = \(nan, 1\.0\): must be a pair"),
     (lambda: PIDCoupling(1.0, 0.1, 0.0, T, output_limits=3.0), TypeError,
-     r"PIDCoupling\.output_limits"),
+     r"^PIDCoupling\.output_limits = 3\.0: must be None or a pair \(low, high\)$"),
     (lambda: PIDCoupling(1.0, 0.1, 0.0, T, first_sample="hold"), ValueError,
-     r"PIDCoupling\.first_sample .*\['zero', 'bumpless'\].*'hold'"),
+     r"^PIDCoupling\.first_sample = 'hold': must be one of \['bumpless', 'zero'\]$"),
     (lambda: FuzzyCoupling(1.0, 0.1, 0.0, T, error_scale=0.0), ValueError,
-     r"FuzzyCoupling\.error_scale"),
+     r"^FuzzyCoupling\.error_scale = 0\.0: must be > 0$"),
     (lambda: FuzzyCoupling(1.0, 0.1, 0.0, T, rate_scale=-2.0), ValueError,
-     r"FuzzyCoupling\.rate_scale .*-2\.0"),
+     r"^FuzzyCoupling\.rate_scale = -2\.0: must be > 0$"),
     (lambda: FuzzyCoupling(1.0, 0.1, 0.0, T, weight_gain=-0.5), ValueError,
-     r"FuzzyCoupling\.weight_gain"),
+     r"^FuzzyCoupling\.weight_gain = -0\.5: must be >= 0$"),
     (lambda: FuzzyCoupling(1.0, 0.1, 0.0, T, engine="paper"), TypeError,
-     r"FuzzyCoupling\.engine"),
+     r"^FuzzyCoupling\.engine = 'paper': must be a fuzzycoupling\.fuzzy\.Engine$"),
     (lambda: FuzzyCoupling(1.0, 0.1, 0.0, T, negative_engine=1), TypeError,
-     r"FuzzyCoupling\.negative_engine"),
+     r"^FuzzyCoupling\.negative_engine = 1: must be"),
     (lambda: SpringDamperCoupling(1.0, 0.1, T, causality="hybrid"), ValueError,
-     r"SpringDamperCoupling\.causality .*'hybrid'"),
+     r"^SpringDamperCoupling\.causality = 'hybrid': must be one of \['admittance', "
+     r"'impedance'\]$"),
     (lambda: SpringDamperCoupling(0.0, 0.0, T, causality="admittance"), ValueError,
+     r"^SpringDamperCoupling\.causality = 'admittance' with K = 0\.0, B = 0\.0: needs "
      r"B \+ K·T > 0"),
-    (lambda: AdamsHannafordCoupling(1.0, -0.1, T), ValueError, r"AdamsHannafordCoupling\.B"),
+    (lambda: AdamsHannafordCoupling(1.0, -0.1, T), ValueError,
+     r"^AdamsHannafordCoupling\.B = -0\.1: must be >= 0$"),
     (lambda: PassivityController(PIDCoupling(1.0, 0.1, 0.0, T), alpha_max=0.0), ValueError,
-     r"PassivityController\.alpha_max"),
+     r"^PassivityController\.alpha_max = 0\.0: must be > 0 \(inf allowed\)$"),
+    (lambda: PassivityController(PIDCoupling(1.0, 0.1, 0.0, T), alpha_max=math.nan),
+     ValueError, r"^PassivityController\.alpha_max = nan: must be > 0 \(inf allowed\)$"),
     (lambda: PassivityController(PIDCoupling(1.0, 0.1, 0.0, T), v2_floor=-1.0), ValueError,
-     r"PassivityController\.v2_floor"),
-    (lambda: PassivityController(object()), TypeError, r"PassivityController\.coupling"),
+     r"^PassivityController\.v2_floor = -1\.0: must be > 0$"),
+    (lambda: PassivityController(object()), TypeError,
+     r"^PassivityController\.coupling = <object .*>: must follow the Coupling protocol$"),
     (lambda: PassivityController(SpringDamperCoupling(1.0, 0.1, T, causality="admittance")),
-     ValueError, r"impedance"),
+     ValueError, r"^PassivityController\.coupling = a coupling of causality 'admittance': "
+     r"must output a force \(impedance causality\)$"),
 ])
 def test_constructor_validation(make: Callable[[], object], exc: type[Exception],
                                 match: str) -> None:
@@ -113,7 +129,8 @@ def test_engine_shape_is_checked() -> None:
     pe = coupling.FuzzyCoupling(1.0, 0.1, 0.0, T).engine
     one_input = Engine(inputs=(InputVariable("e", (-1.0, 1.0), (Triangle("Z", -1, 0, 1),)),),
                        outputs=pe.outputs, rules=(Rule((1,), (5,)),))
-    with pytest.raises(ValueError, match=r"FuzzyCoupling\.engine must have 2 inputs"):
+    with pytest.raises(ValueError, match=r"^FuzzyCoupling\.engine = an engine of 1 inputs "
+                       r"and 1 outputs: must have 2 inputs \(Δx, Δẋ\) and 1 output \(f\)$"):
         FuzzyCoupling(1.0, 0.1, 0.0, T, engine=one_input)
 
 

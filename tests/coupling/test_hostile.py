@@ -160,11 +160,14 @@ def test_fuzz_huge_finite_ticks(name: str) -> None:
 
 
 @pytest.mark.parametrize(("make", "match"), [
-    (lambda: PIDCoupling(10**400, 0.1, 0.0, T), r"PIDCoupling\.K must be a finite number"),
-    (lambda: PIDCoupling(1.0, 0.1, 0.0, 10**400), r"PIDCoupling\.T .*integer of 401 digits"),
-    (lambda: SpringDamperCoupling(1.0, 10**309, T), r"SpringDamperCoupling\.B"),
+    (lambda: PIDCoupling(10**400, 0.1, 0.0, T),
+     r"^PIDCoupling\.K = an integer of 401 digits: must be finite and >= 0 \(a float "),
+    (lambda: PIDCoupling(1.0, 0.1, 0.0, 10**400),
+     r"^PIDCoupling\.T = an integer of 401 digits: must be finite and > 0"),
+    (lambda: SpringDamperCoupling(1.0, 10**309, T),
+     r"^SpringDamperCoupling\.B = an integer of 310 digits"),
     (lambda: PIDCoupling(1.0, 0.1, 0.0, T, output_limits=(-(10**400), 1.0)),
-     r"output_limits\[0\]"),
+     r"^PIDCoupling\.output_limits\[0\] = an integer of 401 digits: must be finite"),
 ])
 def test_constructors_refuse_ints_beyond_a_float(make: Callable[[], object],
                                                  match: str) -> None:

@@ -67,9 +67,10 @@ def test_design_rules_sit_inside_the_two_port_boundary(rule: object) -> None:
 def test_adams_hannaford_split_and_errors() -> None:
     d = adams_hannaford_design(M, B_DEV, T, margin=0.5)
     assert d.K * T / 2 == pytest.approx(d.B) and d.B == pytest.approx(0.25 * B_DEV)
-    with pytest.raises(ValueError, match="damping must be > 0"):
+    with pytest.raises(ValueError, match=r"^adams_hannaford_design\.damping = 0\.0: must be > 0 "):
         adams_hannaford_design(M, 0.0, T)
-    with pytest.raises(ValueError, match="margin must be in"):
+    with pytest.raises(ValueError, match=r"^adams_hannaford_design\.margin = 1\.5: "
+                                         r"must be in \(0, 1\]$"):
         adams_hannaford_design(M, B_DEV, T, margin=1.5)
 
 

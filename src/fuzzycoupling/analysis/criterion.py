@@ -24,8 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzycoupling.models.validate import check_real
 from fuzzycoupling.sim import Trace
+from fuzzycoupling.validate import check_real
 
 __all__ = ["STATUSES", "StabilityCriterion", "StabilityVerdict", "assess"]
 

@@ -66,7 +66,7 @@ from numpy.typing import NDArray
 
 from fuzzycoupling.coupling import PIDCoupling, VirtualCouplingDesign, adams_hannaford_design
 from fuzzycoupling.models import CAUSALITIES, LinearPlant
-from fuzzycoupling.models.validate import check_choice, check_real
+from fuzzycoupling.validate import check_choice, check_real
 
 __all__ = ["ImmittanceMatrix", "LlewellynResult", "adams_hannaford_admittance",
            "haptic_two_port", "llewellyn", "nyquist_grid", "plot_llewellyn"]

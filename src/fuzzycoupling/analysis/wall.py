@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass
 
-from fuzzycoupling.models.validate import check_real
+from fuzzycoupling.validate import check_real
 
 __all__ = ["WallPassivity", "passivity_boundary_stiffness", "wall_passivity"]
 

@@ -8,10 +8,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzycoupling.coupling import kernels as k
-from fuzzycoupling.coupling._validate import check_gain, check_positive
 from fuzzycoupling.coupling.base import KernelCoupling, step_input
 from fuzzycoupling.coupling.pid import FirstSample, _pid_params
 from fuzzycoupling.fuzzy import Engine, paper_engine
+from fuzzycoupling.validate import check_real
 
 __all__ = ["FuzzyComponents", "FuzzyCoupling"]
 
@@ -33,12 +33,12 @@ class FuzzyComponents:
 
 def _check_engine(name: str, engine: object) -> Engine:
     if not isinstance(engine, Engine):
-        raise TypeError(f"FuzzyCoupling.{name} must be a fuzzycoupling.fuzzy.Engine, "
-                        f"got {engine!r}")
+        raise TypeError(f"FuzzyCoupling.{name} = {engine!r}: must be a "
+                        "fuzzycoupling.fuzzy.Engine")
     if len(engine.inputs) != 2 or len(engine.outputs) != 1:
-        raise ValueError(f"FuzzyCoupling.{name} must have 2 inputs (Δx, Δẋ) and 1 output "
-                         f"(f), got {len(engine.inputs)} inputs and {len(engine.outputs)} "
-                         "outputs")
+        raise ValueError(f"FuzzyCoupling.{name} = an engine of {len(engine.inputs)} inputs "
+                         f"and {len(engine.outputs)} outputs: must have 2 inputs (Δx, Δẋ) "
+                         "and 1 output (f)")
     return engine
 
 
@@ -93,9 +93,10 @@ class FuzzyCoupling(KernelCoupling):
         owner = self._owner
         params = _pid_params(owner, K, B, Ki, T, output_limits, first_sample,
                              k.FUZZY_NPARAMS)
-        params[k.P_ERROR_SCALE] = check_positive(owner, "error_scale", error_scale)
-        params[k.P_RATE_SCALE] = check_positive(owner, "rate_scale", rate_scale)
-        params[k.P_WEIGHT_GAIN] = check_gain(owner, "weight_gain", weight_gain)
+        params[k.P_ERROR_SCALE] = check_real(f"{owner}.error_scale", error_scale, positive=True)
+        params[k.P_RATE_SCALE] = check_real(f"{owner}.rate_scale", rate_scale, positive=True)
+        params[k.P_WEIGHT_GAIN] = check_real(f"{owner}.weight_gain", weight_gain,
+                                               nonnegative=True)
         self._engine = _check_engine("engine", paper_engine() if engine is None else engine)
         self._negative_engine = (None if negative_engine is None
                                  else _check_engine("negative_engine", negative_engine))

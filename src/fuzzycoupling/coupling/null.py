@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from fuzzycoupling.coupling._validate import check_period
+from fuzzycoupling.validate import check_real
 
 __all__ = ["NullCoupling"]
 
@@ -12,7 +12,7 @@ class NullCoupling:
     layer).  It has no kernel: the simulator's loop writes the zero itself."""
 
     def __init__(self, T: float) -> None:
-        self._T = check_period("NullCoupling", T)
+        self._T = check_real("NullCoupling.T", T, positive=True)
 
     @property
     def T(self) -> float:

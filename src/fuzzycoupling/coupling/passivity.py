@@ -8,9 +8,9 @@ from typing import Literal
 import numpy as np
 
 from fuzzycoupling.coupling import kernels as k
-from fuzzycoupling.coupling._validate import check_choice, check_positive
 from fuzzycoupling.coupling.base import KernelCoupling, step_input
 from fuzzycoupling.coupling.protocol import Coupling
+from fuzzycoupling.validate import check_choice, check_real
 
 __all__ = ["PassivityComponents", "PassivityController"]
 
@@ -74,18 +74,20 @@ class PassivityController(KernelCoupling):
 
         owner = "PassivityController"
         if not isinstance(coupling, Coupling):
-            raise TypeError(f"{owner}.coupling must follow the Coupling protocol, "
-                            f"got {coupling!r}")
+            raise TypeError(f"{owner}.coupling = {coupling!r}: must follow the Coupling "
+                            "protocol")
         if isinstance(coupling, _SpringDamper) and coupling.causality != "impedance":
-            raise ValueError(f"{owner}.coupling must output a force (impedance causality), "
-                             f"got causality={coupling.causality!r}")
+            raise ValueError(f"{owner}.coupling = a coupling of causality "
+                             f"{coupling.causality!r}: must output a force (impedance "
+                             "causality)")
         params = np.zeros(k.PC_NPARAMS)
         params[k.PC_T] = coupling.T
-        params[k.PC_ALPHA_MAX] = check_positive(owner, "alpha_max", alpha_max, allow_inf=True)
-        params[k.PC_V2_MIN] = check_positive(owner, "v2_floor", v2_floor)
+        params[k.PC_ALPHA_MAX] = check_real(f"{owner}.alpha_max", alpha_max,
+                                            positive=True, allow_inf=True)
+        params[k.PC_V2_MIN] = check_real(f"{owner}.v2_floor", v2_floor, positive=True)
         velocity = isinstance(coupling, AdamsHannafordCoupling) and coupling.ports == "velocity"
         params[k.PC_VELOCITY_PORTS] = 1.0 if velocity else 0.0
-        fs = check_choice(owner, "first_sample", first_sample, ("zero", "bumpless"))
+        fs = check_choice(f"{owner}.first_sample", first_sample, ("zero", "bumpless"))
         params[k.PC_BUMPLESS] = 1.0 if fs == "bumpless" else 0.0
         params.setflags(write=False)
         self._params = params

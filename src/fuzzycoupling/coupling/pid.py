@@ -9,14 +9,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzycoupling.coupling import kernels as k
-from fuzzycoupling.coupling._validate import (
-    check_choice,
-    check_gain,
-    check_limits,
-    check_period,
-    check_positive,
-)
 from fuzzycoupling.coupling.base import KernelCoupling, step_input
+from fuzzycoupling.validate import check_choice, check_limits, check_real
 
 __all__ = ["PIDComponents", "PIDCoupling", "PIDGains", "ziegler_nichols"]
 
@@ -41,12 +35,13 @@ def _pid_params(owner: str, K: float, B: float, Ki: float, T: float,
                 output_limits: tuple[float | None, float | None] | None,
                 first_sample: str, size: int) -> NDArray[np.float64]:
     params = np.zeros(size)
-    params[k.P_K] = check_gain(owner, "K", K)
-    params[k.P_B] = check_gain(owner, "B", B)
-    params[k.P_KI] = check_gain(owner, "Ki", Ki)
-    params[k.P_T] = check_period(owner, T)
-    params[k.P_OUT_MIN], params[k.P_OUT_MAX] = check_limits(owner, output_limits)
-    fs = check_choice(owner, "first_sample", first_sample, _FIRST_SAMPLE)
+    params[k.P_K] = check_real(f"{owner}.K", K, nonnegative=True)
+    params[k.P_B] = check_real(f"{owner}.B", B, nonnegative=True)
+    params[k.P_KI] = check_real(f"{owner}.Ki", Ki, nonnegative=True)
+    params[k.P_T] = check_real(f"{owner}.T", T, positive=True)
+    params[k.P_OUT_MIN], params[k.P_OUT_MAX] = check_limits(
+        f"{owner}.output_limits", output_limits)
+    fs = check_choice(f"{owner}.first_sample", first_sample, _FIRST_SAMPLE)
     params[k.P_BUMPLESS] = 1.0 if fs == "bumpless" else 0.0
     return params
 
@@ -189,9 +184,9 @@ def ziegler_nichols(ultimate_gain: float, ultimate_period: float,
     rule
         One of :data:`ZIEGLER_NICHOLS_RULES`.
     """
-    Ku = check_positive("ziegler_nichols", "ultimate_gain", ultimate_gain)
-    Tu = check_positive("ziegler_nichols", "ultimate_period", ultimate_period)
-    name = check_choice("ziegler_nichols", "rule", rule, tuple(ZIEGLER_NICHOLS_RULES))
+    Ku = check_real("ziegler_nichols.ultimate_gain", ultimate_gain, positive=True)
+    Tu = check_real("ziegler_nichols.ultimate_period", ultimate_period, positive=True)
+    name = check_choice("ziegler_nichols.rule", rule, tuple(ZIEGLER_NICHOLS_RULES))
     kp, ti, td = ZIEGLER_NICHOLS_RULES[name]
     K = kp * Ku
     Ki = 0.0 if ti == float("inf") else K / (ti * Tu)

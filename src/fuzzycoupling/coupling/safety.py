@@ -33,6 +33,8 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzycoupling.validate import check_int, check_real
+
 __all__ = [
     "SAFETY_NPARAMS",
     "SAFETY_STATE_SIZE",
@@ -127,21 +129,6 @@ class SafetyError(ValueError):
     """A ``[safety]`` table that does not fit the schema."""
 
 
-def _real(name: str, value: object, *, positive: bool = False, allow_inf: bool = False
-          ) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise TypeError(f"{name} = {value!r}: must be a number")
-    v = float(value)
-    if not (math.isfinite(v) or (allow_inf and v == math.inf)):
-        raise ValueError(f"{name} = {value!r}: must be finite"
-                         + (" (or inf)" if allow_inf else ""))
-    if positive and not v > 0.0:
-        raise ValueError(f"{name} = {value!r}: must be > 0")
-    if v < 0.0:
-        raise ValueError(f"{name} = {value!r}: must be >= 0")
-    return v
-
-
 @dataclass(frozen=True)
 class SafetyLimits:
     """Limits of the safety layer (joint side: N·m, rad/s, s).
@@ -178,19 +165,19 @@ class SafetyLimits:
     def __post_init__(self) -> None:
         if self.torque_limit is not None:
             object.__setattr__(self, "torque_limit",
-                               _real("torque_limit", self.torque_limit, positive=True))
-        object.__setattr__(self, "ramp_time", _real("ramp_time", self.ramp_time))
+                               check_real("torque_limit", self.torque_limit, positive=True))
+        object.__setattr__(self, "ramp_time", check_real("ramp_time", self.ramp_time,
+                                                         nonnegative=True))
         object.__setattr__(self, "velocity_limit",
-                           _real("velocity_limit", self.velocity_limit, positive=True,
-                                 allow_inf=True))
-        object.__setattr__(self, "brake_damping", _real("brake_damping", self.brake_damping))
+                           check_real("velocity_limit", self.velocity_limit, positive=True,
+                                      allow_inf=True))
+        object.__setattr__(self, "brake_damping", check_real("brake_damping", self.brake_damping,
+                                                        nonnegative=True))
         w = self.watchdog_periods
-        if isinstance(w, bool) or not isinstance(w, int):
-            raise TypeError(f"watchdog_periods = {w!r}: must be an integer")
-        if w < 1:
+        if check_int("watchdog_periods", w) < 1:
             raise ValueError(f"watchdog_periods = {w!r}: must be >= 1")
         object.__setattr__(self, "device_timeout",
-                           _real("device_timeout", self.device_timeout, positive=True))
+                           check_real("device_timeout", self.device_timeout, positive=True))
 
     def resolved(self, device_torque_limit: float) -> SafetyLimits:
         """A copy with ``torque_limit`` filled in from the device."""

@@ -8,13 +8,8 @@ from typing import Literal
 import numpy as np
 
 from fuzzycoupling.coupling import kernels as k
-from fuzzycoupling.coupling._validate import (
-    check_choice,
-    check_gain,
-    check_period,
-    check_positive,
-)
 from fuzzycoupling.coupling.base import KernelCoupling, step_input
+from fuzzycoupling.validate import check_choice, check_real
 
 __all__ = ["AdamsHannafordCoupling", "SpringDamperComponents", "SpringDamperCoupling",
            "VirtualCouplingDesign", "adams_hannaford_design", "colgate_design"]
@@ -49,15 +44,15 @@ class _SpringDamper(KernelCoupling):
             self._velocity_ports = _velocity_ports
         owner = self._owner
         params = np.zeros(k.SD_NPARAMS)
-        params[k.SD_K] = check_gain(owner, "K", K)
-        params[k.SD_B] = check_gain(owner, "B", B)
-        params[k.SD_T] = check_period(owner, T)
-        self._causality = check_choice(owner, "causality", causality, _CAUSALITY)
-        fs = check_choice(owner, "first_sample", first_sample, ("zero", "bumpless"))
+        params[k.SD_K] = check_real(f"{owner}.K", K, nonnegative=True)
+        params[k.SD_B] = check_real(f"{owner}.B", B, nonnegative=True)
+        params[k.SD_T] = check_real(f"{owner}.T", T, positive=True)
+        self._causality = check_choice(f"{owner}.causality", causality, _CAUSALITY)
+        fs = check_choice(f"{owner}.first_sample", first_sample, ("zero", "bumpless"))
         if self._causality == "admittance" and not params[k.SD_B] + params[k.SD_K] * \
                 params[k.SD_T] > 0.0:
-            raise ValueError(f"{owner}: admittance causality needs B + K·T > 0 to solve for "
-                             f"the motion, got K={K!r}, B={B!r}")
+            raise ValueError(f"{owner}.causality = 'admittance' with K = {K!r}, B = {B!r}: "
+                             "needs B + K·T > 0 to solve for the motion")
         params[k.SD_VELOCITY_PORTS] = 1.0 if self._velocity_ports else 0.0
         params[k.SD_BUMPLESS] = 1.0 if fs == "bumpless" else 0.0
         params.setflags(write=False)
@@ -154,7 +149,7 @@ class AdamsHannafordCoupling(_SpringDamper):
     def __init__(self, K: float, B: float, T: float, *, causality: Causality = "impedance",
                  first_sample: Literal["zero", "bumpless"] = "zero",
                  ports: Literal["velocity", "position"] = "velocity") -> None:
-        kind = check_choice(self._owner, "ports", ports, ("velocity", "position"))
+        kind = check_choice(f"{self._owner}.ports", ports, ("velocity", "position"))
         super().__init__(K, B, T, causality=causality, first_sample=first_sample,
                          _velocity_ports=kind == "velocity")
 
@@ -188,14 +183,15 @@ class VirtualCouplingDesign:
 
 
 def _budget(owner: str, damping: float, T: float, margin: float) -> float:
-    b = check_gain(owner, "damping", damping)
-    check_period(owner, T)
-    m = check_gain(owner, "margin", margin)
+    b = check_real(f"{owner}.damping", damping, nonnegative=True)
+    check_real(f"{owner}.T", T, positive=True)
+    m = check_real(f"{owner}.margin", margin, nonnegative=True)
     if not 0.0 < m <= 1.0:
-        raise ValueError(f"{owner}.margin must be in (0, 1], got {margin!r}")
+        raise ValueError(f"{owner}.margin = {margin!r}: must be in (0, 1]")
     if b == 0.0:
-        raise ValueError(f"{owner}.damping must be > 0: a device without viscous damping "
-                         "admits no absolutely stable sampled coupling (b >= K·T/2 + B)")
+        raise ValueError(f"{owner}.damping = {damping!r}: must be > 0 (a device without "
+                         "viscous damping admits no absolutely stable sampled coupling, "
+                         "b >= K·T/2 + B)")
     return m * b
 
 
@@ -236,7 +232,7 @@ def adams_hannaford_design(mass: float, damping: float, T: float, *, margin: flo
     (> 0) and kept for that step.
     """
     budget = _budget("adams_hannaford_design", damping, T, margin)
-    check_positive("adams_hannaford_design", "mass", mass)
+    check_real("adams_hannaford_design.mass", mass, positive=True)
     return VirtualCouplingDesign(budget / T, budget / 2.0, 0.0, 0.0, margin,
                                  "Adams & Hannaford 1999 (Llewellyn absolute stability): "
                                  "K_c·T/2 = B_c = margin·b/2")

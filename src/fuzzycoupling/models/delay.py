@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzycoupling.models.kernels import ring_push
-from fuzzycoupling.models.validate import check_int, check_real
+from fuzzycoupling.validate import check_int, check_real
 
 __all__ = ["DelayLine", "Delays", "delay_samples"]
 

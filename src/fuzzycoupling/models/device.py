@@ -36,7 +36,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.linalg import expm
 
-from fuzzycoupling.models.validate import check_real
+from fuzzycoupling.validate import check_real
 
 __all__ = ["LINK_INERTIA", "Device", "LinearPlant", "discretize"]
 

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from fuzzycoupling.models.validate import check_choice, check_real
+from fuzzycoupling.validate import check_choice, check_real
 
 __all__ = [
     "DEFAULT_RADIUS",

@@ -31,7 +31,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzycoupling.models.kernels import quantize
-from fuzzycoupling.models.validate import check_choice, check_int, check_real
+from fuzzycoupling.validate import check_choice, check_int, check_real
 
 __all__ = ["ENCODER_LOCATIONS", "Sensors", "quantize_array"]
 

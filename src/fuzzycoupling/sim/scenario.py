@@ -66,7 +66,7 @@ from fuzzycoupling.models import (
     Wall,
     delay_samples,
 )
-from fuzzycoupling.models.validate import check_choice, check_int, check_real
+from fuzzycoupling.validate import check_choice, check_int, check_real
 
 __all__ = [
     "COUPLING_TYPES",
