@@ -12,6 +12,8 @@ from typer.testing import CliRunner
 from fuzzycoupling.analysis import (
     ImmittanceMatrix,
     StabilityCriterion,
+    SweepSpec,
+    analytic_boundary,
     assess,
     haptic_two_port,
     llewellyn,
@@ -23,7 +25,7 @@ from fuzzycoupling.analysis import (
 )
 from fuzzycoupling.cli import app
 from fuzzycoupling.coupling import PIDCoupling
-from fuzzycoupling.models import LinearPlant
+from fuzzycoupling.models import Device, LinearPlant
 from fuzzycoupling.sim import simulate
 
 B_DEV, T = 0.05, 1e-3  # device damping (N·m·s/rad), period (s): K_passive = 2b/T = 100
@@ -88,6 +90,34 @@ def test_zwidth_matches_analytic_boundary_without_damping() -> None:
     assert z.stable[passive].all()
     # damping widens the device-alone region toward 2(b + B)/T
     assert np.all(np.abs(z.max_stiffness()[1:] - z.isolated_boundary[1:]) <= 2 * step)
+
+
+def test_boundary_counts_the_actuator_gain() -> None:
+    """With gains in the coupling's units and g N·m per unit, the device feels the wall
+    (g·K, g·B): Colgate's edge is K = 2(b − g|B|)/(g·T), drawn alike by the z-width map,
+    the sweep's overlay and the verdict; at B = 0 the simulated map flips there too."""
+    g = 0.25
+    dev = Device(viscous_friction=B_DEV, coulomb_friction=0.0, torque_limit=float("inf"),
+                 actuator_gain=g)
+    base = zwidth_scenario(period=T, duration=2.0, device=dev)
+    Ks = np.linspace(40.0, 800.0, 20)
+    Bs = np.array([0.0, 0.02])
+    z = zwidth_map(base, Ks, Bs[:1])
+    step = Ks[1] - Ks[0]
+    assert abs(z.max_stiffness()[0] - 2 * B_DEV / (g * T)) <= step  # 400, not 100
+    z2 = zwidth_map(base.with_values(sim__duration=0.01), Ks[:1], Bs)
+    np.testing.assert_allclose(z2.boundary, 2 * (B_DEV - g * Bs) / (g * T), rtol=1e-12)
+    np.testing.assert_allclose(z2.isolated_boundary, 2 * (B_DEV + g * Bs) / (g * T),
+                               rtol=1e-12)
+    spec = SweepSpec(scenario=base, method="grid", keys=("coupling.K", "coupling.B"),
+                     points=((1.0, 0.0), (1.0, 0.02)))
+    edge = analytic_boundary(spec, n=2)
+    assert edge is not None and list(edge.x) == list(z2.boundary)
+    for K, B in ((300.0, 0.0), (500.0, 0.0), (100.0, 0.02)):
+        w = wall_passivity(K, B, T, B_DEV, actuator_gain=g)
+        felt = wall_passivity(g * K, g * B, T, B_DEV)
+        assert w.passive is felt.passive and w.margin == felt.margin
+        assert w.max_stiffness == pytest.approx(felt.max_stiffness / g, rel=1e-12)
 
 
 def test_criterion_thresholds() -> None:

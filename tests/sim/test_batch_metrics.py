@@ -6,6 +6,8 @@ import numpy as np
 import pytest
 
 from fuzzycoupling.sim import (
+    SUMMARY_METRICS,
+    Metrics,
     Trace,
     compute_metrics,
     iae,
@@ -77,3 +79,11 @@ def test_fuzzy_beats_pid_on_iae_in_both_experiments() -> None:
         f = iae(simulate(load_scenario(f"paper_exp{exp}_fuzzy")))
         p = iae(simulate(load_scenario(f"paper_exp{exp}_pid")))
         assert f < p
+
+
+def test_summary_metrics_are_metrics_fields() -> None:
+    import dataclasses
+
+    names = [f.name for f in dataclasses.fields(Metrics)]
+    assert len(set(SUMMARY_METRICS)) == len(SUMMARY_METRICS)
+    assert set(SUMMARY_METRICS) <= set(names)

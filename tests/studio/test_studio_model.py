@@ -14,9 +14,8 @@ from typer.testing import CliRunner
 
 from fuzzycoupling.analysis import scenario_to_toml
 from fuzzycoupling.cli import app
-from fuzzycoupling.sim import ScenarioError, load_scenario, parse_scenario
+from fuzzycoupling.sim import SUMMARY_METRICS, ScenarioError, load_scenario, parse_scenario
 from fuzzycoupling.studio import (
-    METRIC_KEYS,
     PARAMETERS,
     check_host,
     fired_rules,
@@ -71,7 +70,7 @@ def test_the_pair_is_what_run_gives(tmp_path: Path) -> None:
         path = tmp_path / f"{variant}.toml"
         path.write_text(scenario_to_toml(sc))
         ref = run_metrics(path, tmp_path / variant)
-        for key in METRIC_KEYS:
+        for key in SUMMARY_METRICS:
             # metrics.json writes a metric that does not exist (nan) as null
             want = math.nan if ref[key] is None else ref[key]
             assert repr(getattr(metrics, key)) == repr(want), (variant, key)

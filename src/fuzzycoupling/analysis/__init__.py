@@ -46,6 +46,7 @@ from fuzzycoupling.analysis.twoport import (
 )
 from fuzzycoupling.analysis.wall import (
     WallPassivity,
+    device_damping_of,
     passivity_boundary_stiffness,
     wall_passivity,
 )
@@ -73,6 +74,7 @@ __all__ = [
     "analytic_boundary",
     "assess",
     "dead_zone_design",
+    "device_damping_of",
     "haptic_two_port",
     "llewellyn",
     "load_sweep",

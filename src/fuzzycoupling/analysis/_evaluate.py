@@ -11,14 +11,19 @@ import numpy as np
 
 from fuzzycoupling.analysis.criterion import STATUSES, StabilityCriterion
 from fuzzycoupling.coupling import SafetyLimits
-from fuzzycoupling.sim import Scenario, ScenarioError, compute_metrics, simulate_batch
+from fuzzycoupling.sim import (
+    SUMMARY_METRICS,
+    Scenario,
+    ScenarioError,
+    compute_metrics,
+    simulate_batch,
+)
 
-__all__ = ["METRIC_COLUMNS", "Row", "apply_values", "evaluate_points"]
+__all__ = ["Row", "apply_values", "evaluate_points"]
 
 Row = dict[str, Any]
 
 #: Performance columns of a results row (see :class:`fuzzycoupling.sim.Metrics`).
-METRIC_COLUMNS = ("iae", "ise", "itae", "overshoot", "settling_time", "peak_force")
 
 
 def apply_values(base: Scenario, values: Mapping[str, float]) -> Scenario:
@@ -55,7 +60,7 @@ def evaluate_points(base: Scenario, points: Sequence[Mapping[str, float]],
     """Simulate ``base`` at every point (one compiled batch per run length) and return
     one row per point: ``index`` (``offset`` + position), the point's values,
     ``status``, ``stable``, ``growth``, ``late_amplitude`` and, if ``metrics``,
-    :data:`METRIC_COLUMNS`."""
+    :data:`~fuzzycoupling.sim.SUMMARY_METRICS`."""
     scenarios = [apply_values(base, p) for p in points]
     rows: list[Row] = [{"index": offset + i, **{k: float(v) for k, v in p.items()}}
                        for i, p in enumerate(points)]
@@ -75,7 +80,7 @@ def evaluate_points(base: Scenario, points: Sequence[Mapping[str, float]],
             row["late_amplitude"] = float(late[j])
             if metrics:
                 m = compute_metrics(tr)
-                for c in METRIC_COLUMNS:
+                for c in SUMMARY_METRICS:
                     row[c] = float(getattr(m, c))
         del traces
     return rows

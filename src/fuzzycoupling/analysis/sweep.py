@@ -59,11 +59,19 @@ from typing import Any
 
 import numpy as np
 
-from fuzzycoupling.analysis._evaluate import METRIC_COLUMNS, Row, evaluate_points
+from fuzzycoupling.analysis._evaluate import Row, evaluate_points
 from fuzzycoupling.analysis._execute import Scheduler, execute
 from fuzzycoupling.analysis.criterion import STATUSES, StabilityCriterion
+from fuzzycoupling.analysis.wall import device_damping_of, passivity_boundary_stiffness
 from fuzzycoupling.files import atomic_write, read_text, read_toml, write_json
-from fuzzycoupling.sim import Scenario, load_scenario, memory_budget, run_bytes
+from fuzzycoupling.sim import (
+    SUMMARY_METRICS,
+    Scenario,
+    load_scenario,
+    memory_budget,
+    run_bytes,
+    scenario_source,
+)
 
 __all__ = ["AnalyticBoundary", "SweepError", "SweepResult", "SweepSpec", "analytic_boundary",
            "load_sweep", "parse_sweep", "plot_sweep_map", "read_results", "run_sweep"]
@@ -246,8 +254,7 @@ def parse_sweep(data: Mapping[str, Any], *, base_dir: Path | None = None,
     src = data.get("scenario")
     if not isinstance(src, str):
         raise SweepError(f"scenario = {src!r}: must be a shipped name or a .toml path")
-    path = (base_dir / src) if base_dir is not None and src.endswith(".toml") else Path(src)
-    scenario = load_scenario(path if src.endswith(".toml") else src)
+    scenario = load_scenario(scenario_source(src, base_dir=base_dir))
     method = data.get("method", "grid")
     if method not in METHODS:
         raise SweepError(f"method = {method!r}: must be one of {list(METHODS)}")
@@ -293,7 +300,7 @@ class SweepResult:
 
 def _columns(spec: SweepSpec) -> list[str]:
     return ["index", *spec.keys, "status", "stable", "growth", "late_amplitude",
-            *METRIC_COLUMNS]
+            *SUMMARY_METRICS]
 
 
 def _csv_text(columns: list[str], rows: list[Row]) -> str:
@@ -483,14 +490,11 @@ def analytic_boundary(spec: SweepSpec, n: int = 200) -> AnalyticBoundary | None:
     if len(spec.keys) < 2 or {spec.keys[0], spec.keys[1]} != {"coupling.K", "coupling.B"}:
         return None
     s = spec.scenario
-    op = s.operator
-    b = s.device.viscous_friction + op.damping * op.radius**2
-    g = s.device.actuator_gain
-    T = s.sim.period
+    b, g, T = device_damping_of(s), s.device.actuator_gain, s.sim.period
     iB = spec.keys.index("coupling.B")
     Bs = np.array([p[iB] for p in spec.points])
     B = np.linspace(float(Bs.min()), float(Bs.max()), n)
-    K = np.maximum(0.0, 2.0 * (b - g * np.abs(B)) / (g * T))
+    K = np.array([passivity_boundary_stiffness(float(Bj), T, b, g) for Bj in B])
     direct = (s.coupling.type == "spring_damper" or (s.coupling.type == "pid" and
                                                      s.coupling.Ki == 0.0)) and \
         s.delay.feedback == 0.0 and s.delay.computation == 0.0 and \

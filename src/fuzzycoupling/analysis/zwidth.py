@@ -30,7 +30,7 @@ from fuzzycoupling.analysis._evaluate import evaluate_points
 from fuzzycoupling.analysis._execute import Scheduler, execute
 from fuzzycoupling.analysis.criterion import STATUSES, StabilityCriterion
 from fuzzycoupling.analysis.sweep import MAX_POINTS
-from fuzzycoupling.analysis.wall import passivity_boundary_stiffness
+from fuzzycoupling.analysis.wall import device_damping_of, passivity_boundary_stiffness
 from fuzzycoupling.files import atomic_write
 from fuzzycoupling.models import Delays, Device, NoOperator, Sensors, Step
 from fuzzycoupling.sim import CouplingSpec, Scenario, SimSettings
@@ -129,12 +129,9 @@ def zwidth_map(base: Scenario, stiffness: Array, damping: Array, *,
         for r in rows:
             status[r["index"]] = STATUSES.index(r["status"])
             growth[r["index"]] = r["growth"]
-    op = base.operator
-    b = base.device.viscous_friction + op.damping * op.radius**2 if hasattr(
-        op, "damping") else base.device.viscous_friction
-    T = base.sim.period
-    boundary = np.array([passivity_boundary_stiffness(B, T, b) for B in Bs])
-    isolated = 2.0 * (b + np.abs(Bs)) / T
+    b, g, T = device_damping_of(base), base.device.actuator_gain, base.sim.period
+    boundary = np.array([passivity_boundary_stiffness(B, T, b, g) for B in Bs])
+    isolated = 2.0 * (b + g * np.abs(Bs)) / (g * T)
     shape = (Ks.size, Bs.size)
     return ZWidthMap(stiffness=Ks, damping=Bs, status=status.reshape(shape),
                      growth=growth.reshape(shape), boundary=boundary,

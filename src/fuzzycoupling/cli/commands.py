@@ -49,7 +49,13 @@ def run(
     from rich.table import Table
 
     from fuzzycoupling.files import write_json
-    from fuzzycoupling.sim import ScenarioError, compute_metrics, load_scenario, simulate
+    from fuzzycoupling.sim import (
+        SUMMARY_METRICS,
+        ScenarioError,
+        compute_metrics,
+        load_scenario,
+        simulate,
+    )
 
     try:
         sc = load_scenario(scenario)
@@ -69,7 +75,7 @@ def run(
     table = Table(title=f"{sc.name}: {sc.coupling.type} coupling, {sc.sim.duration:g} s")
     table.add_column("metric")
     table.add_column("value", justify="right")
-    for key in ("iae", "ise", "itae", "overshoot", "settling_time", "peak_force"):
+    for key in SUMMARY_METRICS:
         table.add_row(key, f"{getattr(metrics, key):.6g}")
     Console().print(table)
     typer.echo(f"wrote {out / 'trace.csv'} and {out / 'metrics.json'}")

@@ -283,7 +283,7 @@ def replay(
     from rich.table import Table
 
     from fuzzycoupling.runtime import plot_recording, read_recording, recording_to_trace
-    from fuzzycoupling.sim import ScenarioError, compute_metrics
+    from fuzzycoupling.sim import SUMMARY_METRICS, ScenarioError, compute_metrics
 
     try:
         rec = read_recording(recording)
@@ -299,7 +299,7 @@ def replay(
                         f"({len(rec)} ticks, {filled} filled)")
     table.add_column("metric")
     table.add_column("value", justify="right")
-    for key in ("iae", "ise", "itae", "overshoot", "settling_time", "peak_force"):
+    for key in SUMMARY_METRICS:
         table.add_row(key, f"{getattr(metrics, key):.6g}")
     Console().print(table)
     if not rec.complete:

@@ -77,7 +77,9 @@ PLANT_BOUNDS: dict[str, tuple[float, float]] = {
 #: points of the start grid over PLANT_BOUNDS (actuator_gain, coulomb_friction)
 PLANT_GRID = (25, 26)
 
-_STEP = 1.744
+#: the wall step (rad): the paper's θ (Section 4.2,
+#: :data:`~fuzzycoupling.models.PAPER_WALL_ANGLE`) as the protocol fixes it
+_STEP = float(FIXED["environment.amplitude"].value)
 #: (low, high) of the fuzzy parameters.  error_scale: the Δx that saturates the
 #: input, from a tenth of the wall step to twice it; rate_scale: from 1/25 to 4 times
 #: the ~12 rad/s the torque limit can reach over the stroke; weight_gain in [0, 1]

@@ -17,7 +17,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any, Literal
 
-from fuzzycoupling.models import Delays, Device, PointMass, Sensors, Step
+from fuzzycoupling.models import PAPER_WALL_ANGLE, Delays, Device, PointMass, Sensors, Step
 from fuzzycoupling.sim import CouplingSpec, Scenario, SimSettings, coupling_keys
 
 __all__ = [
@@ -114,8 +114,9 @@ FIXED: dict[str, Parameter] = {
     "sensors.force_resolution": Parameter(0.005, "N", "paper", "Section 4.1"),
     "operator.mass": Parameter(0.1, "kg", "paper", "Section 4.1: point mass replaces the "
                                "operator"),
-    "environment.amplitude": Parameter(1.744, "rad", "paper", "Section 4.2: wall met at "
-                                       "θ = 1.744, a displacement step of the VE"),
+    "environment.amplitude": Parameter(PAPER_WALL_ANGLE, "rad", "paper",
+                                       f"Section 4.2: wall met at θ = {PAPER_WALL_ANGLE}, "
+                                       "a displacement step of the VE"),
     "sim.period": Parameter(1e-3, "s", "assumption",
                             "1 kHz servo rate, the usual rate of a DS1103-class DSP "
                             "haptic loop; the paper does not state T"),

@@ -51,8 +51,9 @@ def table2_markdown(runs: tuple[ExperimentRun, ...], doc: dict[str, Any]) -> str
                      f"{_f(r.ratio)} | {doc[k]['status'].split(' (')[0]} |")
     lines += [
         "",
-        "Step-response figures of every run (overshoot relative to the 1.744 rad step; "
-        "settling: last entry into the ±2 % band):",
+        "Step-response figures of every run (overshoot relative to the "
+        f"{FIXED['environment.amplitude'].value} rad step; settling: last entry into the "
+        "±2 % band):",
         "",
         "| Experiment | Coupling | IAE (rad·s) | Overshoot | Settling time | Rise time "
         "10-90 % |",

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Any
 from fuzzycoupling.experiments.protocol import (
     COUPLINGS,
     EXPERIMENTS,
+    FIXED,
     PAPER_TABLE2,
     Calibration,
     CouplingKind,
@@ -128,7 +129,8 @@ def table2(runs: tuple[ExperimentRun, ...], cal: Calibration) -> dict[str, Any]:
     doc["paper"] = {k: dict(v) for k, v in PAPER_TABLE2.items()}
     t = runs[0].traces["adaptive"]
     doc["iae_window_s"] = [0.0, float(t.t[-1])]
-    doc["units"] = {"iae": "rad·s", "overshoot": "fraction of the 1.744 rad step",
+    doc["units"] = {"iae": "rad·s", "overshoot": "fraction of the "
+                    f"{FIXED['environment.amplitude'].value} rad step",
                     "settling_time": "s, last entry into the ±2 % band (null: never)",
                     "rise_time": "s, 10-90 %", "peak_force": "N·m"}
     doc["targets"] = targets(runs)

@@ -3,7 +3,14 @@ path (``build_coupling``), ``simulate``, traces, metrics."""
 
 from fuzzycoupling.sim.budget import memory_budget, run_bytes
 from fuzzycoupling.sim.controller import build_coupling, build_safety, paper_engines
-from fuzzycoupling.sim.metrics import Metrics, compute_metrics, iae, ise, itae
+from fuzzycoupling.sim.metrics import (
+    SUMMARY_METRICS,
+    Metrics,
+    compute_metrics,
+    iae,
+    ise,
+    itae,
+)
 from fuzzycoupling.sim.scenario import (
     COUPLING_TYPES,
     DESIGN_RULES,
@@ -18,6 +25,7 @@ from fuzzycoupling.sim.scenario import (
     parse_scenario,
     read_scenario_text,
     scenario_names,
+    scenario_source,
     scenario_text,
 )
 from fuzzycoupling.sim.simulate import SignalBatch, simulate, simulate_batch, simulate_signals
@@ -27,6 +35,7 @@ __all__ = [
     "COUPLING_TYPES",
     "DESIGN_RULES",
     "PASSIVITY_WRAPS",
+    "SUMMARY_METRICS",
     "CouplingSpec",
     "Metrics",
     "Scenario",
@@ -49,6 +58,7 @@ __all__ = [
     "read_scenario_text",
     "run_bytes",
     "scenario_names",
+    "scenario_source",
     "scenario_text",
     "simulate",
     "simulate_batch",

@@ -18,9 +18,13 @@ from numpy.typing import NDArray
 
 from fuzzycoupling.sim.trace import Trace
 
-__all__ = ["Metrics", "compute_metrics", "iae", "ise", "itae"]
+__all__ = ["SUMMARY_METRICS", "Metrics", "compute_metrics", "iae", "ise", "itae"]
 
 Array = NDArray[np.float64]
+
+#: the summary figures of a run, in order: what ``run`` and ``replay`` print, the
+#: studio's table and a sweep's metric columns (names of :class:`Metrics` fields)
+SUMMARY_METRICS = ("iae", "ise", "itae", "overshoot", "settling_time", "peak_force")
 
 
 def _window(trace: Trace, window: tuple[float, float] | None) -> tuple[Array, Array]:

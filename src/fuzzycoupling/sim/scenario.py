@@ -82,6 +82,7 @@ __all__ = [
     "parse_scenario",
     "read_scenario_text",
     "scenario_names",
+    "scenario_source",
     "scenario_text",
 ]
 
@@ -414,13 +415,25 @@ def scenario_text(name: str) -> str:
     return text
 
 
-def read_scenario_text(source: str | Path) -> tuple[str, str]:
-    """``(toml_text, default_name)`` of a scenario file path or a shipped name: a
-    path ending in ``.toml``, or one that exists, is a file; anything else a name."""
+def scenario_source(source: str | Path, *, base_dir: Path | None = None) -> Path | str:
+    """What ``source`` names: a scenario file (a path ending in ``.toml``, or one that
+    exists; a relative path is taken from ``base_dir`` when given), else the name of
+    a shipped scenario.  The one rule every loader of a scenario follows."""
     path = Path(source)
+    if base_dir is not None and not path.is_absolute():
+        path = base_dir / path
     if path.suffix == ".toml" or path.exists():
-        return read_text(path, ScenarioError, what="scenario file"), path.stem
-    return scenario_text(str(source)), str(source)
+        return path
+    return str(source)
+
+
+def read_scenario_text(source: str | Path) -> tuple[str, str]:
+    """``(toml_text, default_name)`` of a scenario file or a shipped name
+    (:func:`scenario_source`)."""
+    where = scenario_source(source)
+    if isinstance(where, Path):
+        return read_text(where, ScenarioError, what="scenario file"), where.stem
+    return scenario_text(where), where
 
 
 def load_scenario(source: str | Path) -> Scenario:

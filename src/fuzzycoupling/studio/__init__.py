@@ -9,7 +9,6 @@ first use so that this package imports without Dash.
 from typing import Any as _Any
 
 from fuzzycoupling.studio.model import (
-    METRIC_KEYS,
     PARAMETERS,
     Parameter,
     Stability,
@@ -29,7 +28,6 @@ from fuzzycoupling.studio.model import (
 from fuzzycoupling.studio.server import check_host, serve
 
 __all__ = [
-    "METRIC_KEYS",
     "PARAMETERS",
     "Parameter",
     "Stability",

@@ -21,7 +21,13 @@ import dash
 from dash import Input, Output, State, dcc, html
 
 from fuzzycoupling.analysis import scenario_to_toml
-from fuzzycoupling.sim import Scenario, ScenarioError, parse_scenario, scenario_names
+from fuzzycoupling.sim import (
+    SUMMARY_METRICS,
+    Scenario,
+    ScenarioError,
+    parse_scenario,
+    scenario_names,
+)
 from fuzzycoupling.studio import export, figures
 from fuzzycoupling.studio import model as m
 
@@ -79,7 +85,7 @@ def _parameters_panel(s: Scenario) -> html.Div:
 def _metrics_table(run: m.StudioRun) -> html.Table:
     head = html.Tr([html.Th("metric"), html.Th("adaptive (fuzzy)"), html.Th("constant (PID)")])
     rows = [head]
-    for key in m.METRIC_KEYS:
+    for key in SUMMARY_METRICS:
         a = float(getattr(run.adaptive_metrics, key))
         c = float(getattr(run.constant_metrics, key))
         rows.append(html.Tr([

@@ -24,6 +24,7 @@ from numpy.typing import NDArray
 
 from fuzzycoupling.analysis import (
     analytic_boundary,
+    device_damping_of,
     haptic_two_port,
     llewellyn,
     nyquist_grid,
@@ -47,7 +48,6 @@ from fuzzycoupling.sim import (
 )
 
 __all__ = [
-    "METRIC_KEYS",
     "PARAMETERS",
     "Parameter",
     "Stability",
@@ -66,9 +66,6 @@ __all__ = [
 ]
 
 Array = NDArray[np.float64]
-
-#: the figures of the metrics table, in the order ``fuzzycoupling run`` prints them
-METRIC_KEYS = ("iae", "ise", "itae", "overshoot", "settling_time", "peak_force")
 
 
 @dataclass(frozen=True)
@@ -245,18 +242,12 @@ class Stability:
     omega_worst: float
 
 
-def _device_damping(s: Scenario) -> float:
-    op = s.operator
-    return s.device.viscous_friction + getattr(op, "damping", 0.0) * op.radius ** 2
-
-
 def stability(s: Scenario) -> Stability:
     """Both verdicts for the linear part of ``s``'s coupling (δ = 1), gains times the
     actuator gain as :func:`~fuzzycoupling.sim.build_coupling` applies them; the
     device damping includes the operator's."""
     c, g, T = s.coupling, s.device.actuator_gain, s.sim.period
-    b = _device_damping(s)
-    w = wall_passivity(c.K * g, c.B * g, T, b)
+    w = wall_passivity(c.K, c.B, T, device_damping_of(s), actuator_gain=g)
     op = s.operator
     plant = s.device.plant(extra_inertia=op.mass * op.radius ** 2,
                            extra_damping=getattr(op, "damping", 0.0) * op.radius ** 2)
@@ -264,7 +255,7 @@ def stability(s: Scenario) -> Stability:
                           causality="impedance", omega=nyquist_grid(T, 400))
     r = llewellyn(net)
     return Stability(passive=w.passive, passivity_margin=w.margin,
-                     max_passive_K=w.max_stiffness / g, absolutely_stable=r.absolutely_stable,
+                     max_passive_K=w.max_stiffness, absolutely_stable=r.absolutely_stable,
                      llewellyn_margin=r.margin, omega_worst=r.omega_worst)
 
 
