@@ -125,7 +125,7 @@ class FuzzyCoupling(KernelCoupling):
     def step(self, x_r: float, x_i: float) -> float:
         """Command F_i(nT) (N·m) from x_r and x_i (rad).  A non-finite input returns 0.0
         and latches :attr:`fault`."""
-        return self._kernel(self._params, self._state, step_input(x_r), step_input(x_i),  # type: ignore[no-any-return]
+        return self._kernel(self._params, self._state, step_input(x_r), step_input(x_i),
                             *self._args)
 
     @property

@@ -109,7 +109,7 @@ class PassivityController(KernelCoupling):
         a = step_input(a)
         b = step_input(b)
         f = self._coupling.step(a, b)
-        return self._kernel(self._params, self._state, f, a, b)  # type: ignore[no-any-return]
+        return self._kernel(self._params, self._state, f, a, b)
 
     @property
     def energy(self) -> float:

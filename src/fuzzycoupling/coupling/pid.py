@@ -103,7 +103,7 @@ class PIDCoupling(KernelCoupling):
     def step(self, x_r: float, x_i: float) -> float:
         """Command f_i(nT) (N·m) from the VE displacement x_r and device displacement x_i
         (rad).  A non-finite input returns 0.0 and latches :attr:`fault`."""
-        return self._kernel(self._params, self._state, step_input(x_r), step_input(x_i))  # type: ignore[no-any-return]
+        return self._kernel(self._params, self._state, step_input(x_r), step_input(x_i))
 
     @property
     def components(self) -> PIDComponents:

@@ -110,7 +110,7 @@ class SpringDamperCoupling(_SpringDamper):
 
     def step(self, a: float, b: float) -> float:
         """Impedance: ``step(x_r, x_i) -> force``; admittance: ``step(f, x_r) -> x_i``."""
-        return self._kernel(self._params, self._state, step_input(a), step_input(b))  # type: ignore[no-any-return]
+        return self._kernel(self._params, self._state, step_input(a), step_input(b))
 
 
 class AdamsHannafordCoupling(_SpringDamper):
@@ -160,7 +160,7 @@ class AdamsHannafordCoupling(_SpringDamper):
 
     def step(self, a: float, b: float) -> float:
         """Impedance: ``step(v_r, v_i) -> force``; admittance: ``step(f, v_r) -> v_i``."""
-        return self._kernel(self._params, self._state, step_input(a), step_input(b))  # type: ignore[no-any-return]
+        return self._kernel(self._params, self._state, step_input(a), step_input(b))
 
 
 # --------------------------------------------------------------------------- design rules

@@ -61,7 +61,7 @@ def table2_markdown(runs: tuple[ExperimentRun, ...], doc: dict[str, Any]) -> str
     ]
     for r in runs:
         for c in ("adaptive", "constant"):
-            m = r.metrics[c]  # type: ignore[index]
+            m = r.metrics[c]
             lines.append(f"| {r.experiment.number} | {c} | {m.iae:.3f} | "
                          f"{100 * m.overshoot:.1f} % | {_settle(m.settling_time)} | "
                          f"{_f(m.rise_time, '.3f')} s |")

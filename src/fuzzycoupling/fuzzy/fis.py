@@ -223,7 +223,7 @@ def _make_term(mf_type: str, name: str, params: Sequence[float], n_inputs: int) 
         raise ValueError(f"{mf_type} takes {n} parameters, got {len(params)}")
     if len(params) > n:
         return _EXTRA[cls](name, *params[:n], extra_params=tuple(params[n:]))  # type: ignore[call-arg]
-    return cls(name, *params)  # type: ignore[call-arg]
+    return cls(name, *params)
 
 
 def _file_params(term: Term) -> tuple[float, ...]:

@@ -142,7 +142,7 @@ def term_from_fuzzylite(cls_name: str, name: str, params: Sequence[float], n_inp
     if len(params) != n:
         raise ValueError(f"term {name!r}: {cls_name} takes {n} parameters, got {len(params)}")
     ours = [params[order[i]] for i in range(n)]
-    return cls(name, *ours)  # type: ignore[call-arg]
+    return cls(name, *ours)
 
 
 def term_to_fuzzylite(term: Term) -> tuple[str, tuple[float, ...]]:

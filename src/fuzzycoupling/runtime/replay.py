@@ -84,7 +84,7 @@ def recording_to_trace(rec: Recording) -> tuple[Trace, int]:
     names = {f.name for f in dataclasses.fields(Trace)} - {"scenario"}
     if set(arrays) != names:
         raise RuntimeError(f"Trace signals changed: {sorted(names ^ set(arrays))}")
-    return Trace(**arrays, scenario=sc), filled  # type: ignore[arg-type]
+    return Trace(**arrays, scenario=sc), filled
 
 
 def plot_recording(rec: Recording, out: str | Path) -> Path:

@@ -205,7 +205,7 @@ def simulate_batch(scenarios: Sequence[Scenario]) -> list[Trace]:
     L.run_batch(*args)
     out.flags.writeable = False
     names = Trace.signal_names()
-    return [Trace(**{n: out[j, i] for i, n in enumerate(names)},  # type: ignore[arg-type]
+    return [Trace(**{n: out[j, i] for i, n in enumerate(names)},
                   scenario=s) for j, s in enumerate(scenarios)]
 
 
