@@ -30,7 +30,7 @@ def test_all_lists_public_names() -> None:
     assert sorted(rt.__all__) == sorted(n for n in dir(rt) if not n.startswith("_")
                                         and n not in {"config", "device", "environment",
                                                       "packet", "physics", "recording",
-                                                      "replay", "safety", "scheduler",
+                                                      "replay", "safety", "scheduler", "link",
                                                       "server", "servo"})
 
 

@@ -136,15 +136,9 @@ def _robustness_md(rob: dict[str, Any]) -> list[str]:
     return L
 
 
-def report_markdown(runs: tuple[ExperimentRun, ...], doc: dict[str, Any],
-                    cal: Calibration, *, duration: float | None = None,
-                    robustness: dict[str, Any] | None = None) -> str:
-    """The full report."""
-    rec = cal.record
-    plant, ki, fz = rec["plant"], rec["ki"], rec["fuzzy"]
-    pl = plant["plausibility"]
-    window = doc["iae_window_s"]
-    L: list[str] = [
+def _header_md(duration: float | None) -> list[str]:
+    """Title, what was generated and, for a short run, the warning."""
+    L = [
         "# Reproduction of *Fuzzy Virtual Coupling Design for High Performance Haptic "
         "Display*, Section 4",
         "",
@@ -155,14 +149,12 @@ def report_markdown(runs: tuple[ExperimentRun, ...], doc: dict[str, Any],
     if duration is not None:
         L += [f"**Short run: duration {duration:g} s, not the protocol's window; the "
               "numbers below are not the reproduction.**", ""]
-    L += ["## Result", ""]
-    L += table2_markdown(runs, doc).splitlines()[4:]
-    L += ["", "## Targets", "", *_targets_md(doc)]
-    if "baselines" in doc:
-        L += ["", *_baselines_md(doc)]
-    if robustness is not None:
-        L += _robustness_md(robustness)
-    L += [
+    return L
+
+
+def _protocol_md(rec: dict[str, Any]) -> list[str]:
+    """The calibration protocol, in four steps."""
+    return [
         "",
         "## Calibration protocol (version {})".format(rec["protocol_version"]),
         "",
@@ -195,6 +187,13 @@ def report_markdown(runs: tuple[ExperimentRun, ...], doc: dict[str, Any],
         "paper row) an extrapolation.  Nothing is nudged toward the paper's adaptive "
         "numbers.",
         "",
+    ]
+
+
+def _plant_md(plant: dict[str, Any]) -> list[str]:
+    """The identified plant and why it is plausible."""
+    pl = plant["plausibility"]
+    return [
         "### Plant identification",
         "",
         f"- method: {plant['method']}; start {plant['start']}; bounds {plant['bounds']}",
@@ -216,6 +215,12 @@ def report_markdown(runs: tuple[ExperimentRun, ...], doc: dict[str, Any],
         f"has a stiction band of ±{pl['exp2_stiction_band_rad']:.2f} rad, so where the "
         "link comes to rest matters to the IAE.",
         "",
+    ]
+
+
+def _ki_md(ki: dict[str, Any]) -> list[str]:
+    """The Ki rule and the Ziegler–Nichols reading."""
+    L = [
         "### Integral gain",
         "",
         f"- rule: {ki['rule']}; value Ki = {ki['value']:g}",
@@ -230,8 +235,13 @@ def report_markdown(runs: tuple[ExperimentRun, ...], doc: dict[str, Any],
                  f"{z['Ti_zn_s']:.3f} s{extra}; constant IAE with it: "
                  f"{_f(z['constant_iae_with_zn_ki'])} rad·s")
     L += [f"- verdict: {ki['verdict']}", ""]
+    return L
+
+
+def _fuzzy_md(fz: dict[str, Any]) -> list[str]:
+    """The tuned fuzzy scalings and how they were found."""
     s = fz["solution"]
-    L += [
+    return [
         "### Fuzzy scalings",
         "",
         f"- objective: {fz['objective']}; optimiser: {fz['optimiser']}",
@@ -248,6 +258,12 @@ def report_markdown(runs: tuple[ExperimentRun, ...], doc: dict[str, Any],
         f"{fz['polish']['nfev']} runs)",
         f"- at a bound: {', '.join(fz['at_bound']) or 'none'}",
         "",
+    ]
+
+
+def _caveats_md(pl: dict[str, Any]) -> list[str]:
+    """What the reproduction does not show."""
+    return [
         "## Caveats",
         "",
         "- The experiment 1 ratio target is not met, and not forced: minimising "
@@ -272,6 +288,12 @@ def report_markdown(runs: tuple[ExperimentRun, ...], doc: dict[str, Any],
         f"±{pl['exp2_stiction_band_rad']:.2f} rad stiction band), hence "
         "'not settled'.",
         "",
+    ]
+
+
+def _parameters_md(runs: tuple[ExperimentRun, ...], cal: Calibration) -> list[str]:
+    """Every parameter, its value, unit and source."""
+    L = [
         "## Every parameter",
         "",
         "| Parameter | Value | Unit | Source | Reason |",
@@ -307,6 +329,13 @@ def report_markdown(runs: tuple[ExperimentRun, ...], doc: dict[str, Any],
         "| fuzzy breakpoints | see `fuzzycoupling.fuzzy.paper` | - | assumption | "
         "Ruspini partitions on [-1, 1], nine evenly spaced output triangles |",
         "",
+    ]
+    return L
+
+
+def _window_and_regenerate_md(rec: dict[str, Any], window: list[float]) -> list[str]:
+    """The IAE window and the commands that regenerate everything."""
+    return [
         "## IAE window",
         "",
         f"IAE = Σ |x_r(t_k) − x_i(t_k)| T over the samples t_k in [{window[0]:g}, "
@@ -330,4 +359,23 @@ def report_markdown(runs: tuple[ExperimentRun, ...], doc: dict[str, Any],
         f"{rec['code_version']}); the shipped scenarios `reproduce_exp{{1,2,3}}_"
         "{adaptive,constant}` are generated from it.",
     ]
+
+
+def report_markdown(runs: tuple[ExperimentRun, ...], doc: dict[str, Any],
+                    cal: Calibration, *, duration: float | None = None,
+                    robustness: dict[str, Any] | None = None) -> str:
+    """The full report: the result, then the protocol, every parameter and how to
+    regenerate it."""
+    rec = cal.record
+    L = _header_md(duration)
+    L += ["## Result", ""]
+    L += table2_markdown(runs, doc).splitlines()[4:]
+    L += ["", "## Targets", "", *_targets_md(doc)]
+    if "baselines" in doc:
+        L += ["", *_baselines_md(doc)]
+    if robustness is not None:
+        L += _robustness_md(robustness)
+    L += [*_protocol_md(rec), *_plant_md(rec["plant"]), *_ki_md(rec["ki"]),
+          *_fuzzy_md(rec["fuzzy"]), *_caveats_md(rec["plant"]["plausibility"]),
+          *_parameters_md(runs, cal), *_window_and_regenerate_md(rec, doc["iae_window_s"])]
     return "\n".join(L) + "\n"

@@ -18,6 +18,7 @@ from fuzzycoupling.runtime.device import (
     open_device,
 )
 from fuzzycoupling.runtime.environment import VirtualEnvironment
+from fuzzycoupling.runtime.link import ImpairedLink, Impairments
 from fuzzycoupling.runtime.packet import (
     Command,
     DropCounts,
@@ -45,7 +46,7 @@ from fuzzycoupling.runtime.safety import (
     read_safety,
 )
 from fuzzycoupling.runtime.scheduler import FixedRateScheduler, TimingStats
-from fuzzycoupling.runtime.server import DeviceServer, Impairments, ServerStats
+from fuzzycoupling.runtime.server import DeviceServer, ServerStats
 from fuzzycoupling.runtime.servo import ServoResult, ServoStatus, run_servo
 
 __all__ = [
@@ -59,6 +60,7 @@ __all__ = [
     "DropCounts",
     "Fault",
     "FixedRateScheduler",
+    "ImpairedLink",
     "Impairments",
     "LockstepDevice",
     "PacketDecoder",

@@ -1,7 +1,7 @@
 """The simulated device as a server: a scenario's test bed stepped in real time, speaking
 the packet format over UDP or a serial line (a real port, or a pseudo-terminal it
-creates), with injectable link impairments: feedback delay, jitter, packet loss, a
-delay spike, a NaN force sample, and a flood of garbage packets.
+creates), through an :class:`~fuzzycoupling.runtime.link.ImpairedLink` (feedback delay,
+jitter, packet loss, a delay spike, a NaN force sample, a flood of garbage packets).
 
 Samples stream to the last address a valid command came from, every
 ``1 / sample_rate`` s; physics runs in sub-steps of ``1 / physics_rate`` (10 kHz by
@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import heapq
 import ipaddress
-import math
 import os
 import random
 import select
@@ -40,13 +39,12 @@ from pathlib import Path
 from typing import Any
 
 from fuzzycoupling.files import write_json
+from fuzzycoupling.runtime.link import ImpairedLink, Impairments
 from fuzzycoupling.runtime.packet import (
     FLAG_ESTOP,
     KIND_COMMAND,
-    MAGIC,
     Command,
     PacketDecoder,
-    Sample,
     StreamDecoder,
     encode_sample,
 )
@@ -76,69 +74,6 @@ def _realtime_offset() -> int:
         if b - a < best[0]:
             best = (b - a, r - (a + b) // 2)
     return best[1]
-
-
-@dataclass(frozen=True)
-class Impairments:
-    """What the link does to the samples (and commands).
-
-    Parameters
-    ----------
-    delay
-        Feedback delay added to every sample (s), >= 0 (the paper's 0.1 s).
-    jitter
-        Extra delay drawn uniformly from [0, jitter] per sample (s); reorders.
-    loss
-        Probability that a packet (either direction) is lost, in [0, 1).
-    spike_at, spike_duration
-        Samples sent in [spike_at, spike_at + spike_duration) (s after the first
-        command) are held until its end: a delay spike.  None = no spike.
-    nan_at
-        The first sample at or after this time (s after the first command) carries a
-        NaN force.  None = never.
-    spike_at_command, nan_at_command
-        The same, keyed to a count instead of a time: the spike starts, or the NaN
-        sample is the next one sent, once the n-th command (n >= 1) has been
-        received.  The client's hello on connect is command 1, and the servo's tick k
-        sends command k + 2 while no tick is skipped.  Tests use these: what the
-        servo controls, not the wall clock.
-
-    The origin of the time-keyed impairments is the arrival of the first command
-    (the hello); no sample is sent before it.
-    garbage_rate
-        Garbage packets per second sent to the client (random bytes, bad CRC, wrong
-        version, truncated, replayed and stale sequence numbers).
-    seed
-        Seed of the random choices.
-    """
-
-    delay: float = 0.0
-    jitter: float = 0.0
-    loss: float = 0.0
-    spike_at: float | None = None
-    spike_duration: float = 0.05
-    nan_at: float | None = None
-    garbage_rate: float = 0.0
-    seed: int = 0
-    spike_at_command: int | None = None
-    nan_at_command: int | None = None
-
-    def __post_init__(self) -> None:
-        for name in ("delay", "jitter", "spike_duration", "garbage_rate"):
-            v = getattr(self, name)
-            if not (isinstance(v, int | float) and math.isfinite(v) and v >= 0):
-                raise ValueError(f"{name} = {v!r}: must be a finite number >= 0")
-        if not (isinstance(self.loss, int | float) and 0.0 <= self.loss < 1.0):
-            raise ValueError(f"loss = {self.loss!r}: must be in [0, 1)")
-        for name in ("spike_at", "nan_at"):
-            v = getattr(self, name)
-            if v is not None and not (isinstance(v, int | float) and math.isfinite(v)
-                                      and v >= 0):
-                raise ValueError(f"{name} = {v!r}: must be None or a number >= 0 (s)")
-        for name in ("spike_at_command", "nan_at_command"):
-            v = getattr(self, name)
-            if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < 1):
-                raise ValueError(f"{name} = {v!r}: must be None or a whole number >= 1")
 
 
 @dataclass
@@ -324,6 +259,16 @@ class _Stream:
                 os.close(self._slave)
 
 
+@dataclass
+class _Run:
+    """The event times and sums of one :meth:`DeviceServer.serve` (ns, s)."""
+
+    next_sample: int
+    next_garbage: int
+    last_command: int
+    latency_sum: float = 0.0
+
+
 class DeviceServer:
     """The simulated device of ``scenario`` served on one transport.
 
@@ -368,25 +313,6 @@ class DeviceServer:
         self._n_out += 1
         heapq.heappush(self._out, (release_ns, self._n_out, data))
 
-    def _garbage(self, last: bytes | None) -> bytes:
-        r = self._rng
-        kind = r.randrange(6)
-        if kind == 0 or last is None:
-            return bytes(r.randrange(256) for _ in range(r.randrange(1, 64)))
-        if kind == 1:  # bad CRC
-            b = bytearray(last)
-            b[-1] ^= 0xFF
-            return bytes(b)
-        if kind == 2:  # unknown version
-            b = bytearray(last)
-            b[4] = 99
-            return bytes(b)
-        if kind == 3:  # truncated
-            return last[:r.randrange(1, len(last))]
-        if kind == 4:  # replayed (duplicate sequence number)
-            return last
-        return MAGIC + bytes(r.randrange(256) for _ in range(28))
-
     def serve(self, *, duration: float | None = None, should_stop: Any = None,
               ready: Any = None, realtime: bool = False,
               cpu: int | None = None) -> ServerStats:
@@ -401,25 +327,14 @@ class DeviceServer:
 
     def _serve(self, duration: float | None, should_stop: Any,
                ready: Any) -> ServerStats:
-        tr = self.transport
-        imp = self.imp
-        rng = self._rng
+        """The event loop: receive, step the physics, stream, release, wait."""
+        tr, st = self.transport, self.stats
         rt = RealTimePhysics(self.physics)
-        st = self.stats
+        link = ImpairedLink(self.imp, rng=self._rng)
         start = rt.start_ns
         end = None if duration is None else start + round(duration * 1e9)
-        next_sample = start
-        garbage_ns = round(1e9 / imp.garbage_rate) if imp.garbage_rate > 0 else 0
-        next_garbage = start
-        t_cmd0: int | None = None  # first command: origin of spike_at / nan_at
-        last_cmd = start
-        nan_pending = imp.nan_at is not None or imp.nan_at_command is not None
-        spike0: int | None = None  # start of the delay spike (perf_counter_ns)
-        last_pkt: bytes | None = None
-        delay_ns = round(imp.delay * 1e9)
-        lat_sum = 0.0
+        run = _Run(next_sample=start, next_garbage=start, last_command=start)
         st.kernel_timestamps = bool(getattr(tr, "kernel_timestamps", False))
-        jitter_ns = round(imp.jitter * 1e9)
         if ready is not None:
             ready(self)
         try:
@@ -432,99 +347,103 @@ class DeviceServer:
                 prev = now
                 if (end is not None and now >= end) or (should_stop and should_stop()):
                     break
-                for c, arrival in tr.receive():
-                    if imp.loss and rng.random() < imp.loss:
-                        st.commands_lost += 1
-                        continue
-                    # the old torque up to the command's arrival (which may lie before
-                    # this wake-up: the server was descheduled), the new one from the
-                    # first sub-step after it
-                    rt.advance_past(arrival)
-                    st.commands_received += 1
-                    tau = 0.0 if c.flags & FLAG_ESTOP else c.torque
-                    self.physics.set_torque(tau)
-                    lat_ns = rt.timestamp_ns - c.timestamp_ns
-                    if len(st.command_latency) < LATENCY_LOG:
-                        st.command_latency.append([c.seq, lat_ns])
-                    lat = lat_ns * 1e-9
-                    lat_sum += lat
-                    if lat > st.command_latency_max:
-                        st.command_latency_max = lat
-                    st.last_torque = c.torque
-                    st.last_flags = c.flags
-                    st.estop_received |= bool(c.flags & FLAG_ESTOP)
-                    last_cmd = now
-                    if t_cmd0 is None:
-                        t_cmd0 = now
-                        if imp.spike_at is not None:
-                            spike0 = now + round(imp.spike_at * 1e9)
-                    if (spike0 is None and imp.spike_at_command is not None
-                            and st.commands_received >= imp.spike_at_command):
-                        spike0 = now
+                self._receive(rt, link, run, now)
                 rt.advance(now)
-                if (self._timeout_ns and now - last_cmd > self._timeout_ns
-                        and self.physics.torque != 0.0):
+                if (self._timeout_ns and now - run.last_command > self._timeout_ns
+                        and self.physics.torque != 0.0):  # the device-side watchdog
                     self.physics.set_torque(0.0)
                     st.command_timeouts += 1
-                if now >= next_sample:
-                    next_sample += self._sample_ns
-                    if next_sample <= now:
-                        next_sample = now + self._sample_ns
-                    if tr.ready() and t_cmd0 is not None:
-                        s = rt.sample()  # stamped with the physics time it describes
-                        since = (now - t_cmd0) * 1e-9
-                        due = ((imp.nan_at is not None and since >= imp.nan_at)
-                               or (imp.nan_at_command is not None
-                                   and st.commands_received >= imp.nan_at_command))
-                        if nan_pending and due:
-                            s = Sample(s.seq, s.timestamp_ns, s.position, math.nan, s.flags)
-                            nan_pending = False
-                            st.nan_sent = True
-                        pkt = encode_sample(s)
-                        last_pkt = pkt
-                        if imp.loss and rng.random() < imp.loss:
-                            st.samples_lost += 1
-                        else:
-                            # the feedback delay counts from the instant sampled
-                            rel = s.timestamp_ns + delay_ns
-                            if jitter_ns:
-                                rel += rng.randrange(jitter_ns + 1)
-                            if spike0 is not None:
-                                s1 = spike0 + round(imp.spike_duration * 1e9)
-                                if spike0 <= now < s1:
-                                    rel = max(rel, s1)
-                            self._queue(rel, pkt)
-                if garbage_ns and tr.ready() and now >= next_garbage:
-                    next_garbage = max(next_garbage + garbage_ns, now)
-                    if tr.send(self._garbage(last_pkt)):
-                        st.garbage_sent += 1
-                out = self._out
-                while out and out[0][0] <= now:
-                    _, _, data = heapq.heappop(out)
-                    if tr.send(data):
-                        st.samples_sent += 1
-                    else:
-                        st.send_errors += 1
-                wake = next_sample
-                if out:
-                    wake = min(wake, out[0][0])
-                if garbage_ns and tr.ready():
-                    wake = min(wake, next_garbage)
-                if end is not None:
-                    wake = min(wake, end)
-                timeout = max(0.0, (wake - time.perf_counter_ns()) * 1e-9)
-                try:
-                    select.select([tr], [], [], min(timeout, 0.05))
-                except InterruptedError:
-                    pass
+                self._stream_sample(rt, link, run, now)
+                self._send_garbage(link, run, now)
+                self._release(now)
+                self._wait(link, run, end)
         finally:
             st.physics_steps = self.physics.steps
             if st.commands_received:
-                st.command_latency_mean = lat_sum / st.commands_received
+                st.command_latency_mean = run.latency_sum / st.commands_received
             st.physics_time = self.physics.time
             st.wall_time = (time.perf_counter_ns() - start) * 1e-9
             st.command_drops = tr.decoder.counts.as_dict()
         return st
+
+    def _receive(self, rt: RealTimePhysics, link: ImpairedLink, run: _Run,
+                 now: int) -> None:
+        """Apply every command that arrived (and that the link did not lose)."""
+        st = self.stats
+        for c, arrival in self.transport.receive():
+            if link.loses():
+                st.commands_lost += 1
+                continue
+            # the old torque up to the command's arrival (which may lie before this
+            # wake-up: the server was descheduled), the new one from the first
+            # sub-step after it
+            rt.advance_past(arrival)
+            st.commands_received += 1
+            self.physics.set_torque(0.0 if c.flags & FLAG_ESTOP else c.torque)
+            lat_ns = rt.timestamp_ns - c.timestamp_ns
+            if len(st.command_latency) < LATENCY_LOG:
+                st.command_latency.append([c.seq, lat_ns])
+            lat = lat_ns * 1e-9
+            run.latency_sum += lat
+            if lat > st.command_latency_max:
+                st.command_latency_max = lat
+            st.last_torque = c.torque
+            st.last_flags = c.flags
+            st.estop_received |= bool(c.flags & FLAG_ESTOP)
+            run.last_command = now
+            link.command_received(now)
+
+    def _stream_sample(self, rt: RealTimePhysics, link: ImpairedLink, run: _Run,
+                       now: int) -> None:
+        """Every ``1 / sample_rate``: a sample into the link (once a client is there)."""
+        if now < run.next_sample:
+            return
+        run.next_sample += self._sample_ns
+        if run.next_sample <= now:
+            run.next_sample = now + self._sample_ns
+        if not (self.transport.ready() and link.started):
+            return
+        s = link.carry(rt.sample(), now)  # stamped with the physics time it describes
+        if link.nan_sent:
+            self.stats.nan_sent = True
+        pkt = encode_sample(s)
+        link.last_packet = pkt
+        if link.loses():
+            self.stats.samples_lost += 1
+        else:
+            self._queue(link.release_ns(s, now), pkt)
+
+    def _send_garbage(self, link: ImpairedLink, run: _Run, now: int) -> None:
+        period = link.garbage_period_ns
+        if period and self.transport.ready() and now >= run.next_garbage:
+            run.next_garbage = max(run.next_garbage + period, now)
+            if self.transport.send(link.garbage()):
+                self.stats.garbage_sent += 1
+
+    def _release(self, now: int) -> None:
+        """Send the queued samples whose time has come."""
+        out = self._out
+        while out and out[0][0] <= now:
+            _, _, data = heapq.heappop(out)
+            if self.transport.send(data):
+                self.stats.samples_sent += 1
+            else:
+                self.stats.send_errors += 1
+
+    def _wait(self, link: ImpairedLink, run: _Run, end: int | None) -> None:
+        """Sleep in ``select`` until the next event (at most 50 ms) or a command."""
+        wake = run.next_sample
+        if self._out:
+            wake = min(wake, self._out[0][0])
+        if link.garbage_period_ns and self.transport.ready():
+            wake = min(wake, run.next_garbage)
+        if end is not None:
+            wake = min(wake, end)
+        timeout = max(0.0, (wake - time.perf_counter_ns()) * 1e-9)
+        try:
+            select.select([self.transport], [], [], min(timeout, 0.05))
+        except InterruptedError:
+            pass
 
     def close(self) -> None:
         """Close the transport."""

@@ -161,6 +161,7 @@ class _Loop:
     resets: list[dict[str, Any]] = field(default_factory=list)
     startup_fault: str | None = None
     connect_to_tick0_s: float = math.nan
+    rt_settings: RealtimeSettings = field(default_factory=RealtimeSettings)
 
 
 def _prepare(config: ServoScenario, rate: float | None, duration: float | None,
@@ -244,49 +245,64 @@ def run_servo(device: Device | Callable[[], Device], config: ServoScenario, *,
     # another thread that wants the GIL must hand it back within a fraction of a period
     sys.setswitchinterval(min(old_switch, 0.1 * loop.T))
     gc_was_enabled = gc.isenabled()
-    rt_settings = RealtimeSettings()
     try:
-        sample = wait_first_sample(dev, 0.0 if loop.stop.is_set() else start_timeout,
-                                   _startup_check(loop, "first sample"))
-        if loop.stop.is_set():  # stopped during start-up, even as a sample arrived
-            loop.safety.latch(Fault.ESTOP, 0)
-            loop.ended = "stopped"
-        elif sample is None:
-            loop.safety.latch(Fault.DEVICE_LOST, 0)
-            loop.ended = "device lost"
-        else:
-            # nothing the loop allocates is cyclic: with the collector off, memory is
-            # still freed by reference counting, and no collection stalls a tick
-            gc.collect()
-            gc.freeze()
-            gc.disable()
-            rt_settings = enter_realtime(realtime=realtime, cpu=cpu)
-            loop.reset.clear()
-            # drain what arrived while the loop was set up: left for tick 0's read, it
-            # would delay that tick's command; a NaN among it still latches
-            drained = dev.read()
-            if drained is not None:
-                _startup_check(loop, "drain")(drained)
-            sched.start()
-            loop.connect_to_tick0_s = (sched.start_ns - connect_ns) * 1e-9
-            if on_start is not None:
-                on_start()
-            _ticks(loop, dev, sched)
+        _start_and_run(loop, dev, sched, connect_ns, start_timeout=start_timeout,
+                       realtime=realtime, cpu=cpu, on_start=on_start)
     finally:
-        # E-stop: zero torque goes out however the loop ended (three copies, so a
-        # lossy link loses all of them with probability loss³)
-        for _ in range(3):
-            dev.write(0.0, FLAG_ESTOP)
-        leave_realtime(rt_settings)
-        sys.setswitchinterval(old_switch)
-        if recorder is not None:
-            recorder.end_service()
-        gc.unfreeze()
-        if gc_was_enabled:
-            gc.enable()
-        if owned:
-            dev.close()
-    return _result(loop, dev, sched, rt_settings)
+        _shut_down(loop, dev, owned=owned, switch_interval=old_switch,
+                   gc_was_enabled=gc_was_enabled)
+    return _result(loop, dev, sched, loop.rt_settings)
+
+
+def _start_and_run(loop: _Loop, dev: Device, sched: FixedRateScheduler, connect_ns: int, *,
+                   start_timeout: float, realtime: bool, cpu: int | None,
+                   on_start: Callable[[], object] | None) -> None:
+    """Wait for the first sample, enter the loop's timing regime, run the ticks."""
+    sample = wait_first_sample(dev, 0.0 if loop.stop.is_set() else start_timeout,
+                               _startup_check(loop, "first sample"))
+    if loop.stop.is_set():  # stopped during start-up, even as a sample arrived
+        loop.safety.latch(Fault.ESTOP, 0)
+        loop.ended = "stopped"
+        return
+    if sample is None:
+        loop.safety.latch(Fault.DEVICE_LOST, 0)
+        loop.ended = "device lost"
+        return
+    # nothing the loop allocates is cyclic: with the collector off, memory is still
+    # freed by reference counting, and no collection stalls a tick
+    gc.collect()
+    gc.freeze()
+    gc.disable()
+    loop.rt_settings = enter_realtime(realtime=realtime, cpu=cpu)
+    loop.reset.clear()
+    # drain what arrived while the loop was set up: left for tick 0's read, it would
+    # delay that tick's command; a NaN among it still latches
+    drained = dev.read()
+    if drained is not None:
+        _startup_check(loop, "drain")(drained)
+    sched.start()
+    loop.connect_to_tick0_s = (sched.start_ns - connect_ns) * 1e-9
+    if on_start is not None:
+        on_start()
+    _ticks(loop, dev, sched)
+
+
+def _shut_down(loop: _Loop, dev: Device, *, owned: bool, switch_interval: float,
+               gc_was_enabled: bool) -> None:
+    """However the run ended: the E-stop, then the process's settings as they were."""
+    # zero torque goes out in three copies, so a lossy link loses all of them with
+    # probability loss³
+    for _ in range(3):
+        dev.write(0.0, FLAG_ESTOP)
+    leave_realtime(loop.rt_settings)
+    sys.setswitchinterval(switch_interval)
+    if loop.recorder is not None:
+        loop.recorder.end_service()
+    gc.unfreeze()
+    if gc_was_enabled:
+        gc.enable()
+    if owned:
+        dev.close()
 
 
 def _result(loop: _Loop, dev: Device, sched: FixedRateScheduler,
