@@ -4,6 +4,8 @@ commands from a sibling module (``fis``, ``runtime``, ``analysis``, ``experiment
 
 from __future__ import annotations
 
+import inspect
+import re
 from pathlib import Path
 from typing import Annotated, NoReturn
 
@@ -103,5 +105,33 @@ def _register_areas() -> None:
         area.register(app)
 
 
+def _help_text(doc: str | None) -> str | None:
+    r"""A docstring as ``--help`` should print it in rich markup mode: each paragraph
+    on one line, for rich to wrap (typer keeps the line breaks of every paragraph but
+    the first, and of the first in the command list); RST double-backtick code as
+    single-backtick code; a ``[`` that rich would read as markup escaped.  A paragraph
+    that starts with ``\b`` is kept as written."""
+    if doc is None:
+        return None
+    paragraphs = inspect.cleandoc(doc).split("\n\n")
+    text = "\n\n".join(p if p.startswith("\b") else " ".join(p.split()) for p in paragraphs)
+    text = re.sub(r"``([^`]+)``", r"`\1`", text)
+    return re.sub(r"(?<!\\)\[(?=[a-zA-Z#/@])", r"\\[", text)
+
+
+def _tidy_help(typer_app: typer.Typer) -> None:
+    """Apply :func:`_help_text` to every command and group under ``typer_app``."""
+    if isinstance(typer_app.info.help, str):
+        typer_app.info.help = _help_text(typer_app.info.help)
+    for info in typer_app.registered_commands:
+        info.help = _help_text(info.help or inspect.getdoc(info.callback))
+    for group in typer_app.registered_groups:
+        if isinstance(group.help, str):
+            group.help = _help_text(group.help)
+        if group.typer_instance is not None:
+            _tidy_help(group.typer_instance)
+
+
 _register_areas()
+_tidy_help(app)
 

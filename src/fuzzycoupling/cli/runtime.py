@@ -138,12 +138,12 @@ def servo(
     realtime: Annotated[bool, typer.Option("--realtime", help=_REALTIME_HELP)] = False,
     cpu: Annotated[int | None, typer.Option("--cpu", help=_CPU_HELP)] = None,
 ) -> None:
-    r"""Run the scenario's coupling against a device at a fixed rate.
+    """Run the scenario's coupling against a device at a fixed rate.
 
     The controller is the one `fuzzycoupling run` simulates for the same file. A
-    file without a \[safety] table runs with the default limits (0.25 s start ramp,
+    file without a [safety] table runs with the default limits (0.25 s start ramp,
     30 rad/s velocity limit, 10-period watchdog), which `run` does not simulate: for a
-    servo run equal to `run`, state the \[safety] table. Prints "running" on stdout
+    servo run equal to `run`, state the [safety] table. Prints "running" on stdout
     when tick 0 starts.
     """
     from fuzzycoupling.cli.signals import servo_signals
