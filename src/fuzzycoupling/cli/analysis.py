@@ -73,9 +73,13 @@ def stability_twoport(
     except (TypeError, ValueError) as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(2) from None
-    r = llewellyn(net)
-    if plot is not None:
-        plot_llewellyn(r, str(plot))
+    try:
+        r = llewellyn(net)
+        if plot is not None:
+            plot_llewellyn(r, str(plot))
+    except (ArithmeticError, MemoryError, ValueError, OSError) as exc:
+        typer.echo(f"error: two-port check failed: {type(exc).__name__}: {exc}", err=True)
+        raise typer.Exit(1) from None
     d = {"parameters": net.kind, "absolutely_stable": r.absolutely_stable,
          "margin": r.margin,
          "omega_worst": r.omega_worst, "min_re_p11": r.min_re_p11,
@@ -108,6 +112,12 @@ def zwidth(
         typer.echo(f"error: --n {n}: must be 1 to {math.isqrt(MAX_POINTS)} (a map has at "
                    f"most {MAX_POINTS} points)", err=True)
         raise typer.Exit(2)
+    if not 0 < k_max < math.inf:
+        typer.echo(f"error: --k-max {k_max!r}: must be finite and > 0", err=True)
+        raise typer.Exit(2)
+    if not 0 <= b_max < math.inf:
+        typer.echo(f"error: --b-max {b_max!r}: must be finite and >= 0", err=True)
+        raise typer.Exit(2)
     try:
         base = zwidth_scenario(period=period, duration=duration,
                                device_damping=device_damping, feedback_delay=delay)
@@ -120,6 +130,9 @@ def zwidth(
         out.mkdir(parents=True, exist_ok=True)
         z.to_csv(out / "zwidth.csv")
         plot_zwidth(z, out / "zwidth.png")
+    except ValueError as exc:  # a --scheduler address that does not parse, a bad point
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from None
     except (ArithmeticError, MemoryError, OSError) as exc:
         typer.echo(f"error: z-width map failed: {type(exc).__name__}: {exc}", err=True)
         raise typer.Exit(1) from None
@@ -147,6 +160,9 @@ def tune(
     except (ScenarioError, ValueError) as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(2) from None
+    except (ArithmeticError, MemoryError) as exc:
+        typer.echo(f"error: tuning failed: {type(exc).__name__}: {exc}", err=True)
+        raise typer.Exit(1) from None
     table = Table(title=f"{sc.name}: {sc.coupling.type} coupling tuned for IAE")
     for col in ("parameter", "given", "Ziegler–Nichols", "tuned"):
         table.add_column(col, justify="right")
@@ -167,7 +183,11 @@ def tune(
     tuned = r.scenario.replace(name=f"{sc.name}_tuned",
                                description=f"{sc.description} Tuned for IAE "
                                            f"(fuzzycoupling tune).")
-    write_text(path, scenario_to_toml(tuned))
+    try:
+        write_text(path, scenario_to_toml(tuned))
+    except OSError as exc:
+        typer.echo(f"error: cannot write {str(path)!r}: {exc.strerror or exc}", err=True)
+        raise typer.Exit(1) from None
     typer.echo(f"wrote {path}")
 
 
@@ -185,7 +205,7 @@ def sweep(
     try:
         spec = load_sweep(sweep_file)
         r = run_sweep(spec, out, scheduler=scheduler, progress=progress)
-    except (SweepError, ScenarioError) as exc:
+    except (SweepError, ScenarioError, ValueError) as exc:  # ValueError: bad --scheduler
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(2) from None
     except (ArithmeticError, MemoryError, OSError) as exc:

@@ -60,7 +60,7 @@ def run(
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        _fail(f"--out {str(out)!r}: cannot create the folder: {exc.strerror or exc}", 2)
+        _fail(f"--out {str(out)!r}: cannot create the folder: {exc.strerror or exc}", 1)
     try:
         trace = simulate(sc)
         metrics = compute_metrics(trace)

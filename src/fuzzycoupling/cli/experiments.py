@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 from pathlib import Path
 from typing import Annotated
@@ -27,6 +28,9 @@ def _reproduce(
     from fuzzycoupling.experiments import reproduce
     from fuzzycoupling.sim import ScenarioError
 
+    if duration is not None and not math.isfinite(duration):
+        typer.echo(f"error: --duration {duration!r}: must be finite", err=True)
+        raise typer.Exit(2)
     console = Console()
     t0 = time.perf_counter()
     with Progress(SpinnerColumn(), TextColumn("{task.description}"), BarColumn(),
@@ -38,8 +42,9 @@ def _reproduce(
 
         try:
             res = reproduce(out, duration=duration, progress=progress)
-        except (ValueError, ScenarioError, OSError) as exc:
-            console.print(f"[red]error:[/red] {exc}")
+        except (ArithmeticError, MemoryError, ValueError, ScenarioError, OSError) as exc:
+            bar.stop()
+            typer.echo(f"error: reproduce failed: {type(exc).__name__}: {exc}", err=True)
             raise typer.Exit(1) from None
     table = Table(title="Table 2: IAE (rad·s), paper vs. simulated test bed")
     table.caption = "a = adaptive, c = constant; ratio = a/c"
@@ -83,21 +88,25 @@ def _calibrate(
 
     console = Console()
     t0 = time.perf_counter()
-    with console.status("calibrating") as status:
-        def progress(msg: str) -> None:
-            status.update(msg)
-            console.log(msg)
+    try:
+        out.mkdir(parents=True, exist_ok=True)  # before the minutes of calibration
+        with console.status("calibrating") as status:
+            def progress(msg: str) -> None:
+                status.update(msg)
+                console.log(msg)
 
-        record = calibrate(progress)
-    out.mkdir(parents=True, exist_ok=True)
-    write_json(out / "calibration.json", record)
-    cal = Calibration.from_record(record)
-    for e in EXPERIMENTS:
-        for c in COUPLINGS:
-            write_text(out / f"{scenario_name(e, c)}.toml", scenario_toml(e, c, cal))
-    console.log("tuning the constant coupling of each experiment (tuned baselines)")
-    for fname, text in baseline_files(cal).items():
-        write_text(out / fname, text)
+            record = calibrate(progress)
+        write_json(out / "calibration.json", record)
+        cal = Calibration.from_record(record)
+        for e in EXPERIMENTS:
+            for c in COUPLINGS:
+                write_text(out / f"{scenario_name(e, c)}.toml", scenario_toml(e, c, cal))
+        console.log("tuning the constant coupling of each experiment (tuned baselines)")
+        for fname, text in baseline_files(cal).items():
+            write_text(out / fname, text)
+    except (ArithmeticError, MemoryError, ValueError, OSError) as exc:
+        typer.echo(f"error: calibration failed: {type(exc).__name__}: {exc}", err=True)
+        raise typer.Exit(1) from None
     console.print(f"actuator_gain = {cal.actuator_gain:.6g} N·m/unit, coulomb_friction = "
                   f"{cal.coulomb_friction:.6g} N·m, Ki = {cal.Ki:g}, error_scale = "
                   f"{cal.error_scale:.6g} rad, rate_scale = {cal.rate_scale:.6g} rad/s, "

@@ -30,9 +30,13 @@ def export_c_command(
 
     try:
         paths = export_c(source, out, prefix=prefix, default_safety=SERVO_DEFAULT_SAFETY)
-    except (ExportError, ScenarioError, OSError, ValueError) as exc:
+    except (ExportError, ScenarioError, ValueError) as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(2) from None
+    except OSError as exc:  # reading SOURCE: bad input (2); writing into --out: 1
+        unread = exc.filename is not None and Path(exc.filename) == Path(source)
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2 if unread else 1) from None
     typer.echo("wrote " + ", ".join(str(p) for p in paths))
 
 

@@ -97,9 +97,11 @@ def _read_points(path: Path, names: list[str]) -> tuple[list[str], list[list[flo
     return header, rows
 
 
-def _fail(exc: BaseException) -> typer.Exit:
+def _fail(exc: BaseException, code: int = 2) -> typer.Exit:
+    """``error: exc`` on stderr; exit ``code`` (2: bad input or usage, 1: a failure
+    while evaluating or writing the output)."""
     typer.echo(f"error: {exc}", err=True)
-    return typer.Exit(code=2)
+    return typer.Exit(code=code)
 
 
 @fis_app.command("eval")
@@ -131,6 +133,9 @@ def fis_eval(
         col = {h: j for j, h in enumerate(header)}
         X = np.array([[row[col[n]] for n in names] for row in rows], dtype=float)
         X = X.reshape(len(rows), len(names))
+    except (OSError, ValueError) as exc:
+        raise _fail(exc) from None
+    try:
         Y = engine.evaluate_rows(X)
         if out.suffix.lower() == ".fld":
             out.write_text(dumps_fld(engine, X, Y), encoding="utf-8", newline="\n")
@@ -140,8 +145,8 @@ def fis_eval(
                 writer.writerow(header + [v.name for v in engine.outputs])
                 for row, y in zip(rows, Y, strict=True):
                     writer.writerow([repr(v) for v in row] + [repr(float(v)) for v in y])
-    except (OSError, ValueError) as exc:
-        raise _fail(exc) from None
+    except (OSError, ArithmeticError, MemoryError, ValueError) as exc:
+        raise _fail(exc, 1) from None
     typer.echo(f"wrote {len(rows)} rows to {out}")
 
 
@@ -157,9 +162,15 @@ def fis_convert(
     from fuzzycoupling.fuzzy import read_system, write_system
 
     try:
-        write_system(read_system(source), target)
+        system = read_system(source)
     except (OSError, ValueError) as exc:
         raise _fail(exc) from None
+    try:
+        write_system(system, target)
+    except ValueError as exc:  # what the target format cannot hold, or its extension
+        raise _fail(exc) from None
+    except OSError as exc:
+        raise _fail(exc, 1) from None
     typer.echo(f"wrote {target}")
 
 

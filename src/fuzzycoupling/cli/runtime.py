@@ -111,13 +111,22 @@ def serve(
     kind = "udp" if udp is not None else "serial"
     typer.echo(f"listening {kind} {server.address}")
     sys.stdout.flush()
+    error = None
     try:
         server.serve(duration=duration, should_stop=stop.is_set, realtime=realtime,
                      cpu=cpu)
+    except (OSError, ValueError) as exc:
+        error = f"the device server failed: {type(exc).__name__}: {exc}"
     finally:
         server.close()
         if stats is not None:
-            server.write_stats(stats)
+            try:
+                server.write_stats(stats)
+            except OSError as exc:
+                error = error or f"--stats {str(stats)!r}: cannot write: {exc.strerror or exc}"
+    if error is not None:
+        typer.echo(f"error: {error}", err=True)
+        raise typer.Exit(1)
 
 
 def servo(
@@ -170,9 +179,14 @@ def servo(
         raise typer.Exit(2) from None
     recorder = None
     if record is not None:
-        recorder = Recorder(record, {"scenario": cfg.scenario.name, "rate": eff_rate,
-                                     "device": device, "safety": cfg.safety.as_dict(),
-                                     "scenario_toml": cfg.text})
+        try:
+            recorder = Recorder(record, {"scenario": cfg.scenario.name, "rate": eff_rate,
+                                         "device": device, "safety": cfg.safety.as_dict(),
+                                         "scenario_toml": cfg.text})
+        except OSError as exc:
+            typer.echo(f"error: --record {str(record)!r}: cannot write: "
+                       f"{exc.strerror or exc}", err=True)
+            raise typer.Exit(1) from None
     console = Console(stderr=True)
     status = ServoStatus()
     live_stop = threading.Event()
@@ -202,7 +216,8 @@ def servo(
 
 def _finish(console: Any, name: str, result: Any, seen: list[int], recorder: Any,
             record: Path | None, json_out: Path | None) -> None:
-    """Summary table and JSON, then the exit code."""
+    """Summary table and JSON, then the exit code: 128 + signal, 4 device lost, 3 a
+    fault latched, else 1 if the JSON cannot be written."""
     summary = result.as_dict()
     if seen:
         summary["signal"] = signal.Signals(seen[0]).name
@@ -214,14 +229,22 @@ def _finish(console: Any, name: str, result: Any, seen: list[int], recorder: Any
     _summary_table(console, name, summary)
     out = json_out if json_out is not None else (
         record.with_suffix(".json") if record is not None else None)
+    unwritten = False
     if out is not None:
-        write_json(out, summary, default=str)
+        try:
+            write_json(out, summary, default=str)
+        except OSError as exc:
+            typer.echo(f"error: {str(out)!r}: cannot write the summary: "
+                       f"{exc.strerror or exc}", err=True)
+            unwritten = True
     if seen:
         raise typer.Exit(128 + seen[0])
     if result.ended == "device lost":
         raise typer.Exit(4)
     if result.fault != "none":
         raise typer.Exit(3)
+    if unwritten:
+        raise typer.Exit(1)
 
 
 def _live(console: Any, status: Any, stop: threading.Event) -> None:
@@ -291,10 +314,14 @@ def replay(
     except (OSError, ValueError, ScenarioError) as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(2) from None
-    metrics = compute_metrics(trace)
-    png = plot_recording(rec, out if out is not None else recording.with_suffix(".png"))
     metrics_path = recording.with_suffix(".metrics.json")
-    write_json(metrics_path, metrics.as_dict())
+    try:
+        metrics = compute_metrics(trace)
+        png = plot_recording(rec, out if out is not None else recording.with_suffix(".png"))
+        write_json(metrics_path, metrics.as_dict())
+    except (ArithmeticError, MemoryError, ValueError, OSError) as exc:
+        typer.echo(f"error: replay failed: {type(exc).__name__}: {exc}", err=True)
+        raise typer.Exit(1) from None
     table = Table(title=f"{trace.scenario.name}: replay of {recording.name} "
                         f"({len(rec)} ticks, {filled} filled)")
     table.add_column("metric")
