@@ -66,7 +66,8 @@ def test_help_of_every_command_and_version_import_no_numerical_code() -> None:
     mods = _modules(*calls)
     assert "fuzzycoupling.cli.commands" in mods  # the commands were really loaded
     assert not _roots(mods) & set(HEAVY), sorted(_roots(mods) & set(HEAVY))
-    assert not _library(mods), sorted(_library(mods))
+    ours = {m for m in mods if m.startswith("fuzzycoupling.")}
+    assert {m for m in ours if not m.startswith("fuzzycoupling.cli")} == set(), sorted(ours)
 
 
 def test_version_alone_imports_no_numerical_code() -> None:

@@ -9,8 +9,6 @@ from typing import Annotated
 
 import typer
 
-from fuzzycoupling.files import json_text, write_text
-
 __all__ = ["register"]
 
 stability_app = typer.Typer(help="Stability checks of a virtual coupling.",
@@ -28,6 +26,7 @@ def stability_wall(
 ) -> None:
     """Colgate–Schenkel passivity of a sampled wall: passive iff b > K·T/2 + |B|."""
     from fuzzycoupling.analysis import wall_passivity
+    from fuzzycoupling.files import json_text
 
     try:
         r = wall_passivity(stiffness, damping, period, device_damping)
@@ -63,6 +62,7 @@ def stability_twoport(
     (h-parameters in impedance causality, g-parameters in admittance causality)."""
     from fuzzycoupling.analysis import haptic_two_port, llewellyn, plot_llewellyn
     from fuzzycoupling.coupling import PIDCoupling
+    from fuzzycoupling.files import json_text
     from fuzzycoupling.models import LinearPlant
 
     try:
@@ -152,6 +152,7 @@ def tune(
 
     from fuzzycoupling.analysis import scenario_to_toml
     from fuzzycoupling.analysis import tune as tune_scenario
+    from fuzzycoupling.files import write_text
     from fuzzycoupling.sim import ScenarioError, load_scenario
 
     try:

@@ -21,8 +21,6 @@ from typing import Annotated, Any
 
 import typer
 
-from fuzzycoupling.files import write_json
-
 __all__ = ["register"]
 
 
@@ -218,6 +216,8 @@ def _finish(console: Any, name: str, result: Any, seen: list[int], recorder: Any
             record: Path | None, json_out: Path | None) -> None:
     """Summary table and JSON, then the exit code: 128 + signal, 4 device lost, 3 a
     fault latched, else 1 if the JSON cannot be written."""
+    from fuzzycoupling.files import write_json
+
     summary = result.as_dict()
     if seen:
         summary["signal"] = signal.Signals(seen[0]).name
@@ -305,6 +305,7 @@ def replay(
     from rich.console import Console
     from rich.table import Table
 
+    from fuzzycoupling.files import write_json
     from fuzzycoupling.runtime import plot_recording, read_recording, recording_to_trace
     from fuzzycoupling.sim import ScenarioError, compute_metrics
 
