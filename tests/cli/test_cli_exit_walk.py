@@ -128,9 +128,11 @@ def test_bad_input_exits_2(path: tuple[str, ...], i: int, tmp_path: Path) -> Non
 
 
 @pytest.mark.parametrize("group", _groups(ROOT), ids=lambda g: " ".join(g) or "(top)")
-def test_unknown_subcommand_exits_2(group: tuple[str, ...]) -> None:
+def test_unknown_or_missing_subcommand_exits_2(group: tuple[str, ...]) -> None:
     code, text = _invoke([*group, "no-such-command"])
     assert code == 2 and "No such command" in text, text
+    code, text = _invoke(list(group))  # no command: the group's help, as a usage error
+    assert code == 2 and "Usage:" in text, text
 
 
 # ---------------------------------------------------------------- failures during a run
