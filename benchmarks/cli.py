@@ -1,8 +1,8 @@
 """Start-up time of the command line: ``python -m benchmarks cli``.
 
 Each figure is the median wall time of ``FUZZYCOUPLING_BENCH_CLI_RUNS`` (default 9)
-fresh processes, the commands taking turns within each round so that they share the
-machine's load:
+fresh processes, the commands taking turns within each round (in reverse order every
+other round, each beside its previous version) so that they share the machine's load:
 
 * ``python -c pass``, the floor every command pays;
 * ``fuzzycoupling --help``, ``fuzzycoupling version``;
@@ -104,9 +104,11 @@ def _measure(commands: dict[str, list[str]]) -> dict[str, float]:
     for cmd in commands.values():
         _time(cmd)
     times: dict[str, list[float]] = {k: [] for k in commands}
+    order = list(commands)
     for _ in range(_runs()):
-        for key, cmd in commands.items():
-            times[key].append(_time(cmd))
+        for key in order:
+            times[key].append(_time(commands[key]))
+        order.reverse()  # no command always runs after the same one
     return {k: statistics.median(v) for k, v in times.items()}
 
 
@@ -122,15 +124,16 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         fis_eval = _fis_eval_args(Path(tmp))
         cmds = {"bare": [py, "-c", "pass"], "help": [*ours, "--help"],
-                "version": [*ours, "version"], "fis": [*ours, *fis_eval],
-                "skfuzzy": [py, "-c", "import skfuzzy"],
-                "control": [py, "-c", "import control"],
-                "numba": [py, "-c", "import numba"],
-                "tipper": [py, "-c", SKFUZZY_TIPPER]}
-        if previous is not None:
-            cmds |= {"p_help": [str(previous), "--help"],
-                     "p_version": [str(previous), "version"],
-                     "p_fis": [str(previous), *fis_eval]}
+                "version": [*ours, "version"], "fis": [*ours, *fis_eval]}
+        if previous is not None:  # each beside ours
+            cmds = {"bare": cmds["bare"],
+                    "help": cmds["help"], "p_help": [str(previous), "--help"],
+                    "version": cmds["version"], "p_version": [str(previous), "version"],
+                    "fis": cmds["fis"], "p_fis": [str(previous), *fis_eval]}
+        cmds |= {"skfuzzy": [py, "-c", "import skfuzzy"],
+                 "control": [py, "-c", "import control"],
+                 "numba": [py, "-c", "import numba"],
+                 "tipper": [py, "-c", SKFUZZY_TIPPER]}
         t = _measure(cmds)
 
     def s(key: str) -> str:
