@@ -52,7 +52,7 @@ def spec() -> fa.SweepSpec:
 def test_all_names_exported() -> None:
     assert sorted(fa.__all__) == sorted(n for n in dir(fa) if not n.startswith("_")
                                         and n not in {"criterion", "dead_zone", "energy",
-                                                      "sweep", "tuning", "twoport",
+                                                      "parallel", "sweep", "tuning", "twoport",
                                                       "wall", "zwidth"})
 
 

@@ -1,6 +1,7 @@
 """Stability analysis and design of virtual couplings: sampled-wall passivity,
 Llewellyn's two-port criterion, passivity-observer energy, the simulation stability
-criterion, z-width maps, dead-zone design, tuning and resumable Dask sweeps."""
+criterion, z-width maps, dead-zone design, tuning and resumable sweeps, on every core
+(local worker processes) or a Dask cluster."""
 
 from fuzzycoupling.analysis._toml import scenario_to_toml
 from fuzzycoupling.analysis.criterion import (
@@ -16,6 +17,7 @@ from fuzzycoupling.analysis.dead_zone import (
     stability_map,
 )
 from fuzzycoupling.analysis.energy import PortEnergy, port_energy
+from fuzzycoupling.analysis.parallel import WorkerPool, check_workers, default_workers
 from fuzzycoupling.analysis.sweep import (
     MAX_POINTS,
     AnalyticBoundary,
@@ -68,11 +70,14 @@ __all__ = [
     "TuningResult",
     "UltimateCycle",
     "WallPassivity",
+    "WorkerPool",
     "ZWidthMap",
     "adams_hannaford_admittance",
     "analytic_boundary",
     "assess",
+    "check_workers",
     "dead_zone_design",
+    "default_workers",
     "haptic_two_port",
     "llewellyn",
     "load_sweep",

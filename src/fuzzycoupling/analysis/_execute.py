@@ -1,5 +1,6 @@
-"""Run chunks of work through Dask: in-process (``"sync"``), a local in-process
-cluster (default, no setup), or a running cluster (``"tcp://HOST:PORT"`` or a
+"""Run chunks of work: in this thread (``"sync"``), on local worker processes
+(``None``, the default: :class:`~fuzzycoupling.analysis.parallel.WorkerPool` of
+``workers``), or on a running Dask cluster (``"tcp://HOST:PORT"`` or a
 ``distributed.Client``).  Results are yielded as chunks finish."""
 
 from __future__ import annotations
@@ -8,35 +9,51 @@ import os
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
-__all__ = ["Scheduler", "execute"]
+from fuzzycoupling.analysis.parallel import WorkerPool, check_workers
 
-Scheduler = Any  # None | "sync" | "tcp://..." | distributed.Client
+__all__ = ["Scheduler", "check_scheduler", "execute"]
+
+Scheduler = Any  # None | "sync" | WorkerPool | "tcp://..." | distributed.Client
+
+
+def check_scheduler(scheduler: Scheduler, workers: int | None) -> None:
+    """``workers`` is the size of the local pool: refuse it beside a scheduler that is
+    not the local one (a Dask cluster has its own workers; ``"sync"`` is one thread)."""
+    if workers is not None:
+        check_workers(workers)
+        if scheduler is not None:
+            raise ValueError(f"workers = {workers!r} with scheduler = {scheduler!r}: workers "
+                             "sizes the local pool; a Dask cluster brings its own workers "
+                             "and 'sync' runs in this thread, so give one or the other")
 
 
 def execute(fn: Callable[..., Any], tasks: Sequence[tuple[int, tuple[Any, ...]]],
-            scheduler: Scheduler = None, *, name: str = "chunk") -> Iterator[tuple[int, Any]]:
+            scheduler: Scheduler = None, *, name: str = "chunk",
+            workers: int | None = None) -> Iterator[tuple[int, Any]]:
     """Yield ``(task_id, fn(*args))`` for every task, in order of completion.
 
-    ``scheduler``: ``"sync"`` runs in this thread; ``None`` starts a local cluster of
-    one worker with a thread per core (the simulator releases the GIL) on the
-    in-process transport, closed afterwards; a string is a scheduler address; a
-    ``distributed.Client`` is used as it is.  Pending work is cancelled if the
-    consumer stops early (an interrupt).
+    ``scheduler``: ``None`` shares the tasks among ``workers`` local processes
+    (default every core; ``1`` runs them in this process); ``"sync"`` runs in this
+    thread; an open :class:`WorkerPool` is used as it is; a string is a Dask scheduler
+    address; a ``distributed.Client`` is used as it is.  Pending work is cancelled if
+    the consumer stops early (an interrupt).
     """
+    check_scheduler(scheduler, workers)
     if scheduler == "sync":
         for tid, args in tasks:
             yield tid, fn(*args)
         return
-    from distributed import Client, LocalCluster, as_completed
+    if isinstance(scheduler, WorkerPool):
+        yield from scheduler.unordered(fn, tasks)
+        return
+    if scheduler is None:
+        with WorkerPool(workers) as pool:
+            yield from pool.unordered(fn, tasks)
+        return
+    from distributed import Client, as_completed
 
     own: list[Any] = []
-    if scheduler is None:
-        cluster = LocalCluster(processes=False, n_workers=1,
-                               threads_per_worker=os.cpu_count() or 1,
-                               dashboard_address=None)  # type: ignore[no-untyped-call]
-        client = Client(cluster)  # type: ignore[no-untyped-call]
-        own = [client, cluster]
-    elif isinstance(scheduler, str):
+    if isinstance(scheduler, str):
         client = Client(scheduler)  # type: ignore[no-untyped-call]
         own = [client]
     else:

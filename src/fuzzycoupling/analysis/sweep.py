@@ -1,4 +1,5 @@
-"""Parameter sweeps over any scenario values, chunked, resumable, run through Dask.
+"""Parameter sweeps over any scenario values, chunked, resumable, run on every core
+(local worker processes) or a Dask cluster.
 
 Sweep file (TOML)::
 
@@ -45,6 +46,7 @@ proportional-only edge in (K, delay) is :func:`fuzzycoupling.analysis.ultimate_c
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import hashlib
 import io
@@ -60,8 +62,9 @@ from typing import Any
 import numpy as np
 
 from fuzzycoupling.analysis._evaluate import METRIC_COLUMNS, Row, evaluate_points
-from fuzzycoupling.analysis._execute import Scheduler, execute
+from fuzzycoupling.analysis._execute import Scheduler, check_scheduler, execute
 from fuzzycoupling.analysis.criterion import STATUSES, StabilityCriterion
+from fuzzycoupling.analysis.parallel import WorkerPool
 from fuzzycoupling.files import atomic_write, read_text, read_toml, write_json
 from fuzzycoupling.sim import Scenario, load_scenario, memory_budget, run_bytes
 
@@ -423,14 +426,23 @@ def _run_chunk(scenario: Scenario, points: list[dict[str, float]],
 
 
 def run_sweep(spec: SweepSpec, out: str | Path, *, scheduler: Scheduler = None,
-              progress: bool = True, maps: bool = True,
+              workers: int | None = None, progress: bool = True, maps: bool = True,
               on_chunk: Callable[[int], None] | None = None) -> SweepResult:
     """Run ``spec`` into the folder ``out`` (created), resuming the chunks that
     validate and recomputing the rest (see the module docstring).
 
+    The chunks are shared among ``workers`` local processes (default every core;
+    ``1`` runs them in this process; see :mod:`fuzzycoupling.analysis.parallel`);
+    this process writes each chunk file as its chunk finishes, so the files, their
+    checksums and ``results.csv`` are the same byte for byte whatever ``workers`` is.
+    ``scheduler``: ``"sync"`` runs in this thread; a Dask address ``"tcp://HOST:PORT"``
+    or ``distributed.Client`` sends the chunks to that cluster (then ``workers`` must
+    be None: the cluster has its own).
+
     ``on_chunk(i)`` is called after chunk ``i`` is written (a hook for progress and
     tests).  Raises :class:`SweepError` if ``out`` holds another sweep's chunks.
     """
+    check_scheduler(scheduler, workers)
     out = Path(out)
     chunks_dir = out / "chunks"
     chunks_dir.mkdir(parents=True, exist_ok=True)
@@ -449,7 +461,11 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, scheduler: Scheduler = None,
              for i in todo]
     from rich.progress import Progress
 
-    with Progress(disable=not progress, transient=False) as bar:
+    # the local workers start before the progress bar's thread does
+    with contextlib.ExitStack() as stack:
+        if scheduler is None:
+            scheduler = stack.enter_context(WorkerPool(1 if len(tasks) <= 1 else workers))
+        bar = stack.enter_context(Progress(disable=not progress, transient=False))
         task = bar.add_task("sweep", total=spec.n_chunks, completed=resumed)
         for i, rows in execute(_run_chunk, tasks, scheduler, name=f"sweep-{fp[:8]}"):
             _write_chunk(chunk_path(i), i, fp, columns, rows)

@@ -37,6 +37,7 @@ from scipy.stats import qmc
 
 from fuzzycoupling.analysis._evaluate import apply_values, evaluate_points
 from fuzzycoupling.analysis.criterion import StabilityCriterion, StabilityVerdict
+from fuzzycoupling.analysis.parallel import WorkerPool, check_workers
 from fuzzycoupling.coupling import PIDGains, ziegler_nichols
 from fuzzycoupling.models import discretize
 from fuzzycoupling.sim import CouplingSpec, Scenario, coupling_keys, iae, simulate
@@ -168,37 +169,73 @@ def ultimate_cycle(scenario: Scenario, *, n_grid: int = 4000) -> UltimateCycle |
     return UltimateCycle(ultimate_gain=Ku, ultimate_period=Tu, gains=ziegler_nichols(Ku, Tu))
 
 
+@dataclass(frozen=True)
+class _Problem:
+    """The search of :func:`tune` (module level, so a worker process can run it)."""
+
+    scenario: Scenario
+    keys: tuple[str, ...]
+    criterion: StabilityCriterion
+
+    def values(self, u: np.ndarray) -> dict[str, float]:
+        return {f"coupling.{k}": _from_unit(k, x) for k, x in zip(self.keys, u, strict=True)}
+
+    def run(self, vals: dict[str, float]) -> tuple[float, StabilityVerdict]:
+        tr = simulate(apply_values(self.scenario, vals))
+        return iae(tr), self.criterion.assess(tr)
+
+    def objective(self, u: np.ndarray) -> float:
+        J, verdict = self.run(self.values(u))
+        if not verdict.stable or not math.isfinite(J):
+            g = verdict.growth if math.isfinite(verdict.growth) else 1e3
+            return UNSTABLE_PENALTY + min(g, 1e3)
+        return J
+
+
+def _local_search(problem: _Problem, u0: np.ndarray,
+                  max_evaluations: int) -> tuple[np.ndarray, float, int]:
+    """Bounded Nelder–Mead from ``u0``: (x, f(x), number of runs)."""
+    count = [0]
+
+    def f(u: np.ndarray) -> float:
+        count[0] += 1
+        return problem.objective(u)
+
+    res = minimize(f, u0, method="Nelder-Mead", bounds=[(0.0, 1.0)] * len(problem.keys),
+                   options={"maxfev": max_evaluations, "xatol": 1e-3, "fatol": 1e-5,
+                            "initial_simplex": _simplex(u0)})
+    return np.asarray(res.x), float(res.fun), count[0]
+
+
 def tune(scenario: Scenario, *, criterion: StabilityCriterion | None = None,
          starts: int = 3, screen: int = 64, seed: int = 0,
-         max_evaluations: int = 150) -> TuningResult:
+         max_evaluations: int = 150, workers: int | None = None) -> TuningResult:
     """Minimise the IAE of ``scenario`` over its coupling's parameters subject to the
-    stability criterion (see the module docstring).  Deterministic for ``seed``."""
+    stability criterion (see the module docstring).  Deterministic for ``seed``.
+
+    The screen's batch and the local searches are shared among ``workers`` local
+    processes (default every core; ``1`` runs in this process); the result is the same
+    whatever ``workers`` is.
+    """
     crit = criterion or StabilityCriterion()
     ctype = scenario.coupling.type
     keys = _tunable(scenario.coupling)
     if not keys:
         raise ValueError(f"coupling.type = {ctype!r}: nothing to tune; use a coupling "
                          "with gains (pid, fuzzy, spring_damper, adams_hannaford, passivity)")
-    n_eval = 0
+    check_workers(workers)
+    problem = _Problem(scenario, keys, crit)
+    with WorkerPool(workers) as pool:
+        return _tune(problem, pool, starts, screen, seed, max_evaluations)
 
-    def values(u: np.ndarray) -> dict[str, float]:
-        return {f"coupling.{k}": _from_unit(k, x) for k, x in zip(keys, u, strict=True)}
 
-    def run(vals: dict[str, float]) -> tuple[float, StabilityVerdict]:
-        nonlocal n_eval
-        n_eval += 1
-        tr = simulate(apply_values(scenario, vals))
-        return iae(tr), crit.assess(tr)
-
-    def objective(u: np.ndarray) -> float:
-        J, verdict = run(values(u))
-        if not verdict.stable or not math.isfinite(J):
-            g = verdict.growth if math.isfinite(verdict.growth) else 1e3
-            return UNSTABLE_PENALTY + min(g, 1e3)
-        return J
-
+def _tune(problem: _Problem, pool: WorkerPool, starts: int, screen: int, seed: int,
+          max_evaluations: int) -> TuningResult:
+    scenario, keys, crit = problem.scenario, problem.keys, problem.criterion
+    values, run = problem.values, problem.run
     own = {f"coupling.{k}": float(getattr(scenario.coupling, k)) for k in keys}
     initial_iae, initial_verdict = run(own)
+    n_eval = 1
     zn = ultimate_cycle(scenario)
     zn_iae, zn_stable = math.nan, False
     candidates: list[np.ndarray] = [np.array([_to_unit(k, own[f"coupling.{k}"])
@@ -209,24 +246,28 @@ def tune(scenario: Scenario, *, criterion: StabilityCriterion | None = None,
         if "Ki" in keys:
             zn_vals["coupling.Ki"] = zn.gains.Ki
         zn_iae, zn_verdict = run(zn_vals)
+        n_eval += 1
         zn_stable = zn_verdict.stable
         candidates.append(np.array([_to_unit(k, zn_vals[f"coupling.{k}"]) for k in keys]))
     sobol = qmc.Sobol(d=len(keys), scramble=True, seed=seed).random(screen)
-    rows = evaluate_points(scenario, [values(u) for u in sobol], crit, True)
+    points = [values(u) for u in sobol]
+    rows = [r for part in pool.map(evaluate_points, [(scenario, points[a:b], crit, True, a)
+                                                     for a, b in pool.split(len(points))])
+            for r in part]
     n_eval += screen
     ranked = sorted((r["iae"], i) for i, r in enumerate(rows) if r["stable"])
     candidates.extend(sobol[i] for _, i in ranked[:starts])
-    best_u, best_J = candidates[0], objective(candidates[0])
-    bounds = [(0.0, 1.0)] * len(keys)
-    for u0 in candidates:
-        res = minimize(objective, u0, method="Nelder-Mead", bounds=bounds,
-                       options={"maxfev": max_evaluations, "xatol": 1e-3, "fatol": 1e-5,
-                                "initial_simplex": _simplex(u0)})
-        if res.fun < best_J:
-            best_u, best_J = np.asarray(res.x), float(res.fun)
+    best_u, best_J = candidates[0], problem.objective(candidates[0])
+    n_eval += 1
+    searches = pool.map(_local_search, [(problem, u0, max_evaluations) for u0 in candidates])
+    for x, fun, count in searches:
+        n_eval += count
+        if fun < best_J:
+            best_u, best_J = x, fun
     best = values(best_u)
     tuned = apply_values(scenario, best)
     J, verdict = run(best)
+    n_eval += 1
     params = {k.partition(".")[2]: v for k, v in best.items()}
     return TuningResult(scenario=tuned, parameters=params, iae=J, verdict=verdict,
                         initial_iae=initial_iae, initial_stable=initial_verdict.stable,

@@ -27,7 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzycoupling.analysis._evaluate import evaluate_points
-from fuzzycoupling.analysis._execute import Scheduler, execute
+from fuzzycoupling.analysis._execute import Scheduler, check_scheduler, execute
 from fuzzycoupling.analysis.criterion import STATUSES, StabilityCriterion
 from fuzzycoupling.analysis.sweep import MAX_POINTS
 from fuzzycoupling.analysis.wall import passivity_boundary_stiffness
@@ -105,14 +105,20 @@ class ZWidthMap:
 
 def zwidth_map(base: Scenario, stiffness: Array, damping: Array, *,
                stiffness_key: str = "coupling.K", damping_key: str = "coupling.B",
-               criterion: StabilityCriterion | None = None, scheduler: Scheduler = "sync",
-               chunk_size: int = 50) -> ZWidthMap:
-    """Simulate every (stiffness, damping) of the grid on the batch simulator.
+               criterion: StabilityCriterion | None = None, scheduler: Scheduler = None,
+               workers: int | None = None, chunk_size: int = 50) -> ZWidthMap:
+    """Simulate every (stiffness, damping) of the grid on the batch simulator, in
+    chunks of ``chunk_size`` points.
 
-    ``scheduler`` as in :func:`fuzzycoupling.analysis.sweep.run_sweep` (default
-    in-process; ``None`` for a local Dask cluster using every core).  At most
-    :data:`~fuzzycoupling.analysis.sweep.MAX_POINTS` grid points (``ValueError``).
+    The chunks are shared among ``workers`` local processes (default every core;
+    ``1`` runs in this process); the map is the same whatever ``workers`` is.
+    ``scheduler`` as in :func:`fuzzycoupling.analysis.sweep.run_sweep` (``"sync"``:
+    this thread; a Dask address or client: that cluster, with ``workers`` None).  At
+    most :data:`~fuzzycoupling.analysis.sweep.MAX_POINTS` grid points (``ValueError``).
     """
+    check_scheduler(scheduler, workers)
+    if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
+        raise ValueError(f"zwidth_map: chunk_size = {chunk_size!r}: must be an integer >= 1")
     crit = criterion or StabilityCriterion()
     Ks = np.asarray(stiffness, dtype=float)
     Bs = np.asarray(damping, dtype=float)
@@ -125,7 +131,10 @@ def zwidth_map(base: Scenario, stiffness: Array, damping: Array, *,
              for c, chunk in enumerate(chunks)]
     status = np.empty(len(points), dtype=np.int64)
     growth = np.empty(len(points))
-    for _, rows in execute(evaluate_points, tasks, scheduler, name="zwidth"):
+    if scheduler is None and len(tasks) <= 1:
+        workers = 1  # one chunk: no pool to start
+    for _, rows in execute(evaluate_points, tasks, scheduler, name="zwidth",
+                           workers=workers):
         for r in rows:
             status[r["index"]] = STATUSES.index(r["status"])
             growth[r["index"]] = r["growth"]

@@ -98,6 +98,9 @@ def zwidth(
     delay: Annotated[float, typer.Option("--delay", help="Feedback delay (s).")] = 0.0,
     scheduler: Annotated[str | None, typer.Option("--scheduler",
                                                   help="tcp://HOST:PORT")] = None,
+    workers: Annotated[int | None, typer.Option(
+        "--workers", min=1, help="Worker processes; default every core, 1 runs in "
+        "this process.")] = None,
 ) -> None:
     """Z-width map of a directly rendered sampled wall, with the analytic boundary."""
     import numpy as np
@@ -108,6 +111,7 @@ def zwidth(
         typer.echo(f"error: --n {n}: must be 1 to {math.isqrt(MAX_POINTS)} (a map has at "
                    f"most {MAX_POINTS} points)", err=True)
         raise typer.Exit(2)
+    _check_workers(workers, scheduler)
     try:
         base = zwidth_scenario(period=period, duration=duration,
                                device_damping=device_damping, feedback_delay=delay)
@@ -116,7 +120,7 @@ def zwidth(
         raise typer.Exit(2) from None
     try:
         z = zwidth_map(base, np.linspace(k_max / n, k_max, n), np.linspace(0.0, b_max, n),
-                       scheduler=scheduler)
+                       scheduler=scheduler, workers=workers)
         out.mkdir(parents=True, exist_ok=True)
         z.to_csv(out / "zwidth.csv")
         plot_zwidth(z, out / "zwidth.png")
@@ -132,6 +136,9 @@ def tune(
     out: Annotated[Path | None, typer.Option("--out", help="Tuned scenario TOML.")] = None,
     starts: Annotated[int, typer.Option("--starts", help="Local searches.")] = 3,
     seed: Annotated[int, typer.Option("--seed", help="Seed of the screen.")] = 0,
+    workers: Annotated[int | None, typer.Option(
+        "--workers", min=1, help="Worker processes; default every core, 1 runs in "
+        "this process.")] = None,
 ) -> None:
     """Choose the coupling's parameters to minimise IAE subject to stability."""
     from rich.console import Console
@@ -143,7 +150,7 @@ def tune(
 
     try:
         sc = load_scenario(scenario)
-        r = tune_scenario(sc, starts=starts, seed=seed)
+        r = tune_scenario(sc, starts=starts, seed=seed, workers=workers)
     except (ScenarioError, ValueError) as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(2) from None
@@ -176,15 +183,19 @@ def sweep(
     out: Annotated[Path, typer.Option("--out", help="Results folder (resumable).")],
     scheduler: Annotated[str | None, typer.Option(
         "--scheduler", help="Dask scheduler tcp://HOST:PORT; default local.")] = None,
+    workers: Annotated[int | None, typer.Option(
+        "--workers", min=1, help="Worker processes; default every core, 1 runs in "
+        "this process.")] = None,
     progress: Annotated[bool, typer.Option("--progress/--no-progress")] = True,
 ) -> None:
     """Grid or Monte Carlo sweep over scenario keys; tidy CSV and stability maps."""
     from fuzzycoupling.analysis import SweepError, load_sweep, run_sweep
     from fuzzycoupling.sim import ScenarioError
 
+    _check_workers(workers, scheduler)
     try:
         spec = load_sweep(sweep_file)
-        r = run_sweep(spec, out, scheduler=scheduler, progress=progress)
+        r = run_sweep(spec, out, scheduler=scheduler, workers=workers, progress=progress)
     except (SweepError, ScenarioError) as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(2) from None
@@ -195,6 +206,14 @@ def sweep(
     typer.echo(f"{r.n_points} points in {r.n_chunks} chunks ({r.resumed_chunks} resumed"
                f"{damaged}); "
                f"wrote {r.results}" + "".join(f", {m}" for m in r.maps))
+
+
+def _check_workers(workers: int | None, scheduler: str | None) -> None:
+    if workers is not None and scheduler is not None:
+        typer.echo(f"error: --workers {workers} with --scheduler {scheduler}: --workers "
+                   "sizes the local pool; a Dask cluster brings its own workers and "
+                   "'sync' runs in this process, so give one or the other", err=True)
+        raise typer.Exit(2)
 
 
 def register(app: typer.Typer) -> None:

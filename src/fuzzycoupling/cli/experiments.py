@@ -64,6 +64,9 @@ def _reproduce(
 def _calibrate(
     out: Annotated[Path, typer.Option("--out", help="Directory for calibration.json and "
                                       "the reproduce_exp*.toml scenarios.")],
+    workers: Annotated[int | None, typer.Option(
+        "--workers", min=1, help="Worker processes; default every core, 1 runs in "
+        "this process.")] = None,
 ) -> None:
     """Re-run the calibration protocol (plant from the constant rows, Ki rule, fuzzy
     scalings on experiment 1) and write calibration.json and the scenario files
@@ -88,7 +91,7 @@ def _calibrate(
             status.update(msg)
             console.log(msg)
 
-        record = calibrate(progress)
+        record = calibrate(progress, workers=workers)
     out.mkdir(parents=True, exist_ok=True)
     write_json(out / "calibration.json", record)
     cal = Calibration.from_record(record)
@@ -96,7 +99,7 @@ def _calibrate(
         for c in COUPLINGS:
             write_text(out / f"{scenario_name(e, c)}.toml", scenario_toml(e, c, cal))
     console.log("tuning the constant coupling of each experiment (tuned baselines)")
-    for fname, text in baseline_files(cal).items():
+    for fname, text in baseline_files(cal, workers=workers).items():
         write_text(out / fname, text)
     console.print(f"actuator_gain = {cal.actuator_gain:.6g} N·m/unit, coulomb_friction = "
                   f"{cal.coulomb_friction:.6g} N·m, Ki = {cal.Ki:g}, error_scale = "

@@ -100,23 +100,26 @@ def baseline_scenario(exp: Experiment, kind: str, cal: Calibration, *,
     return base.replace(name=name, description=what, coupling=spec)
 
 
-def tuned_scenario(exp: Experiment, cal: Calibration) -> Scenario:
-    """``tune`` of the calibrated constant coupling on ``exp`` (seed 0): the scenario
-    ``calibrate`` ships as ``reproduce_exp{n}_tuned``."""
+def tuned_scenario(exp: Experiment, cal: Calibration, *,
+                   workers: int | None = None) -> Scenario:
+    """``tune`` of the calibrated constant coupling on ``exp`` (seed 0; on ``workers``
+    processes, default every core): the scenario ``calibrate`` ships as
+    ``reproduce_exp{n}_tuned``."""
     base = calibrated_scenario(exp, "constant", cal)
-    spec = tune(base).scenario.coupling
+    spec = tune(base, workers=workers).scenario.coupling
     name = scenario_name(exp, "tuned")  # type: ignore[arg-type]
     return base.replace(name=name, coupling=spec, description=(
         f"Experiment {exp.number} ({exp.title}), tuned baseline: {SOURCES['tuned']}"))
 
 
-def baseline_files(cal: Calibration) -> dict[str, str]:
+def baseline_files(cal: Calibration, *, workers: int | None = None) -> dict[str, str]:
     """``{file name: TOML text}`` of every shipped baseline scenario (experiments 1-3;
-    runs ``tune``)."""
+    runs ``tune`` on ``workers`` processes, default every core)."""
     out = {}
     for e in EXPERIMENTS:
         for k in BASELINES[2:]:
-            s = tuned_scenario(e, cal) if k == "tuned" else baseline_scenario(e, k, cal)
+            s = (tuned_scenario(e, cal, workers=workers) if k == "tuned"
+                 else baseline_scenario(e, k, cal))
             out[f"{s.name}.toml"] = scenario_file_text(s, cal)
     return out
 

@@ -42,6 +42,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzycoupling import __version__
+from fuzzycoupling.analysis import WorkerPool, check_workers
 from fuzzycoupling.experiments.protocol import (
     EXPERIMENTS,
     FIXED,
@@ -96,9 +97,15 @@ FUZZY_SEARCH: dict[str, Any] = {"seed": 0, "popsize": 15, "maxiter": 400, "tol":
                                 "polish": False}
 
 
-def run_iae(scenarios: Sequence[Scenario]) -> NDArray[np.float64]:
+def run_iae(scenarios: Sequence[Scenario],
+            pool: WorkerPool | None = None) -> NDArray[np.float64]:
     """IAE (rad·s) of each scenario over its whole run, one compiled batch (the same
-    sum as :func:`fuzzycoupling.sim.iae`)."""
+    sum as :func:`fuzzycoupling.sim.iae`); with an open ``pool``, one batch per
+    worker (each run's IAE is the same either way)."""
+    if pool is not None and pool.workers > 1 and len(scenarios) > 1:
+        parts = pool.map(run_iae, [(scenarios[a:b],) for a, b in pool.split(len(scenarios))])
+        out_all: NDArray[np.float64] = np.concatenate(parts)
+        return out_all
     sb = simulate_signals(scenarios, ("x_r", "x_i"))
     e = np.abs(sb["x_r"] - sb["x_i"])[:, :-1]
     periods = np.array([s.sim.period for s in scenarios])
@@ -115,9 +122,17 @@ def constant_iae(actuator_gain: float, coulomb_friction: float,
     return run_iae(runs)
 
 
-def identify_plant(progress: Progress | None = None) -> dict[str, Any]:
+def identify_plant(progress: Progress | None = None, *,
+                   workers: int | None = None) -> dict[str, Any]:
     """Solve constant IAE(exp 1, exp 2) = (1.213, 1.308) for (actuator_gain,
-    coulomb_friction); returns the record's ``plant`` entry."""
+    coulomb_friction); returns the record's ``plant`` entry.  The start grid's batch
+    is shared among ``workers`` local processes (default every core; ``1`` runs in
+    this process); the result is the same whatever ``workers`` is."""
+    with WorkerPool(workers) as pool:
+        return _identify_plant(progress, pool)
+
+
+def _identify_plant(progress: Progress | None, pool: WorkerPool) -> dict[str, Any]:
     from scipy.optimize import least_squares
 
     target = np.array([PAPER_TABLE2["no_delay"]["constant"],
@@ -140,7 +155,7 @@ def identify_plant(progress: Progress | None = None) -> dict[str, Any]:
     runs = [build_scenario(experiment(k), "constant", actuator_gain=g, coulomb_friction=f,
                            Ki=0.0)
             for g, f in pts for k in ("no_delay", "feedback_delay_0.1s")]
-    grid_iae = run_iae(runs).reshape(len(pts), 2)
+    grid_iae = run_iae(runs, pool).reshape(len(pts), 2)
     cost = np.sum(((grid_iae - target) / target) ** 2, axis=1)
     x0 = list(pts[int(np.argmin(cost))])
     sol = least_squares(residual, x0, bounds=(lo, hi), method="trf", diff_step=1e-3,
@@ -217,8 +232,9 @@ def ziegler_nichols_check(actuator_gain: float, coulomb_friction: float) -> dict
     }
 
 
-def _fuzzy_objective(actuator_gain: float, coulomb_friction: float,
-                     Ki: float) -> Callable[[NDArray[np.float64]], NDArray[np.float64]]:
+def _fuzzy_objective(actuator_gain: float, coulomb_friction: float, Ki: float,
+                     pool: WorkerPool | None = None
+                     ) -> Callable[[NDArray[np.float64]], NDArray[np.float64]]:
     exp1 = experiment("no_delay")
 
     def f(X: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -229,16 +245,26 @@ def _fuzzy_objective(actuator_gain: float, coulomb_friction: float,
                                rate_scale=float(10.0 ** X2[1, j]),
                                weight_gain=float(X2[2, j]))
                 for j in range(X2.shape[1])]
-        return run_iae(runs)
+        return run_iae(runs, pool)
 
     return f
 
 
 def tune_fuzzy(actuator_gain: float, coulomb_friction: float, Ki: float,
                progress: Progress | None = None,
-               search: dict[str, Any] | None = None) -> dict[str, Any]:
+               search: dict[str, Any] | None = None, *,
+               workers: int | None = None) -> dict[str, Any]:
     """Minimise experiment 1's adaptive IAE over (error_scale, rate_scale,
-    weight_gain); returns the record's ``fuzzy`` entry."""
+    weight_gain); returns the record's ``fuzzy`` entry.  Each generation's batch is
+    shared among ``workers`` local processes (default every core; ``1`` runs in this
+    process); the result is the same whatever ``workers`` is."""
+    with WorkerPool(workers) as pool:
+        return _tune_fuzzy(actuator_gain, coulomb_friction, Ki, progress, search, pool)
+
+
+def _tune_fuzzy(actuator_gain: float, coulomb_friction: float, Ki: float,
+                progress: Progress | None, search: dict[str, Any] | None,
+                pool: WorkerPool) -> dict[str, Any]:
     from scipy.optimize import differential_evolution, minimize
 
     opts = dict(FUZZY_SEARCH if search is None else search)
@@ -246,7 +272,7 @@ def tune_fuzzy(actuator_gain: float, coulomb_friction: float, Ki: float,
     bounds = [(math.log10(b["error_scale"][0]), math.log10(b["error_scale"][1])),
               (math.log10(b["rate_scale"][0]), math.log10(b["rate_scale"][1])),
               b["weight_gain"]]
-    f = _fuzzy_objective(actuator_gain, coulomb_friction, Ki)
+    f = _fuzzy_objective(actuator_gain, coulomb_friction, Ki, pool)
     gen = [0]
 
     def callback(*_: Any, **__: Any) -> None:
@@ -306,18 +332,22 @@ def _git(*args: str) -> str | None:
     return out.stdout.strip() if out.returncode == 0 else None
 
 
-def calibrate(progress: Progress | None = None) -> dict[str, Any]:
-    """Run the whole protocol; returns the record written as ``calibration.json``."""
+def calibrate(progress: Progress | None = None, *,
+              workers: int | None = None) -> dict[str, Any]:
+    """Run the whole protocol; returns the record written as ``calibration.json``.
+    The batches are shared among ``workers`` local processes (default every core;
+    ``1`` runs in this process); the record is the same whatever ``workers`` is."""
     import numba
     import scipy
 
-    plant = identify_plant(progress)
+    check_workers(workers)
+    plant = identify_plant(progress, workers=workers)
     G = plant["solution"]["actuator_gain"]
     fc = plant["solution"]["coulomb_friction"]
     if progress:
         progress("evaluating the Ziegler–Nichols integral gain")
     ki = ziegler_nichols_check(G, fc)
-    fuzzy = tune_fuzzy(G, fc, ki["value"], progress)
+    fuzzy = tune_fuzzy(G, fc, ki["value"], progress, workers=workers)
     return {
         "protocol_version": PROTOCOL_VERSION,
         "date": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
