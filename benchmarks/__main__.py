@@ -9,7 +9,7 @@ from __future__ import annotations
 import importlib
 import sys
 
-SUITES = ("fis", "coupling", "sim", "runtime", "zwidth", "export")
+SUITES = ("fis", "coupling", "sim", "runtime", "zwidth", "sweep", "export")
 
 
 def main(argv: list[str]) -> int:

@@ -11,8 +11,9 @@ scenarios of a chunk and packing them is Python and holds it, so threads over ch
 gained nothing (slower than one thread); a process-based Dask ``LocalCluster`` or a
 ``spawn`` pool costs seconds to start (each worker imports the package and loads the
 compiled kernels), more than a 40 × 40 z-width map takes.  A ``fork``-ed worker starts
-in milliseconds with the parent's modules and kernels.  ``fork`` is used on Linux, and
-``spawn`` where the platform has no safe ``fork`` (macOS, Windows).
+in milliseconds with the parent's modules and kernels (the pool loads the simulator in
+this process first, so the workers neither load nor compile it again).  ``fork`` is
+used on Linux, and ``spawn`` where the platform has no safe ``fork`` (macOS, Windows).
 
 The BLAS library (OpenBLAS) is held to one thread while the work runs, in every
 worker and in this process: the simulator's BLAS calls are 3 × 3 (the matrix
@@ -64,10 +65,20 @@ def _limit_blas() -> Any:
 _WORKER_LIMITS: list[Any] = []
 
 
-def _init_worker() -> None:
+def _init_worker(limit: bool) -> None:
     # Ctrl-C goes to the whole process group: the parent stops the pool, workers ignore it
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    _WORKER_LIMITS.append(_limit_blas())
+    if limit:  # a fork-ed worker inherits the parent's limit
+        _WORKER_LIMITS.append(_limit_blas())
+
+
+def _load_simulator() -> None:
+    """Load the compiled simulator (from numba's cache, or compile it) in this
+    process, so fork-ed workers inherit it instead of each loading or compiling it."""
+    from fuzzycoupling.analysis.zwidth import zwidth_scenario
+    from fuzzycoupling.sim import simulate
+
+    simulate(zwidth_scenario(duration=1e-3))
 
 
 def _call(job: tuple[Callable[..., Any], Any, tuple[Any, ...]]) -> tuple[Any, Any]:
@@ -75,9 +86,8 @@ def _call(job: tuple[Callable[..., Any], Any, tuple[Any, ...]]) -> tuple[Any, An
     return tid, fn(*args)
 
 
-def _context() -> Any:
-    method = "fork" if sys.platform.startswith("linux") else "spawn"
-    return multiprocessing.get_context(method)
+def _start_method() -> str:
+    return "fork" if sys.platform.startswith("linux") else "spawn"
 
 
 class WorkerPool:
@@ -99,7 +109,11 @@ class WorkerPool:
     def __enter__(self) -> WorkerPool:
         self._limits = _limit_blas()
         if self.workers > 1:
-            self._pool = _context().Pool(self.workers, initializer=_init_worker)
+            method = _start_method()
+            if method == "fork":
+                _load_simulator()
+            self._pool = multiprocessing.get_context(method).Pool(
+                self.workers, initializer=_init_worker, initargs=(method != "fork",))
         return self
 
     def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
