@@ -11,6 +11,7 @@ results files are compared byte for byte.
 
 from __future__ import annotations
 
+import os
 import tempfile
 import time
 from collections.abc import Callable
@@ -19,6 +20,7 @@ from pathlib import Path
 from rich.console import Console
 from rich.table import Table
 
+from benchmarks.zwidth import load_note
 from fuzzycoupling.analysis import default_workers, parse_sweep, run_sweep
 
 N = 16
@@ -39,6 +41,7 @@ def main() -> None:
                    criterion=s.criterion)
     n = default_workers()
     steps = len(spec.points) * spec.scenario.sim.n_steps
+    load = os.getloadavg()
     best: dict[str, float] = {}
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp)
@@ -84,7 +87,8 @@ def main() -> None:
         t = best[name]
         table.add_row(label, f"{t:.2f}", f"{steps / t / 1e6:.2f}", f"{best['1'] / t:.2f}x")
     Console().print(table)
-    print(f"results.csv identical to --workers 1: default {same[0]}, Dask {same[1]}")
+    print(f"results.csv identical to --workers 1: default {same[0]}, Dask {same[1]}; "
+          f"{load_note(load)}")
 
 
 if __name__ == "__main__":

@@ -12,6 +12,8 @@ than ``--workers 1`` on 2 cores.
 
 from __future__ import annotations
 
+import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -38,16 +40,36 @@ SUBSET = 300
 REPEAT = 3
 
 
-def _best(fns: dict[str, Callable[[], object]], repeat: int = REPEAT) -> dict[str, float]:
+def _cpu() -> float:
+    """CPU seconds of this process and of its finished children."""
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+
+
+def _best(fns: dict[str, Callable[[], object]], repeat: int = REPEAT,
+          cpu: dict[str, float] | None = None) -> dict[str, float]:
     """Best wall time of each function over ``repeat`` rounds, run alternately (so
-    a load that comes and goes hits both alike)."""
+    a load that comes and goes hits both alike); ``cpu`` gets the CPU seconds (this
+    process and its workers) of each function's best run."""
     best = dict.fromkeys(fns, float("inf"))
     for _ in range(repeat):
         for name, fn in fns.items():
-            t0 = time.perf_counter()
+            c0, t0 = _cpu(), time.perf_counter()
             fn()
-            best[name] = min(best[name], time.perf_counter() - t0)
+            t, c = time.perf_counter() - t0, _cpu() - c0
+            if t < best[name]:
+                best[name] = t
+                if cpu is not None:
+                    cpu[name] = c
     return best
+
+
+def load_note(start: tuple[float, float, float]) -> str:
+    """The 1-minute load average at the start and end of a measurement, beside the
+    number of cores: other work on the machine takes the cores the workers need."""
+    return (f"load average {start[0]:.1f} at the start, {os.getloadavg()[0]:.1f} at the "
+            f"end, on {os.cpu_count()} cores (a busy machine hides the gain)")
 
 
 def _cli(out: Path, workers: str | None) -> None:
@@ -71,7 +93,9 @@ def scaling() -> None:
             return z
         return f
 
-    lib = _best({"1": run(1), "default": run(None)})
+    load = os.getloadavg()
+    cpu: dict[str, float] = {}
+    lib = _best({"1": run(1), "default": run(None)}, cpu=cpu)
     z1, zd = maps["1"], maps["None"]
     same = bool(np.array_equal(z1.status, zd.status)  # type: ignore[attr-defined]
                 and np.array_equal(z1.growth, zd.growth))  # type: ignore[attr-defined]
@@ -89,11 +113,13 @@ def scaling() -> None:
     table.add_column("speed-up", justify="right")
     table.add_row("zwidth_map, warm process", f"{lib['1']:.2f}", f"{lib['default']:.2f}",
                   f"{lib['1'] / lib['default']:.2f}x")
+    table.add_row("  CPU seconds (this process + workers)", f"{cpu['1']:.2f}",
+                  f"{cpu['default']:.2f}", "")
     table.add_row("fuzzycoupling zwidth (CLI, fresh process)", f"{cli['1']:.2f}",
                   f"{cli['default']:.2f}", f"{cli['1'] / cli['default']:.2f}x")
     Console().print(table)
     print(f"target >= 1.6x on 2 cores; maps identical: {same}; CSV files identical: "
-          f"{csv_same}")
+          f"{csv_same}; {load_note(load)}")
 
 
 def main() -> None:

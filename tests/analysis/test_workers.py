@@ -169,3 +169,16 @@ def test_cli_workers(tmp_path: Path) -> None:
         assert res.exit_code == 0, res.output
     assert (tmp_path / "z1" / "zwidth.csv").read_bytes() == \
         (tmp_path / "z2" / "zwidth.csv").read_bytes()
+
+
+def test_spawned_workers_give_the_same_map(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The start method of platforms without a safe fork (macOS, Windows)."""
+    import fuzzycoupling.analysis.parallel as par
+
+    monkeypatch.setattr(par, "_start_method", lambda: "spawn")
+    base = zwidth_scenario(duration=0.3)
+    Ks, Bs = np.linspace(10.0, 300.0, 4), np.linspace(0.0, 0.1, 3)
+    ref = zwidth_map(base, Ks, Bs, chunk_size=3, workers=1)
+    got = zwidth_map(base, Ks, Bs, chunk_size=3, workers=2)
+    assert np.array_equal(ref.status, got.status)
+    assert ref.growth.tobytes() == got.growth.tobytes()

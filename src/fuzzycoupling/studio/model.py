@@ -296,7 +296,7 @@ def zwidth(s: Scenario, n: int = 10) -> ZWidth:
     k_max = max(2.0 * c.K, 2.4 * (b + 0.5 * g * b_max) / (g * T))
     Ks = np.linspace(k_max / n, k_max, n)
     Bs = np.linspace(0.0, b_max, n)
-    zm = zwidth_map(base, Ks, Bs)
+    zm = zwidth_map(base, Ks, Bs, workers=1)  # in the server process: no fork-ed pool
     spec = SweepSpec(scenario=base, method="grid", keys=("coupling.K", "coupling.B"),
                      points=tuple((float(k), float(bb)) for k in Ks for bb in Bs))
     edge = analytic_boundary(spec)
