@@ -56,6 +56,18 @@ def test_pool_runs_in_other_processes_and_keeps_order() -> None:
     assert unordered == {i: i * i for i in range(5)}
     with WorkerPool(1) as pool:
         assert set(pool.map(os.getpid, [()] * 3)) == {os.getpid()}
+    assert check_workers(np.int64(3)) == 3
+
+
+def _nested_pids() -> tuple[int, list[int]]:
+    with WorkerPool(2) as inner:
+        return os.getpid(), inner.map(os.getpid, [()] * 2)
+
+
+def test_a_pool_inside_a_worker_runs_in_that_worker() -> None:
+    with WorkerPool(2) as pool:
+        for pid, inner in pool.map(_nested_pids, [()] * 2):
+            assert inner == [pid, pid] and pid != os.getpid()
 
 
 def test_split_covers_every_item_once() -> None:

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import itertools
 import multiprocessing
+import numbers
 import os
 import signal
 import sys
@@ -50,10 +51,10 @@ def check_workers(workers: object, name: str = "workers") -> int:
     otherwise an integer >= 1 (``ValueError`` naming ``name`` and the value)."""
     if workers is None:
         return default_workers()
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+    if isinstance(workers, bool) or not isinstance(workers, numbers.Integral) or workers < 1:
         raise ValueError(f"{name} = {workers!r}: must be an integer >= 1 (the number of "
                          "worker processes; 1 runs in this process) or None for every core")
-    return workers
+    return int(workers)
 
 
 def _limit_blas() -> Any:
@@ -98,7 +99,8 @@ class WorkerPool:
     ``pool.unordered(fn, tasks)`` yields ``(task_id, fn(*args))`` as tasks finish.
     ``fn`` and its arguments must pickle (a module-level function).  The processes are
     started on entry (before any other thread of this call, e.g. a progress bar) and
-    stopped on exit, pending tasks dropped.
+    stopped on exit, pending tasks dropped.  Inside a daemonic worker process (which
+    may not start processes) the pool runs the work in that process.
     """
 
     def __init__(self, workers: int | None = None) -> None:
@@ -108,7 +110,9 @@ class WorkerPool:
 
     def __enter__(self) -> WorkerPool:
         self._limits = _limit_blas()
-        if self.workers > 1:
+        # a worker process (ours, or a daemonic one of another pool) may not start
+        # processes of its own: it runs the work itself
+        if self.workers > 1 and not multiprocessing.current_process().daemon:
             method = _start_method()
             if method == "fork":
                 _load_simulator()
