@@ -69,6 +69,9 @@ def _reproduce(
 def _calibrate(
     out: Annotated[Path, typer.Option("--out", help="Directory for calibration.json and "
                                       "the reproduce_exp*.toml scenarios.")],
+    workers: Annotated[int | None, typer.Option(
+        "--workers", min=1, help="Worker processes; default every core, 1 runs in "
+        "this process.")] = None,
 ) -> None:
     """Re-run the calibration protocol (plant from the constant rows, Ki rule, fuzzy
     scalings on experiment 1) and write calibration.json and the scenario files
@@ -95,14 +98,14 @@ def _calibrate(
                 status.update(msg)
                 console.log(msg)
 
-            record = calibrate(progress)
+            record = calibrate(progress, workers=workers)
         write_json(out / "calibration.json", record)
         cal = Calibration.from_record(record)
         for e in EXPERIMENTS:
             for c in COUPLINGS:
                 write_text(out / f"{scenario_name(e, c)}.toml", scenario_toml(e, c, cal))
         console.log("tuning the constant coupling of each experiment (tuned baselines)")
-        for fname, text in baseline_files(cal).items():
+        for fname, text in baseline_files(cal, workers=workers).items():
             write_text(out / fname, text)
     except (ArithmeticError, MemoryError, ValueError, OSError) as exc:
         typer.echo(f"error: calibration failed: {type(exc).__name__}: {exc}", err=True)
