@@ -194,3 +194,24 @@ def test_spawned_workers_give_the_same_map(monkeypatch: pytest.MonkeyPatch) -> N
     got = zwidth_map(base, Ks, Bs, chunk_size=3, workers=2)
     assert np.array_equal(ref.status, got.status)
     assert ref.growth.tobytes() == got.growth.tobytes()
+
+
+
+def _sigterm_is_default() -> bool:
+    import signal
+
+    return signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
+
+
+def test_workers_die_on_sigterm_whatever_the_caller_installed() -> None:
+    # the pool stops its workers with SIGTERM; a handler inherited by fork (a caller's,
+    # or the servo's) would swallow it and, when the stop sentinels were drained, leave
+    # the pool's join waiting for ever (seen once in the suite, after a servo test)
+    import signal
+
+    old = signal.signal(signal.SIGTERM, lambda *a: None)
+    try:
+        with WorkerPool(2) as pool:
+            assert pool.map(_sigterm_is_default, [(), (), ()]) == [True, True, True]
+    finally:
+        signal.signal(signal.SIGTERM, old)

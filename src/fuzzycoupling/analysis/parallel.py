@@ -69,6 +69,9 @@ _WORKER_LIMITS: list[Any] = []
 def _init_worker(limit: bool) -> None:
     # Ctrl-C goes to the whole process group: the parent stops the pool, workers ignore it
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # the parent stops the pool with SIGTERM: a handler inherited by fork (a caller's,
+    # or the servo's) would swallow it and leave the pool's join waiting for ever
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     if limit:  # a fork-ed worker inherits the parent's limit
         _WORKER_LIMITS.append(_limit_blas())
 
