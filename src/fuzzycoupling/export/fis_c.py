@@ -85,8 +85,8 @@ def spec_tables(fspec: np.ndarray, ispec: np.ndarray) -> SpecTables:
     h = [int(v) for v in ispec[:k.HEADER]]
     n_in, n_out, nvar, tmax, pmax = (h[k.H_NIN], h[k.H_NOUT], h[k.H_NVAR], h[k.H_TMAX],
                                      h[k.H_PMAX])
-    n_rule = h[k.H_NRULE]
     t0 = int(ispec[h[k.H_NTERM]])
+    n_rule = int(ispec[h[k.H_RGRP] + t0 + 1])  # the rule groups end at the rule count
 
     def ints(off: int, n: int) -> np.ndarray:
         return np.asarray(ispec[off:off + n], dtype=np.int64)
@@ -96,7 +96,8 @@ def spec_tables(fspec: np.ndarray, ispec: np.ndarray) -> SpecTables:
 
     return SpecTables(
         n_in=n_in, n_out=n_out, tmax=tmax, pmax=pmax, n_rule=n_rule, kmax=h[k.H_KMAX],
-        nbp=h[k.H_NBP], npiece=h[k.H_NPIECE], and_op=h[k.H_AND], or_op=h[k.H_OR],
+        nbp=h[k.H_NBP], npiece=k.piece_capacity(h[k.H_NBP], h[k.H_KMAX], h[k.H_AGG]),
+        and_op=h[k.H_AND], or_op=h[k.H_OR],
         imp=h[k.H_IMP], agg=h[k.H_AGG], defuzz=h[k.H_DEFUZZ],
         sugeno=h[k.H_TYPE] == k.TYPE_SUGENO, clamp=h[k.H_CLAMP] != 0,
         matlab=h[k.H_MATLAB] != 0,

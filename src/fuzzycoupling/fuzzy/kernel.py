@@ -2,8 +2,11 @@
 
 The engine (:mod:`fuzzycoupling.fuzzy.engine`) compiles a fuzzy system into a
 handful of flat arrays (a *spec*) and calls :func:`evaluate_into` on a batch of
-input rows.  :func:`infer_point` evaluates one row and can be called from other
-compiled code (the batch simulator).
+input rows.  :func:`infer_row` evaluates one row and can be called from other
+compiled code (the batch simulator).  It runs in named stages: the input
+memberships (:func:`_read_inputs`), the firing strengths (:func:`_fire_rules`),
+then per output the Sugeno average (:func:`_sugeno_output`) or the implied sets
+(:func:`_implied_sets`) and their defuzzification (:func:`_mamdani_output`).
 
 Exact defuzzification
 ---------------------
@@ -25,6 +28,22 @@ right-to-left), and every breakpoint and piece formula is written so that it is
 exactly mirrored under ``y -> -y``.  A system that is symmetric about 0
 therefore gives exactly 0, and a mirrored system gives exactly the negated
 output, bit for bit.
+
+Two paths
+---------
+The common case -- piecewise-linear output sets, ``max`` aggregation, the
+centroid (the paper's system) -- takes the *one-pass* path
+(:func:`one_pass_centroid`): each implied set lists its own breakpoints, already
+in order; the lists are merged (no sort), and area and moment are accumulated
+interval by interval, outward from 0, as the envelope is built, without storing
+the pieces.  It skips the sets that are zero on an interval and reuses a set's
+value at an interval end shared with the previous interval; otherwise it does the
+same operations in the same order as the general path, so the two give the same
+doubles.  Every other case takes the *general* path: :func:`build_pieces` stores
+the pieces of the whole range, then :func:`_centroid`, :func:`_bisector` or
+:func:`_maxima` reads them.  The header slot ``H_ONEPASS`` selects the path;
+:func:`general_path_spec` clears it (for the benchmark and the test that compares
+the two).
 """
 
 from __future__ import annotations
@@ -61,19 +80,24 @@ TYPE_MAMDANI, TYPE_SUGENO = 0, 1
 # (float64) and ``ispec`` (int64), and its scratch space two more, ``fwork`` and
 # ``iwork``: numba reference-counts every array argument of every call, so a hot
 # kernel that takes four arrays instead of twenty is several times faster.
-H_NIN, H_NOUT, H_NVAR, H_TMAX, H_PMAX, H_NRULE, H_KMAX = 0, 1, 2, 3, 4, 5, 6
-H_AND, H_OR, H_IMP, H_AGG, H_DEFUZZ, H_TYPE, H_MATLAB, H_NSAMP, H_CLAMP = range(7, 16)
+H_NIN, H_NOUT, H_NVAR, H_TMAX, H_PMAX, H_KMAX = range(6)
+H_AND, H_OR, H_IMP, H_AGG, H_DEFUZZ, H_TYPE, H_MATLAB, H_NSAMP, H_CLAMP = range(6, 15)
+H_ONEPASS = 15  # 1: the one-pass centroid where it applies; 0: always the general path
 # offsets of the tables in ispec / fspec
 H_NTERM, H_KIND, H_RULE, H_RULEOR = 16, 17, 18, 19
 H_VAR, H_PAR, H_RULEW = 20, 21, 22
+# rule groups by the first input's term (for skipping rules that cannot fire), each
+# output term's full-set centroid, and each AND rule's membership columns
+H_RGRP, H_RLIST, H_TCENT, H_RCOL = 23, 24, 25, 26
 # work layout: offsets in fwork / iwork, and their sizes
-H_NBP, H_NPIECE = 23, 24
-H_WSPAR, H_WFU, H_WFV, H_WBP, H_WPC, H_WMU, H_WALPHA, H_WXIN = range(25, 33)
-H_FWORK, H_IWORK = 33, 34
-# rule groups by the first input's term (for skipping rules that cannot fire), the
-# fired-rule list in the work arrays, and each output term's full-set centroid
-H_RGRP, H_RLIST, H_TCENT, H_WFIRED, H_IFIRED = 35, 36, 37, 38, 39
-HEADER = 40
+H_NBP = 27
+H_WSPAR, H_WFU, H_WFV, H_WBP, H_WPC, H_WMU, H_WXIN, H_WFIRED = range(28, 36)
+H_IFIRED, H_FWORK, H_IWORK = 36, 37, 38
+# one-pass work: each set's breakpoints (6 per set), its cached end value, the
+# pieces of one interval; iwork: each set's breakpoint count, merge cursor, linear
+# piece on the last interval, and the list of sets active on an interval
+H_WPTS, H_WSC, H_WBUF, H_INPTS, H_ICUR, H_ISEG, H_IACT = range(39, 46)
+HEADER = 46
 
 # Piece kinds.
 PIECE_LINEAR, PIECE_POLY, PIECE_SMOOTH = 0, 1, 2
@@ -104,7 +128,12 @@ GK_WK = np.array([
 GK_WG = np.array([0.129484966168869693270611432679082, 0.279705391489276667901467771423780,
                   0.381830050505118944950369775488975, 0.417959183673469387755102040816327])
 
-jit = nb.njit(cache=True, nogil=True, error_model="numpy")
+# The kernel runs without numba's reference counting (``_nrt=False``): the counts of the
+# work arrays, taken and dropped at every call between the stages, were more than half
+# of an evaluation's time.  It allocates nothing; the few functions that allocate
+# (the work arrays, the quadrature's stack, the tables built at compile time) keep it.
+jit = nb.njit(cache=True, nogil=True, error_model="numpy", _nrt=False)
+jit_alloc = nb.njit(cache=True, nogil=True, error_model="numpy", _nrt=True)
 
 
 # --------------------------------------------------------------------------- memberships
@@ -199,7 +228,7 @@ def mf_value(kind: int, p0: float, p1: float, p2: float, p3: float, x: float) ->
     return 0.0
 
 
-@jit
+@jit_alloc
 def mf_array(kind: int, p: np.ndarray, x: np.ndarray) -> np.ndarray:
     """Membership degrees of a 1-D array of points."""
     out = np.empty(x.shape[0])
@@ -315,19 +344,52 @@ def _sort_range(a: np.ndarray, start: int, n: int) -> None:
 
 # --------------------------------------------------------------------------- pieces
 @jit
-def build_pieces(lo: float, hi: float, nset: int, imp: int, agg: int, fw: np.ndarray,
-                 iw: np.ndarray, K: int, sp: int, wfu: int, wfv: int, wbp: int,
-                 wpc: int) -> int:
-    """Cut ``[lo, hi]`` into pieces on which the aggregated set has one simple form.
+def _add_point(fw: np.ndarray, nb_: int, x: float, lo: float, hi: float) -> int:
+    if lo < x < hi:
+        fw[nb_] = x
+        nb_ += 1
+    return nb_
 
-    Writes rows ``(u, v, f(u), f(v), kind)`` at ``fw[wpc + 5i]``, left to right, with 0
-    always a boundary when ``lo < 0 < hi``; returns their number.
-    """
-    all_pl = True
-    for j in range(nset):
-        kd = iw[j]
-        if kd != TRI and kd != TRAP:
-            all_pl = False
+
+@jit
+def _smooth_points(kd: int, p0: float, p1: float, p2: float, p3: float, level: float,
+                   clip: bool, lo: float, hi: float, fw: np.ndarray, nb_: int) -> int:
+    """Breakpoints of a smooth set: centres, flank joints and analytic clip points,
+    which help the quadrature."""
+    if kd == GAUSS:
+        nb_ = _add_point(fw, nb_, p1, lo, hi)
+    elif kd == GAUSS2:
+        nb_ = _add_point(fw, nb_, p1, lo, hi)
+        nb_ = _add_point(fw, nb_, p3, lo, hi)
+    elif kd == PIMF:
+        for x in (p0, p1, p2, p3):
+            nb_ = _add_point(fw, nb_, x, lo, hi)
+    elif kd == ZMF or kd == SMF:
+        nb_ = _add_point(fw, nb_, p0, lo, hi)
+        nb_ = _add_point(fw, nb_, p1, lo, hi)
+    if clip and (kd == GAUSS or kd == GAUSS2 or kd == GBELL or kd == SIG):
+        if kd == GAUSS or kd == GAUSS2:
+            r_ = math.sqrt(-2.0 * math.log(level))
+            xl = p1 - abs(p0) * r_
+            xr = p1 + abs(p0) * r_ if kd == GAUSS else p3 + abs(p2) * r_
+        elif kd == GBELL:
+            r_ = abs(p0) * math.pow(1.0 / level - 1.0, 1.0 / (2.0 * p1))
+            xl = p2 - r_
+            xr = p2 + r_
+        else:
+            xl = p1 - math.log(1.0 / level - 1.0) / p0
+            xr = xl
+        nb_ = _add_point(fw, nb_, xl, lo, hi)
+        if xr != xl:
+            nb_ = _add_point(fw, nb_, xr, lo, hi)
+    return nb_
+
+
+@jit
+def _breakpoints(lo: float, hi: float, nset: int, imp: int, fw: np.ndarray, iw: np.ndarray,
+                 K: int, sp: int, wbp: int) -> int:
+    """The sorted breakpoints of ``[lo, hi]`` into ``fw[wbp:]``: ``lo``, ``hi``, 0 (when
+    inside), and each set's vertices and clip points inside; returns their number."""
     nb_ = wbp
     fw[nb_] = lo
     fw[nb_ + 1] = hi
@@ -343,67 +405,111 @@ def build_pieces(lo: float, hi: float, nset: int, imp: int, agg: int, fw: np.nda
         if iw[K + j] != 0:
             level = 1.0 - level
         clip = imp == IMP_MIN and 0.0 < level < 1.0
-        if kd == TRI or kd == TRAP:
-            nv = 3 if kd == TRI else 4
-            for r in range(nv):
-                x = fw[q + r]
-                if lo < x < hi:
-                    fw[nb_] = x
-                    nb_ += 1
-            if clip:
-                rise_a, rise_b = p0, p1
-                fall_b, fall_c = (p1, p2) if kd == TRI else (p2, p3)
-                if rise_b > rise_a:
-                    x = rise_a + level * (rise_b - rise_a)
-                    if lo < x < hi:
-                        fw[nb_] = x
-                        nb_ += 1
-                if fall_c > fall_b:
-                    x = fall_c - level * (fall_c - fall_b)
-                    if lo < x < hi:
-                        fw[nb_] = x
-                        nb_ += 1
+        if kd != TRI and kd != TRAP:
+            nb_ = _smooth_points(kd, p0, p1, p2, p3, level, clip, lo, hi, fw, nb_)
             continue
-        # smooth shapes: centres, flank joints and analytic clip points help the quadrature
-        if kd == GAUSS:
-            if lo < p1 < hi:
-                fw[nb_] = p1
-                nb_ += 1
-        elif kd == GAUSS2:
-            for x in (p1, p3):
-                if lo < x < hi:
-                    fw[nb_] = x
-                    nb_ += 1
-        elif kd == PIMF:
-            for x in (p0, p1, p2, p3):
-                if lo < x < hi:
-                    fw[nb_] = x
-                    nb_ += 1
-        elif kd == ZMF or kd == SMF:
-            for x in (p0, p1):
-                if lo < x < hi:
-                    fw[nb_] = x
-                    nb_ += 1
-        if clip and (kd == GAUSS or kd == GAUSS2 or kd == GBELL or kd == SIG):
-            if kd == GAUSS or kd == GAUSS2:
-                r_ = math.sqrt(-2.0 * math.log(level))
-                xl = p1 - abs(p0) * r_
-                xr = p1 + abs(p0) * r_ if kd == GAUSS else p3 + abs(p2) * r_
-            elif kd == GBELL:
-                r_ = abs(p0) * math.pow(1.0 / level - 1.0, 1.0 / (2.0 * p1))
-                xl = p2 - r_
-                xr = p2 + r_
-            else:
-                xl = p1 - math.log(1.0 / level - 1.0) / p0
-                xr = xl
-            if lo < xl < hi:
-                fw[nb_] = xl
-                nb_ += 1
-            if lo < xr < hi and xr != xl:
-                fw[nb_] = xr
-                nb_ += 1
+        for r in range(3 if kd == TRI else 4):
+            nb_ = _add_point(fw, nb_, fw[q + r], lo, hi)
+        if clip:
+            fall_b, fall_c = (p1, p2) if kd == TRI else (p2, p3)
+            if p1 > p0:
+                nb_ = _add_point(fw, nb_, p0 + level * (p1 - p0), lo, hi)
+            if fall_c > fall_b:
+                nb_ = _add_point(fw, nb_, fall_c - level * (fall_c - fall_b), lo, hi)
     nbp = nb_ - wbp
     _sort_range(fw, wbp, nbp)
+    return nbp
+
+
+@jit
+def _store_piece(fw: np.ndarray, wpc: int, npc: int, u: float, v: float, gu: float, gv: float,
+                 kind: int) -> int:
+    o = wpc + 5 * npc
+    fw[o] = u
+    fw[o + 1] = v
+    fw[o + 2] = gu
+    fw[o + 3] = gv
+    fw[o + 4] = kind
+    return npc + 1
+
+
+@jit
+def _envelope_pieces(u: float, v: float, m: float, nset: int, imp: int, agg: int,
+                     fw: np.ndarray, iw: np.ndarray, K: int, sp: int, wfu: int, wfv: int,
+                     wpc: int, npc: int) -> int:
+    """Max aggregation on the elementary interval ``[u, v]``: the upper envelope of the
+    ``nset`` implied lines, stored as pieces from ``npc`` on; returns the new count."""
+    ju = 0
+    for j in range(nset):
+        q = sp + 4 * j
+        ng = iw[K + j] != 0
+        right = fw[q + 2] if iw[j] == TRI else fw[q + 3]
+        if not ng and (v <= fw[q] or u >= right):
+            fu = 0.0  # [u, v] lies outside the set's support
+            fv = 0.0
+        else:
+            fu = _set_value_pl(iw[j], fw[q], fw[q + 1], fw[q + 2], fw[q + 3], ng, fw[j],
+                               imp, u, m)
+            fv = _set_value_pl(iw[j], fw[q], fw[q + 1], fw[q + 2], fw[q + 3], ng, fw[j],
+                               imp, v, m)
+        fw[wfu + j] = fu
+        fw[wfv + j] = fv
+        if fu > fw[wfu + ju] or (fu == fw[wfu + ju] and fv > fw[wfv + ju]):
+            ju = j
+    dominated = True
+    for j in range(nset):
+        if fw[wfv + j] > fw[wfv + ju]:
+            dominated = False
+            break
+    if dominated:
+        fu = fw[wfu + ju]
+        fv = fw[wfv + ju]
+        return _store_piece(fw, wpc, npc, u, v, fu if fu > 0.0 else 0.0,
+                            fv if fv > 0.0 else 0.0, PIECE_LINEAR)
+    # walk the envelope: from the top line at u, jump to the earliest line that
+    # overtakes it; each crossing uses the mirror-exact formula on [u, v].
+    j = ju
+    x0 = u
+    g0 = _agg_piece(u, m, nset, imp, agg, fw, iw, K, sp)
+    for _ in range(nset):
+        bx = v
+        bq = -1
+        for q in range(nset):
+            if q == j:
+                continue
+            du = fw[wfu + j] - fw[wfu + q]
+            dv = fw[wfv + j] - fw[wfv + q]
+            if dv < 0.0 < du or (du == 0.0 and dv < 0.0 and x0 == u):
+                x = (u * dv - v * du) / (dv - du)
+                if x0 <= x < bx or (x == bx and bq >= 0 and fw[wfv + q] > fw[wfv + bq]):
+                    bx = x
+                    bq = q
+        g1 = _agg_piece(bx, m, nset, imp, agg, fw, iw, K, sp)
+        if bx > x0:
+            npc = _store_piece(fw, wpc, npc, x0, bx, g0, g1, PIECE_LINEAR)
+        if bq < 0:
+            break
+        x0 = bx
+        g0 = g1
+        j = bq
+    return npc
+
+
+@jit
+def build_pieces(lo: float, hi: float, nset: int, imp: int, agg: int, fw: np.ndarray,
+                 iw: np.ndarray, K: int, sp: int, wfu: int, wfv: int, wbp: int,
+                 wpc: int) -> int:
+    """Cut ``[lo, hi]`` into pieces on which the aggregated set has one simple form.
+
+    Writes rows ``(u, v, f(u), f(v), kind)`` at ``fw[wpc + 5i]``, left to right, with 0
+    always a boundary when ``lo < 0 < hi``; returns their number.
+    """
+    all_pl = True
+    for j in range(nset):
+        kd = iw[j]
+        if kd != TRI and kd != TRAP:
+            all_pl = False
+    nbp = _breakpoints(lo, hi, nset, imp, fw, iw, K, sp, wbp)
     npc = 0
     for i in range(nbp - 1):
         u = fw[wbp + i]
@@ -411,90 +517,15 @@ def build_pieces(lo: float, hi: float, nset: int, imp: int, agg: int, fw: np.nda
         if not v > u:
             continue
         if not all_pl or agg == AGG_PROBOR:
-            o = wpc + 5 * npc
-            fw[o] = u
-            fw[o + 1] = v
-            fw[o + 2] = 0.0
-            fw[o + 3] = 0.0
-            fw[o + 4] = PIECE_SMOOTH if not all_pl else PIECE_POLY
-            npc += 1
+            npc = _store_piece(fw, wpc, npc, u, v, 0.0, 0.0,
+                               PIECE_SMOOTH if not all_pl else PIECE_POLY)
             continue
         m = 0.5 * (u + v)
         if agg == AGG_SUM:
-            o = wpc + 5 * npc
-            fw[o] = u
-            fw[o + 1] = v
-            fw[o + 2] = _agg_piece(u, m, nset, imp, agg, fw, iw, K, sp)
-            fw[o + 3] = _agg_piece(v, m, nset, imp, agg, fw, iw, K, sp)
-            fw[o + 4] = PIECE_LINEAR
-            npc += 1
+            npc = _store_piece(fw, wpc, npc, u, v, _agg_piece(u, m, nset, imp, agg, fw, iw, K, sp),
+                               _agg_piece(v, m, nset, imp, agg, fw, iw, K, sp), PIECE_LINEAR)
             continue
-        # max aggregation: upper envelope of nset lines on [u, v]
-        ju = 0
-        for j in range(nset):
-            q = sp + 4 * j
-            ng = iw[K + j] != 0
-            right = fw[q + 2] if iw[j] == TRI else fw[q + 3]
-            if not ng and (v <= fw[q] or u >= right):
-                fu = 0.0  # [u, v] lies outside the set's support
-                fv = 0.0
-            else:
-                fu = _set_value_pl(iw[j], fw[q], fw[q + 1], fw[q + 2], fw[q + 3], ng, fw[j],
-                                   imp, u, m)
-                fv = _set_value_pl(iw[j], fw[q], fw[q + 1], fw[q + 2], fw[q + 3], ng, fw[j],
-                                   imp, v, m)
-            fw[wfu + j] = fu
-            fw[wfv + j] = fv
-            if fu > fw[wfu + ju] or (fu == fw[wfu + ju] and fv > fw[wfv + ju]):
-                ju = j
-        dominated = True
-        for j in range(nset):
-            if fw[wfv + j] > fw[wfv + ju]:
-                dominated = False
-                break
-        if dominated:
-            o = wpc + 5 * npc
-            fu = fw[wfu + ju]
-            fv = fw[wfv + ju]
-            fw[o] = u
-            fw[o + 1] = v
-            fw[o + 2] = fu if fu > 0.0 else 0.0
-            fw[o + 3] = fv if fv > 0.0 else 0.0
-            fw[o + 4] = PIECE_LINEAR
-            npc += 1
-            continue
-        # walk the envelope: from the top line at u, jump to the earliest line that
-        # overtakes it; each crossing uses the mirror-exact formula on [u, v].
-        j = ju
-        x0 = u
-        g0 = _agg_piece(u, m, nset, imp, agg, fw, iw, K, sp)
-        for _ in range(nset):
-            bx = v
-            bq = -1
-            for q in range(nset):
-                if q == j:
-                    continue
-                du = fw[wfu + j] - fw[wfu + q]
-                dv = fw[wfv + j] - fw[wfv + q]
-                if dv < 0.0 < du or (du == 0.0 and dv < 0.0 and x0 == u):
-                    x = (u * dv - v * du) / (dv - du)
-                    if x0 <= x < bx or (x == bx and bq >= 0 and fw[wfv + q] > fw[wfv + bq]):
-                        bx = x
-                        bq = q
-            g1 = _agg_piece(bx, m, nset, imp, agg, fw, iw, K, sp)
-            if bx > x0:
-                o = wpc + 5 * npc
-                fw[o] = x0
-                fw[o + 1] = bx
-                fw[o + 2] = g0
-                fw[o + 3] = g1
-                fw[o + 4] = PIECE_LINEAR
-                npc += 1
-            if bq < 0:
-                break
-            x0 = bx
-            g0 = g1
-            j = bq
+        npc = _envelope_pieces(u, v, m, nset, imp, agg, fw, iw, K, sp, wfu, wfv, wpc, npc)
     return npc
 
 
@@ -539,7 +570,7 @@ def _gk(u: float, v: float, nset: int, imp: int, agg: int, fw: np.ndarray, iw: n
     return half * k0, half * k1, abs(half * (k0 - g0)), abs(half * (k1 - g1))
 
 
-@jit
+@jit_alloc
 def _adaptive(u: float, v: float, tol0: float, tol1: float, nset: int, imp: int, agg: int,
               fw: np.ndarray, iw: np.ndarray, K: int, sp: int) -> tuple[float, float]:
     """Adaptive Gauss-Kronrod integrals of mu and y*mu over [u, v]."""
@@ -687,16 +718,42 @@ def _plateau_add(total: float, mean: float, u: float, v: float) -> tuple[float, 
 
 
 @jit
-def _maxima(npc: int, method: int, nset: int, imp: int, agg: int, fw: np.ndarray,
-            iw: np.ndarray, K: int, sp: int, wpc: int) -> float:
-    """Mean, smallest or largest of the set where the aggregated membership is maximal.
+def _plateau_add(total: float, mean: float, u: float, v: float) -> tuple[float, float]:
+    """Add the interval [u, v] to a running length-weighted mean of midpoints.
 
-    For linear pieces the maximum is found exactly at piece ends.  For curved pieces
-    it is located by sampling and golden-section refinement, and the ends of the
-    maximal set by bisection; both converge to rounding.  The mean of maximum is
-    the centroid of the maximal set (its plateaus); where it has no plateau, the
-    mean of its isolated points.
+    Weights by the ratio ``(v - u) / total``, never by a product of two lengths,
+    so tiny plateaus (1e-200 wide) neither underflow nor leave the interval.
     """
+    w = v - u
+    if not w > 0.0:
+        return total, mean
+    total += w
+    mid = 0.5 * u + 0.5 * v
+    return total, mean + (mid - mean) * (w / total)
+
+
+@jit
+def _golden_peak(a: float, b: float, nset: int, imp: int, agg: int, fw: np.ndarray,
+                 iw: np.ndarray, K: int, sp: int) -> float:
+    """The aggregated membership at its peak inside ``[a, b]`` (golden section)."""
+    for _ in range(100):
+        c1 = b - 0.6180339887498949 * (b - a)
+        c2 = a + 0.6180339887498949 * (b - a)
+        if _agg_at(c1, nset, imp, agg, fw, iw, K, sp) < _agg_at(c2, nset, imp, agg, fw, iw, K,
+                                                                sp):
+            a = c1
+        else:
+            b = c2
+        if b - a < 1e-15 * (abs(a) + abs(b) + 1.0):
+            break
+    return _agg_at(0.5 * (a + b), nset, imp, agg, fw, iw, K, sp)
+
+
+@jit
+def _max_level(npc: int, nset: int, imp: int, agg: int, fw: np.ndarray, iw: np.ndarray,
+               K: int, sp: int, wpc: int) -> float:
+    """The largest aggregated membership: exact at linear piece ends; on curved pieces
+    64 samples, refined by golden section around each interior sample maximum."""
     best = -1.0
     for i in range(npc):
         o = wpc + 5 * i
@@ -710,7 +767,6 @@ def _maxima(npc: int, method: int, nset: int, imp: int, agg: int, fw: np.ndarray
             g = _agg_at(u + (v - u) * q / ns, nset, imp, agg, fw, iw, K, sp)
             if g > best:
                 best = g
-        # golden-section refinement around interior sample maxima
         for q in range(1, ns):
             a = u + (v - u) * (q - 1) / ns
             b = u + (v - u) * (q + 1) / ns
@@ -718,19 +774,91 @@ def _maxima(npc: int, method: int, nset: int, imp: int, agg: int, fw: np.ndarray
             ga = _agg_at(a, nset, imp, agg, fw, iw, K, sp)
             gb = _agg_at(b, nset, imp, agg, fw, iw, K, sp)
             if gm >= ga and gm >= gb and (gm > ga or gm > gb):
-                for _ in range(100):
-                    c1 = b - 0.6180339887498949 * (b - a)
-                    c2 = a + 0.6180339887498949 * (b - a)
-                    if _agg_at(c1, nset, imp, agg, fw, iw, K, sp) < _agg_at(
-                            c2, nset, imp, agg, fw, iw, K, sp):
-                        a = c1
-                    else:
-                        b = c2
-                    if b - a < 1e-15 * (abs(a) + abs(b) + 1.0):
-                        break
-                g = _agg_at(0.5 * (a + b), nset, imp, agg, fw, iw, K, sp)
+                g = _golden_peak(a, b, nset, imp, agg, fw, iw, K, sp)
                 if g > best:
                     best = g
+    return best
+
+
+@jit
+def _maximal_linear(u: float, v: float, atu: bool, atv: bool, lo_pt: float, hi_pt: float,
+                    plate_len: float, plate_mean: float, pt_sum: float, pt_n: int,
+                    last_pt: float) -> tuple[float, float, float, float, float, int, float]:
+    """Add a linear piece's share of the maximal set (a plateau, or its ends that reach
+    the maximum) to the running summary."""
+    if atu and atv:
+        plate_len, plate_mean = _plateau_add(plate_len, plate_mean, u, v)
+        return min(lo_pt, u), max(hi_pt, v), plate_len, plate_mean, pt_sum, pt_n, last_pt
+    if atu:
+        lo_pt = min(lo_pt, u)
+        hi_pt = max(hi_pt, u)
+        if u != last_pt:
+            pt_sum += u
+            pt_n += 1
+            last_pt = u
+    if atv:
+        lo_pt = min(lo_pt, v)
+        hi_pt = max(hi_pt, v)
+        if v != last_pt:
+            pt_sum += v
+            pt_n += 1
+            last_pt = v
+    return lo_pt, hi_pt, plate_len, plate_mean, pt_sum, pt_n, last_pt
+
+
+@jit
+def _maximal_curved(u: float, v: float, best: float, lo_pt: float, hi_pt: float,
+                    plate_len: float, plate_mean: float, nset: int, imp: int, agg: int,
+                    fw: np.ndarray, iw: np.ndarray, K: int, sp: int
+                    ) -> tuple[float, float, float, float]:
+    """Add a curved piece's share of the maximal set: 256 cells, each end of the set
+    inside a cell refined by bisection."""
+    ns = 256
+    tol_c = 1e-12 * max(best, 1e-300)
+    for q in range(ns):
+        a = u + (v - u) * q / ns
+        b = u + (v - u) * (q + 1) / ns
+        ina = _agg_at(a, nset, imp, agg, fw, iw, K, sp) >= best - tol_c
+        inb = _agg_at(b, nset, imp, agg, fw, iw, K, sp) >= best - tol_c
+        if ina and inb:
+            plate_len, plate_mean = _plateau_add(plate_len, plate_mean, a, b)
+            lo_pt = min(lo_pt, a)
+            hi_pt = max(hi_pt, b)
+        elif ina or inb:
+            x0 = a
+            x1 = b
+            for _ in range(200):
+                c = 0.5 * (x0 + x1)
+                if c <= x0 or c >= x1:
+                    break
+                if (_agg_at(c, nset, imp, agg, fw, iw, K, sp) >= best - tol_c) == ina:
+                    x0 = c
+                else:
+                    x1 = c
+            e = 0.5 * (x0 + x1)
+            if ina:
+                plate_len, plate_mean = _plateau_add(plate_len, plate_mean, a, e)
+                lo_pt = min(lo_pt, a)
+                hi_pt = max(hi_pt, e)
+            else:
+                plate_len, plate_mean = _plateau_add(plate_len, plate_mean, e, b)
+                lo_pt = min(lo_pt, e)
+                hi_pt = max(hi_pt, b)
+    return lo_pt, hi_pt, plate_len, plate_mean
+
+
+@jit
+def _maxima(npc: int, method: int, nset: int, imp: int, agg: int, fw: np.ndarray,
+            iw: np.ndarray, K: int, sp: int, wpc: int) -> float:
+    """Mean, smallest or largest of the set where the aggregated membership is maximal.
+
+    For linear pieces the maximum is found exactly at piece ends.  For curved pieces
+    it is located by sampling and golden-section refinement, and the ends of the
+    maximal set by bisection; both converge to rounding.  The mean of maximum is
+    the centroid of the maximal set (its plateaus); where it has no plateau, the
+    mean of its isolated points.
+    """
+    best = _max_level(npc, nset, imp, agg, fw, iw, K, sp, wpc)
     tol = 8.0 * 2.220446049250313e-16 * max(best, 1e-300)
     lo_pt = math.inf
     hi_pt = -math.inf
@@ -744,62 +872,12 @@ def _maxima(npc: int, method: int, nset: int, imp: int, agg: int, fw: np.ndarray
         u = fw[o]
         v = fw[o + 1]
         if int(fw[o + 4]) == PIECE_LINEAR:
-            atu = fw[o + 2] >= best - tol
-            atv = fw[o + 3] >= best - tol
-            if atu and atv:
-                plate_len, plate_mean = _plateau_add(plate_len, plate_mean, u, v)
-                lo_pt = min(lo_pt, u)
-                hi_pt = max(hi_pt, v)
-            else:
-                if atu:
-                    lo_pt = min(lo_pt, u)
-                    hi_pt = max(hi_pt, u)
-                    if u != last_pt:
-                        pt_sum += u
-                        pt_n += 1
-                        last_pt = u
-                if atv:
-                    lo_pt = min(lo_pt, v)
-                    hi_pt = max(hi_pt, v)
-                    if v != last_pt:
-                        pt_sum += v
-                        pt_n += 1
-                        last_pt = v
-            continue
-        ns = 256
-        tol_c = 1e-12 * max(best, 1e-300)
-        for q in range(ns):
-            a = u + (v - u) * q / ns
-            b = u + (v - u) * (q + 1) / ns
-            ina = _agg_at(a, nset, imp, agg, fw, iw, K, sp) >= best - tol_c
-            inb = _agg_at(b, nset, imp, agg, fw, iw, K, sp) >= best - tol_c
-            if ina and inb:
-                plate_len, plate_mean = _plateau_add(plate_len, plate_mean, a, b)
-                lo_pt = min(lo_pt, a)
-                hi_pt = max(hi_pt, b)
-            elif ina or inb:
-                # refine the edge of the maximal set by bisection
-                x0 = a
-                x1 = b
-                for _ in range(200):
-                    c = 0.5 * (x0 + x1)
-                    if c <= x0 or c >= x1:
-                        break
-                    if (_agg_at(c, nset, imp, agg, fw, iw, K, sp) >= best - tol_c) == ina:
-                        x0 = c
-                    else:
-                        x1 = c
-                e = 0.5 * (x0 + x1)
-                if ina:
-                    plate_len, plate_mean = _plateau_add(plate_len, plate_mean, a, e)
-                    lo_pt = min(lo_pt, a)
-                    hi_pt = max(hi_pt, e)
-                else:
-                    plate_len, plate_mean = _plateau_add(plate_len, plate_mean, e, b)
-                    lo_pt = min(lo_pt, e)
-                    hi_pt = max(hi_pt, b)
-                pt_sum += e
-                pt_n += 1
+            lo_pt, hi_pt, plate_len, plate_mean, pt_sum, pt_n, last_pt = _maximal_linear(
+                u, v, fw[o + 2] >= best - tol, fw[o + 3] >= best - tol, lo_pt, hi_pt,
+                plate_len, plate_mean, pt_sum, pt_n, last_pt)
+        else:
+            lo_pt, hi_pt, plate_len, plate_mean = _maximal_curved(
+                u, v, best, lo_pt, hi_pt, plate_len, plate_mean, nset, imp, agg, fw, iw, K, sp)
     if method == DEF_SOM:
         return lo_pt
     if method == DEF_LOM:
@@ -809,6 +887,295 @@ def _maxima(npc: int, method: int, nset: int, imp: int, agg: int, fw: np.ndarray
     if pt_n > 0:
         return pt_sum / pt_n
     return 0.5 * (lo_pt + hi_pt)
+
+
+# --------------------------------------------------------------------------- one-pass centroid
+# Piecewise-linear sets, max aggregation, centroid.  The same breakpoints, the same
+# envelope pieces and the same sums, in the same order, as build_pieces + _centroid.
+@jit
+def _set_points(lo: float, hi: float, j: int, imp: int, fw: np.ndarray, iw: np.ndarray, K: int,
+                sp: int, wpts: int) -> int:
+    """Implied set ``j``'s breakpoints inside ``(lo, hi)`` into ``fw[wpts + 6j:]`` in
+    order (left foot, rising clip point, shoulders, falling clip point, right foot);
+    returns their number."""
+    q = sp + 4 * j
+    p0, p1, p2, p3 = fw[q], fw[q + 1], fw[q + 2], fw[q + 3]
+    tri = iw[j] == TRI
+    fall_b, fall_c = (p1, p2) if tri else (p2, p3)
+    level = fw[j]
+    if iw[K + j] != 0:
+        level = 1.0 - level
+    clip = imp == IMP_MIN and 0.0 < level < 1.0
+    o = wpts + 6 * j
+    n = _add_point(fw, o, p0, lo, hi)
+    if clip and p1 > p0:
+        n = _add_point(fw, n, p0 + level * (p1 - p0), lo, hi)
+    n = _add_point(fw, n, p1, lo, hi)
+    if not tri:
+        n = _add_point(fw, n, p2, lo, hi)
+    if clip and fall_c > fall_b:
+        n = _add_point(fw, n, fall_c - level * (fall_c - fall_b), lo, hi)
+    n = _add_point(fw, n, fall_c, lo, hi)
+    # in order by construction; a clip point may round past its shoulder
+    _sort_range(fw, o, n - o)
+    return n - o
+
+
+@jit
+def _merge_points(lo: float, hi: float, nset: int, fw: np.ndarray, iw: np.ndarray, wpts: int,
+                  inpts: int, icur: int, wbp: int) -> int:
+    """``lo``, 0 (when inside), every set's breakpoints and ``hi`` merged into
+    ``fw[wbp:]``, ascending, each value once (the sorted breakpoints of
+    :func:`_breakpoints` without repeats); returns their number."""
+    x = hi
+    for j in range(nset):
+        iw[icur + j] = 0
+        if iw[inpts + j] > 0 and fw[wpts + 6 * j] < x:
+            x = fw[wpts + 6 * j]
+    fw[wbp] = lo
+    nb_ = 1
+    zero = lo < 0.0 < hi
+    while True:
+        if zero and x >= 0.0:
+            zero = False
+            if x > 0.0:
+                fw[wbp + nb_] = 0.0
+                nb_ += 1
+        if not x < hi:
+            break
+        fw[wbp + nb_] = x
+        nb_ += 1
+        # step every list past x (repeats included), and find the next smallest head
+        nx = hi
+        for j in range(nset):
+            c = iw[icur + j]
+            n = iw[inpts + j]
+            o = wpts + 6 * j
+            while c < n and fw[o + c] <= x:
+                c += 1
+            iw[icur + j] = c
+            if c < n and fw[o + c] < nx:
+                nx = fw[o + c]
+        x = nx
+    fw[wbp + nb_] = hi
+    return nb_ + 1
+
+
+@jit
+def _linear_segment(kd: int, a: float, b: float, c: float, d: float, m: float) -> int:
+    """Which linear piece of a triangle ``(a, b, c)`` or trapezoid ``(a, b, c, d)``
+    contains ``m`` (as :func:`pl_piece_value` decides): 0 zero, 1 rising, 2 falling,
+    3 flat top."""
+    right = c if kd == TRI else d
+    if m <= a or m >= right:
+        return 0
+    if m < b:
+        return 1
+    if kd == TRAP and m <= c:
+        return 3
+    return 2
+
+
+@jit
+def _segment_value(kd: int, a: float, b: float, c: float, d: float, g: int, x: float) -> float:
+    """The value at ``x`` of linear piece ``g`` (:func:`_linear_segment`), by the formula
+    :func:`pl_piece_value` uses."""
+    if g == 1:
+        return (x - a) / (b - a)
+    if g == 2:
+        if kd == TRI:
+            return (c - x) / (c - b)
+        return (d - x) / (d - c)
+    return 1.0 if g == 3 else 0.0
+
+
+@jit
+def _end_values(u: float, v: float, m: float, fwd: bool, nset: int, imp: int, fw: np.ndarray,
+                iw: np.ndarray, K: int, sp: int, wfu: int, wfv: int, wsc: int, iseg: int,
+                iact: int) -> int:
+    """Each implied set's value at both ends of the elementary interval ``[u, v]`` (midpoint
+    ``m``) into ``fw[wfu + j]``, ``fw[wfv + j]``, and the list of the sets not zero on it
+    into ``iw[iact:]``, in set order; returns its length.
+
+    The term's value at the end shared with the previous interval (``u`` going right,
+    ``fwd``; ``v`` going left) is the one computed there when the linear piece is the
+    same: the same formula of the same doubles.
+    """
+    nact = 0
+    for j in range(nset):
+        q = sp + 4 * j
+        kd = iw[j]
+        ng = iw[K + j] != 0
+        a, b, c, d = fw[q], fw[q + 1], fw[q + 2], fw[q + 3]
+        if not ng and (v <= a or u >= (c if kd == TRI else d)):
+            iw[iseg + j] = 0
+            continue
+        g = _linear_segment(kd, a, b, c, d, m)
+        if g == 1 or g == 2:
+            if fwd:
+                su = fw[wsc + j] if iw[iseg + j] == g else _segment_value(kd, a, b, c, d, g, u)
+                sv = _segment_value(kd, a, b, c, d, g, v)
+                fw[wsc + j] = sv
+            else:
+                sv = fw[wsc + j] if iw[iseg + j] == g else _segment_value(kd, a, b, c, d, g, v)
+                su = _segment_value(kd, a, b, c, d, g, u)
+                fw[wsc + j] = su
+        else:
+            su = 1.0 if g == 3 else 0.0
+            sv = su
+        iw[iseg + j] = g
+        if ng:
+            su = 1.0 - su
+            sv = 1.0 - sv
+        alpha = fw[j]
+        if imp == IMP_MIN:
+            fw[wfu + j] = alpha if su > alpha else su
+            fw[wfv + j] = alpha if sv > alpha else sv
+        else:
+            fw[wfu + j] = alpha * su
+            fw[wfv + j] = alpha * sv
+        iw[iact + nact] = j
+        nact += 1
+    return nact
+
+
+@jit
+def _agg_active(x: float, m: float, nact: int, imp: int, fw: np.ndarray, iw: np.ndarray, K: int,
+                sp: int, iact: int) -> float:
+    """:func:`_agg_piece` under max aggregation over the active sets (the others are 0)."""
+    acc = 0.0
+    for k in range(nact):
+        j = iw[iact + k]
+        q = sp + 4 * j
+        g = _set_value_pl(iw[j], fw[q], fw[q + 1], fw[q + 2], fw[q + 3], iw[K + j] != 0, fw[j],
+                          imp, x, m)
+        if g > acc:
+            acc = g
+    return acc
+
+
+@jit
+def _walk(u: float, v: float, m: float, ju: int, nact: int, nset: int, imp: int,
+          fw: np.ndarray, iw: np.ndarray, K: int, sp: int, wfu: int, wfv: int, iact: int,
+          wbuf: int) -> int:
+    """The upper envelope of the active lines on ``[u, v]`` from the top line ``ju`` at
+    ``u`` (as :func:`_envelope_pieces`), its pieces ``(u, v, g(u), g(v))`` into
+    ``fw[wbuf:]`` left to right; returns their number."""
+    g0 = 0.0
+    gv = 0.0
+    for k in range(nact):
+        q = iw[iact + k]
+        if fw[wfu + q] > g0:
+            g0 = fw[wfu + q]
+        if fw[wfv + q] > gv:
+            gv = fw[wfv + q]
+    j = ju
+    x0 = u
+    npc = 0
+    for _ in range(nset):
+        bx = v
+        bq = -1
+        for k in range(nact):
+            q = iw[iact + k]
+            if q == j:
+                continue
+            du = fw[wfu + j] - fw[wfu + q]
+            dv = fw[wfv + j] - fw[wfv + q]
+            if dv < 0.0 < du or (du == 0.0 and dv < 0.0 and x0 == u):
+                x = (u * dv - v * du) / (dv - du)
+                if x0 <= x < bx or (x == bx and bq >= 0 and fw[wfv + q] > fw[wfv + bq]):
+                    bx = x
+                    bq = q
+        g1 = gv if bq < 0 else _agg_active(bx, m, nact, imp, fw, iw, K, sp, iact)
+        if bx > x0:
+            o = wbuf + 4 * npc
+            fw[o] = x0
+            fw[o + 1] = bx
+            fw[o + 2] = g0
+            fw[o + 3] = g1
+            npc += 1
+        if bq < 0:
+            break
+        x0 = bx
+        g0 = g1
+        j = bq
+    return npc
+
+
+@jit
+def _area_moment(u: float, v: float, gu: float, gv: float) -> tuple[float, float]:
+    """Integrals of mu and y*mu over a linear piece."""
+    h = v - u
+    return 0.5 * h * (gu + gv), h / 6.0 * (gu * (2.0 * u + v) + gv * (u + 2.0 * v))
+
+
+@jit
+def _sweep(i0: int, step: int, nb_: int, nset: int, imp: int, fw: np.ndarray, iw: np.ndarray,
+           K: int, sp: int, ispec: np.ndarray) -> tuple[float, float]:
+    """Area and moment of the intervals from ``i0`` on, in direction ``step`` (+1 to the
+    right, -1 to the left; the pieces of an interval then right to left)."""
+    wbp, wfu, wfv = ispec[H_WBP], ispec[H_WFU], ispec[H_WFV]
+    wsc, wbuf, iseg, iact = ispec[H_WSC], ispec[H_WBUF], ispec[H_ISEG], ispec[H_IACT]
+    for j in range(nset):
+        iw[iseg + j] = 0
+    fwd = step > 0
+    a_acc = 0.0
+    m_acc = 0.0
+    i = i0
+    while 0 <= i < nb_ - 1:
+        u = fw[wbp + i]
+        v = fw[wbp + i + 1]
+        i += step
+        m = 0.5 * (u + v)
+        nact = _end_values(u, v, m, fwd, nset, imp, fw, iw, K, sp, wfu, wfv, wsc, iseg, iact)
+        if nact == 0:
+            continue  # the aggregate is 0 here: a piece that adds exactly 0
+        ju = iw[iact]
+        for k in range(1, nact):
+            j = iw[iact + k]
+            if fw[wfu + j] > fw[wfu + ju] or (fw[wfu + j] == fw[wfu + ju]
+                                              and fw[wfv + j] > fw[wfv + ju]):
+                ju = j
+        dominated = True
+        for k in range(nact):
+            if fw[wfv + iw[iact + k]] > fw[wfv + ju]:
+                dominated = False
+                break
+        if dominated:
+            fu = fw[wfu + ju]
+            fv = fw[wfv + ju]
+            a0, a1 = _area_moment(u, v, fu if fu > 0.0 else 0.0, fv if fv > 0.0 else 0.0)
+            a_acc += a0
+            m_acc += a1
+            continue
+        npc = _walk(u, v, m, ju, nact, nset, imp, fw, iw, K, sp, wfu, wfv, iact, wbuf)
+        for p in range(npc):
+            o = wbuf + 4 * (p if fwd else npc - 1 - p)
+            a0, a1 = _area_moment(fw[o], fw[o + 1], fw[o + 2], fw[o + 3])
+            a_acc += a0
+            m_acc += a1
+    return a_acc, m_acc
+
+
+@jit
+def one_pass_centroid(lo: float, hi: float, nset: int, imp: int, fw: np.ndarray,
+                      iw: np.ndarray, K: int, sp: int, ispec: np.ndarray) -> tuple[float, float]:
+    """(area, moment) of the max-aggregate of ``nset`` piecewise-linear implied sets over
+    ``[lo, hi]``, summed outward from 0 without storing the pieces: the same doubles as
+    :func:`build_pieces` followed by :func:`_centroid`."""
+    wpts, inpts = ispec[H_WPTS], ispec[H_INPTS]
+    for j in range(nset):
+        iw[inpts + j] = _set_points(lo, hi, j, imp, fw, iw, K, sp, wpts)
+    nb_ = _merge_points(lo, hi, nset, fw, iw, wpts, inpts, ispec[H_ICUR], ispec[H_WBP])
+    wbp = ispec[H_WBP]
+    iz = nb_ - 1
+    for i in range(nb_):
+        if fw[wbp + i] >= 0.0:
+            iz = i
+            break
+    ar, mr = _sweep(iz, 1, nb_, nset, imp, fw, iw, K, sp, ispec)
+    al, ml = _sweep(iz - 1, -1, nb_, nset, imp, fw, iw, K, sp, ispec)
+    return al + ar, ml + mr
 
 
 # --------------------------------------------------------------------------- MATLAB mode
@@ -872,6 +1239,279 @@ def _matlab_defuzz(lo: float, hi: float, ns: int, method: int, nset: int, imp: i
 
 # --------------------------------------------------------------------------- inference
 @jit
+def _read_inputs(X: np.ndarray, n: int, fspec: np.ndarray, ispec: np.ndarray,
+                 fw: np.ndarray) -> bool:
+    """Row ``n``'s inputs (clamped when the system clamps) into ``fw[wxin:]``, and each
+    input's membership table into ``fw[wmu:]``; False when an input is NaN.
+
+    Input ``i``'s table, ``2 tmax + 1`` wide: its terms' degrees, their complements
+    (for NOT), and 1.0 (for "don't care"), so an AND rule reads one column per input.
+    """
+    n_in = ispec[H_NIN]
+    tmax = ispec[H_TMAX]
+    pmax = ispec[H_PMAX]
+    o_var = ispec[H_VAR]
+    o_par = ispec[H_PAR]
+    o_kind = ispec[H_KIND]
+    o_nterm = ispec[H_NTERM]
+    wmu = ispec[H_WMU]
+    wxin = ispec[H_WXIN]
+    stride = 2 * tmax + 1
+    clamp = ispec[H_CLAMP] != 0
+    for i in range(n_in):
+        xi = X[n, i]
+        if xi != xi:
+            return False
+        if clamp:
+            if xi < fspec[o_var + 3 * i]:
+                xi = fspec[o_var + 3 * i]
+            elif xi > fspec[o_var + 3 * i + 1]:
+                xi = fspec[o_var + 3 * i + 1]
+        fw[wxin + i] = xi
+        row = wmu + i * stride
+        for t in range(ispec[o_nterm + i]):
+            q = o_par + (i * tmax + t) * pmax
+            mu = mf_value(ispec[o_kind + i * tmax + t], fspec[q], fspec[q + 1], fspec[q + 2],
+                          fspec[q + 3], xi)
+            fw[row + t] = mu
+            fw[row + tmax + t] = 1.0 - mu
+        fw[row + 2 * tmax] = 1.0
+    return True
+
+
+@jit
+def _or_strength(r: int, ispec: np.ndarray, fw: np.ndarray) -> float:
+    """Firing strength of OR rule ``r`` (max or probor of its clauses)."""
+    n_in = ispec[H_NIN]
+    nvar = ispec[H_NVAR]
+    stride = 2 * ispec[H_TMAX] + 1
+    o_rule = ispec[H_RULE]
+    wmu = ispec[H_WMU]
+    or_max = ispec[H_OR] == OR_MAX
+    acc = 0.0
+    for i in range(n_in):
+        idx = ispec[o_rule + r * nvar + i]
+        if idx == 0:
+            continue
+        m = fw[wmu + i * stride + idx - 1] if idx > 0 else \
+            1.0 - fw[wmu + i * stride - idx - 1]
+        acc = (acc if acc > m else m) if or_max else acc + m - acc * m
+        if acc == 1.0:
+            break
+    return acc
+
+
+@jit
+def _fire_rules(fspec: np.ndarray, ispec: np.ndarray, fw: np.ndarray, iw: np.ndarray) -> int:
+    """List the rules that fire (strength > 0; nothing else can contribute) with their
+    strengths in the work arrays; returns their number.
+
+    AND rules are grouped by their first input's term, so only the groups of active
+    terms are visited; OR rules and rules whose first entry is "don't care" or NOT
+    are in the last group, always visited.  An AND rule reads one column of each
+    input's membership table (:func:`_read_inputs`): a "don't care" column holds 1,
+    which leaves a min or a product unchanged.
+    """
+    n_in = ispec[H_NIN]
+    and_min = ispec[H_AND] == AND_MIN
+    o_ruleor = ispec[H_RULEOR]
+    o_rulew = ispec[H_RULEW]
+    o_rcol = ispec[H_RCOL]
+    o_grp = ispec[H_RGRP]
+    o_rlist = ispec[H_RLIST]
+    wmu = ispec[H_WMU]
+    wfired = ispec[H_WFIRED]
+    ifired = ispec[H_IFIRED]
+    nfired = 0
+    t0 = ispec[ispec[H_NTERM]]
+    for g in range(t0 + 1):
+        if g < t0 and not fw[wmu + g] > 0.0:
+            continue
+        for qq in range(ispec[o_grp + g], ispec[o_grp + g + 1]):
+            r = ispec[o_rlist + qq]
+            if ispec[o_ruleor + r] != 0:
+                acc = _or_strength(r, ispec, fw)
+            else:
+                acc = 1.0
+                col = o_rcol + r * n_in
+                for i in range(n_in):
+                    m = fw[wmu + ispec[col + i]]
+                    acc = (acc if acc < m else m) if and_min else acc * m
+            a = acc * fspec[o_rulew + r]
+            iw[ifired + nfired] = r
+            fw[wfired + nfired] = a
+            if a > 0.0:
+                nfired += 1
+    return nfired
+
+
+@jit
+def _sugeno_output(vo: int, nfired: int, fspec: np.ndarray, ispec: np.ndarray,
+                   fw: np.ndarray, iw: np.ndarray) -> float:
+    """Weighted average (or sum) of the fired rules' constant or linear consequents."""
+    n_in = ispec[H_NIN]
+    nvar = ispec[H_NVAR]
+    tmax = ispec[H_TMAX]
+    pmax = ispec[H_PMAX]
+    o_rule = ispec[H_RULE]
+    o_par = ispec[H_PAR]
+    o_kind = ispec[H_KIND]
+    o_var = ispec[H_VAR]
+    wxin = ispec[H_WXIN]
+    wfired = ispec[H_WFIRED]
+    ifired = ispec[H_IFIRED]
+    matlab = ispec[H_MATLAB] != 0
+    num = 0.0
+    den = 0.0
+    for qq in range(nfired):
+        r = iw[ifired + qq]
+        idx = ispec[o_rule + r * nvar + vo]
+        a = fw[wfired + qq]
+        if idx == 0:
+            # MATLAB (fis.c): a 0 consequent is an output of 0 that keeps its weight in
+            # the wtaver denominator
+            if matlab:
+                den += a
+            continue
+        t = idx - 1 if idx > 0 else -idx - 1
+        q = o_par + (vo * tmax + t) * pmax
+        if ispec[o_kind + vo * tmax + t] == CONST:
+            z = fspec[q]
+        else:
+            z = fspec[q + n_in]
+            for i in range(n_in):
+                z += fspec[q + i] * fw[wxin + i]
+        num += a * z
+        den += a
+    if den == 0.0:
+        lo = fspec[o_var + 3 * vo]
+        hi = fspec[o_var + 3 * vo + 1]
+        return 0.5 * (lo + hi) if matlab else fspec[o_var + 3 * vo + 2]
+    if ispec[H_DEFUZZ] == DEF_WTSUM:
+        return num
+    return num / den
+
+
+@jit
+def _implied_sets(vo: int, nfired: int, fspec: np.ndarray, ispec: np.ndarray, fw: np.ndarray,
+                  iw: np.ndarray) -> int:
+    """The implied sets of output variable ``vo`` into the work arrays (merged per term
+    where the aggregation allows it); returns their number.
+
+    Set ``j``: ``iw[j]`` kind, ``iw[K + j]`` negated (0/1), ``iw[2K + j]`` term index,
+    ``fw[j]`` firing level alpha, ``fw[WSPAR + 4j : WSPAR + 4j + 4]`` shape parameters.
+    """
+    nvar = ispec[H_NVAR]
+    tmax = ispec[H_TMAX]
+    pmax = ispec[H_PMAX]
+    K = ispec[H_KMAX]
+    agg = ispec[H_AGG]
+    o_rule = ispec[H_RULE]
+    o_kind = ispec[H_KIND]
+    o_par = ispec[H_PAR]
+    sp = ispec[H_WSPAR]
+    wfired = ispec[H_WFIRED]
+    ifired = ispec[H_IFIRED]
+    merge = agg == AGG_MAX or (agg == AGG_SUM and ispec[H_IMP] == IMP_PROD)
+    nset = 0
+    for qq in range(nfired):
+        r = iw[ifired + qq]
+        idx = ispec[o_rule + r * nvar + vo]
+        a = fw[wfired + qq]
+        if idx == 0:
+            continue
+        t = idx - 1 if idx > 0 else -idx - 1
+        ng = 1 if idx < 0 else 0
+        merged = False
+        if merge:
+            for j in range(nset):
+                if iw[2 * K + j] == t and iw[K + j] == ng:
+                    if agg == AGG_MAX:
+                        if a > fw[j]:
+                            fw[j] = a
+                    else:
+                        fw[j] += a
+                    merged = True
+                    break
+        if not merged:
+            iw[nset] = ispec[o_kind + vo * tmax + t]
+            iw[K + nset] = ng
+            iw[2 * K + nset] = t
+            fw[nset] = a
+            q = o_par + (vo * tmax + t) * pmax
+            for pi in range(4):
+                fw[sp + 4 * nset + pi] = fspec[q + pi]
+            nset += 1
+    return nset
+
+
+@jit
+def _general_defuzz(lo: float, hi: float, default: float, nset: int, ispec: np.ndarray,
+                    fw: np.ndarray, iw: np.ndarray) -> float:
+    """Defuzzify from the stored pieces of the whole range (any set, any method)."""
+    K = ispec[H_KMAX]
+    sp = ispec[H_WSPAR]
+    imp = ispec[H_IMP]
+    agg = ispec[H_AGG]
+    method = ispec[H_DEFUZZ]
+    wpc = ispec[H_WPC]
+    npc = build_pieces(lo, hi, nset, imp, agg, fw, iw, K, sp, ispec[H_WFU], ispec[H_WFV],
+                       ispec[H_WBP], wpc)
+    gl_n = (nset + 3) // 2
+    if gl_n > MAX_GL:
+        gl_n = MAX_GL
+    if method == DEF_CENTROID or method == DEF_BISECTOR:
+        area, moment = _centroid(npc, lo, hi, gl_n, nset, imp, agg, fw, iw, K, sp, wpc)
+        if not area > 0.0:
+            return default
+        if method == DEF_CENTROID:
+            c = moment / area
+            return min(max(c, lo), hi)
+        return _bisector(npc, area, lo, hi, gl_n, nset, imp, agg, fw, iw, K, sp, wpc)
+    return _maxima(npc, method, nset, imp, agg, fw, iw, K, sp, wpc)
+
+
+@jit
+def _mamdani_output(o: int, nset: int, fspec: np.ndarray, ispec: np.ndarray, fw: np.ndarray,
+                    iw: np.ndarray) -> float:
+    """Defuzzify output ``o``'s ``nset`` implied sets: MATLAB's sampling, a full set's
+    precomputed centroid, the one-pass centroid, or the general path."""
+    vo = ispec[H_NIN] + o
+    o_var = ispec[H_VAR]
+    lo = fspec[o_var + 3 * vo]
+    hi = fspec[o_var + 3 * vo + 1]
+    default = fspec[o_var + 3 * vo + 2]
+    matlab = ispec[H_MATLAB] != 0
+    if nset == 0:
+        return 0.5 * (lo + hi) if matlab else default
+    K = ispec[H_KMAX]
+    sp = ispec[H_WSPAR]
+    imp = ispec[H_IMP]
+    agg = ispec[H_AGG]
+    method = ispec[H_DEFUZZ]
+    if matlab:
+        return _matlab_defuzz(lo, hi, ispec[H_NSAMP], method, nset, imp, agg, fw, iw, K, sp)
+    if nset == 1 and method == DEF_CENTROID and iw[K] == 0 and (
+            fw[0] >= 1.0 if imp == IMP_MIN else fw[0] == 1.0):
+        # one full, unclipped set (e.g. both inputs in the dead zone): its centroid,
+        # computed by this same code when the system was compiled
+        c = fspec[ispec[H_TCENT] + o * ispec[H_TMAX] + iw[2 * K]]
+        if c == c:
+            return c
+    one_pass = ispec[H_ONEPASS] != 0 and agg == AGG_MAX and method == DEF_CENTROID
+    for j in range(nset):
+        if iw[j] != TRI and iw[j] != TRAP:
+            one_pass = False
+    if not one_pass:
+        return _general_defuzz(lo, hi, default, nset, ispec, fw, iw)
+    area, moment = one_pass_centroid(lo, hi, nset, imp, fw, iw, K, sp, ispec)
+    if not area > 0.0:
+        return default
+    c = moment / area
+    return min(max(c, lo), hi)
+
+
+@jit
 def infer_row(X: np.ndarray, Y: np.ndarray, n: int, fspec: np.ndarray, ispec: np.ndarray,
               fw: np.ndarray, iw: np.ndarray) -> None:
     """Evaluate input row ``X[n]`` into ``Y[n]``.
@@ -881,190 +1521,31 @@ def infer_row(X: np.ndarray, Y: np.ndarray, n: int, fspec: np.ndarray, ispec: np
     """
     n_in = ispec[H_NIN]
     n_out = ispec[H_NOUT]
-    nvar = ispec[H_NVAR]
-    tmax = ispec[H_TMAX]
-    pmax = ispec[H_PMAX]
-    K = ispec[H_KMAX]
-    matlab = ispec[H_MATLAB] != 0
-    and_op = ispec[H_AND]
-    or_op = ispec[H_OR]
-    imp = ispec[H_IMP]
-    agg = ispec[H_AGG]
-    method = ispec[H_DEFUZZ]
-    o_nterm = ispec[H_NTERM]
-    o_kind = ispec[H_KIND]
-    o_rule = ispec[H_RULE]
-    o_ruleor = ispec[H_RULEOR]
     o_var = ispec[H_VAR]
-    o_par = ispec[H_PAR]
-    o_rulew = ispec[H_RULEW]
-    sp = ispec[H_WSPAR]
-    wmu = ispec[H_WMU]
-    wxin = ispec[H_WXIN]
-    # inputs: NaN (MATLAB mode) -> every output is mid-range
-    for i in range(n_in):
-        xi = X[n, i]
-        if xi != xi:
-            for o in range(n_out):
-                vf = o_var + 3 * (n_in + o)
-                Y[n, o] = 0.5 * (fspec[vf] + fspec[vf + 1]) if matlab else fspec[vf + 2]
-            return
-        if ispec[H_CLAMP] != 0:
-            if xi < fspec[o_var + 3 * i]:
-                xi = fspec[o_var + 3 * i]
-            elif xi > fspec[o_var + 3 * i + 1]:
-                xi = fspec[o_var + 3 * i + 1]
-        fw[wxin + i] = xi
-        for t in range(ispec[o_nterm + i]):
-            q = o_par + (i * tmax + t) * pmax
-            fw[wmu + i * tmax + t] = mf_value(ispec[o_kind + i * tmax + t], fspec[q],
-                                              fspec[q + 1], fspec[q + 2], fspec[q + 3], xi)
-    # firing strengths.  AND rules are grouped by their first input's term, so only the
-    # groups of active terms are visited; OR rules and rules whose first entry is
-    # "don't care" or NOT are in the last group, always visited.  Rules that fire
-    # (strength > 0) are listed in the work arrays: nothing else can contribute.
-    o_grp = ispec[H_RGRP]
-    o_rlist = ispec[H_RLIST]
-    wfired = ispec[H_WFIRED]
-    ifired = ispec[H_IFIRED]
-    nfired = 0
-    t0 = ispec[o_nterm]
-    for g in range(t0 + 1):
-        if g < t0 and not fw[wmu + g] > 0.0:
-            continue
-        for qq in range(ispec[o_grp + g], ispec[o_grp + g + 1]):
-            r = ispec[o_rlist + qq]
-            is_or = ispec[o_ruleor + r] != 0
-            acc = 0.0 if is_or else 1.0
-            for i in range(n_in):
-                idx = ispec[o_rule + r * nvar + i]
-                if idx == 0:
-                    continue
-                m = fw[wmu + i * tmax + idx - 1] if idx > 0 else \
-                    1.0 - fw[wmu + i * tmax - idx - 1]
-                if is_or:
-                    acc = (acc if acc > m else m) if or_op == OR_MAX else acc + m - acc * m
-                    if acc == 1.0:
-                        break
-                else:
-                    acc = (acc if acc < m else m) if and_op == AND_MIN else acc * m
-                    if acc == 0.0:
-                        break
-            a = acc * fspec[o_rulew + r]
-            if a > 0.0:
-                iw[ifired + nfired] = r
-                fw[wfired + nfired] = a
-                nfired += 1
-    # outputs
+    if not _read_inputs(X, n, fspec, ispec, fw):
+        # a NaN input (MATLAB mode; exact mode refuses it before): every output mid-range
+        for o in range(n_out):
+            vf = o_var + 3 * (n_in + o)
+            Y[n, o] = 0.5 * (fspec[vf] + fspec[vf + 1]) if ispec[H_MATLAB] != 0 \
+                else fspec[vf + 2]
+        return
+    nfired = _fire_rules(fspec, ispec, fw, iw)
     sugeno = ispec[H_TYPE] == TYPE_SUGENO
     for o in range(n_out):
-        vo = n_in + o
-        lo = fspec[o_var + 3 * vo]
-        hi = fspec[o_var + 3 * vo + 1]
-        default = fspec[o_var + 3 * vo + 2]
         if sugeno:
-            num = 0.0
-            den = 0.0
-            for qq in range(nfired):
-                r = iw[ifired + qq]
-                idx = ispec[o_rule + r * nvar + vo]
-                a = fw[wfired + qq]
-                if idx == 0:
-                    # MATLAB (fis.c): a 0 consequent is an output of 0 that keeps its
-                    # weight in the wtaver denominator
-                    if matlab:
-                        den += a
-                    continue
-                t = idx - 1 if idx > 0 else -idx - 1
-                q = o_par + (vo * tmax + t) * pmax
-                if ispec[o_kind + vo * tmax + t] == CONST:
-                    z = fspec[q]
-                else:
-                    z = fspec[q + n_in]
-                    for i in range(n_in):
-                        z += fspec[q + i] * fw[wxin + i]
-                num += a * z
-                den += a
-            if den == 0.0:
-                Y[n, o] = 0.5 * (lo + hi) if matlab else default
-            elif method == DEF_WTSUM:
-                Y[n, o] = num
-            else:
-                Y[n, o] = num / den
-            continue
-        # Mamdani: implied sets (merged per term where the aggregation allows it)
-        nset = 0
-        merge = agg == AGG_MAX or (agg == AGG_SUM and imp == IMP_PROD)
-        for qq in range(nfired):
-            r = iw[ifired + qq]
-            idx = ispec[o_rule + r * nvar + vo]
-            a = fw[wfired + qq]
-            if idx == 0:
-                continue
-            t = idx - 1 if idx > 0 else -idx - 1
-            ng = 1 if idx < 0 else 0
-            merged = False
-            if merge:
-                for j in range(nset):
-                    if iw[2 * K + j] == t and iw[K + j] == ng:
-                        if agg == AGG_MAX:
-                            if a > fw[j]:
-                                fw[j] = a
-                        else:
-                            fw[j] += a
-                        merged = True
-                        break
-            if not merged:
-                iw[nset] = ispec[o_kind + vo * tmax + t]
-                iw[K + nset] = ng
-                iw[2 * K + nset] = t
-                fw[nset] = a
-                q = o_par + (vo * tmax + t) * pmax
-                for pi in range(4):
-                    fw[sp + 4 * nset + pi] = fspec[q + pi]
-                nset += 1
-        if nset == 0:
-            Y[n, o] = 0.5 * (lo + hi) if matlab else default
-            continue
-        if matlab:
-            Y[n, o] = _matlab_defuzz(lo, hi, ispec[H_NSAMP], method, nset, imp, agg, fw, iw,
-                                     K, sp)
-            continue
-        if nset == 1 and method == DEF_CENTROID and iw[K] == 0 and (
-                fw[0] >= 1.0 if imp == IMP_MIN else fw[0] == 1.0):
-            # one full, unclipped set (e.g. both inputs in the dead zone): its centroid,
-            # computed by this same code when the system was compiled
-            c = fspec[ispec[H_TCENT] + o * tmax + iw[2 * K]]
-            if c == c:
-                Y[n, o] = c
-                continue
-        wpc = ispec[H_WPC]
-        npc = build_pieces(lo, hi, nset, imp, agg, fw, iw, K, sp, ispec[H_WFU], ispec[H_WFV],
-                           ispec[H_WBP], wpc)
-        gl_n = (nset + 3) // 2
-        if gl_n > MAX_GL:
-            gl_n = MAX_GL
-        if method == DEF_CENTROID or method == DEF_BISECTOR:
-            area, moment = _centroid(npc, lo, hi, gl_n, nset, imp, agg, fw, iw, K, sp, wpc)
-            if not area > 0.0:
-                Y[n, o] = default
-            elif method == DEF_CENTROID:
-                c = moment / area
-                Y[n, o] = min(max(c, lo), hi)
-            else:
-                Y[n, o] = _bisector(npc, area, lo, hi, gl_n, nset, imp, agg, fw, iw, K, sp,
-                                    wpc)
+            Y[n, o] = _sugeno_output(n_in + o, nfired, fspec, ispec, fw, iw)
         else:
-            Y[n, o] = _maxima(npc, method, nset, imp, agg, fw, iw, K, sp, wpc)
+            nset = _implied_sets(n_in + o, nfired, fspec, ispec, fw, iw)
+            Y[n, o] = _mamdani_output(o, nset, fspec, ispec, fw, iw)
 
 
-@jit
+@jit_alloc
 def make_work(ispec: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Scratch arrays ``(fwork, iwork)`` for :func:`infer_row`, sized for the worst case."""
     return np.empty(ispec[H_FWORK]), np.empty(ispec[H_IWORK], dtype=np.int64)
 
 
-@jit
+@jit_alloc
 def evaluate_into(X: np.ndarray, Y: np.ndarray, fspec: np.ndarray, ispec: np.ndarray) -> None:
     """Evaluate every row of ``X`` (N, n_in) into ``Y`` (N, n_out)."""
     fw, iw = make_work(ispec)
@@ -1072,11 +1553,11 @@ def evaluate_into(X: np.ndarray, Y: np.ndarray, fspec: np.ndarray, ispec: np.nda
         infer_row(X, Y, n, fspec, ispec, fw, iw)
 
 
-@jit
+@jit_alloc
 def _full_set_centroid(lo: float, hi: float, kind: int, p: np.ndarray, imp: int,
                        agg: int) -> float:
-    """Centroid of one unclipped term over [lo, hi], by the path :func:`infer_row` takes
-    for a single implied set with strength 1 (NaN if it has no area there)."""
+    """Centroid of one unclipped term over [lo, hi], by the general path for a single
+    implied set with strength 1 (NaN if it has no area there)."""
     K = 1
     nbp = 5 + 6 * K
     fw = np.zeros(7 * K + nbp + 5 * (nbp + 1))
@@ -1112,6 +1593,46 @@ def _term_centroids(var_f: np.ndarray, kinds: np.ndarray, pars: np.ndarray, n_in
                                                    np.ascontiguousarray(pars[v, t, :4]),
                                                    methods[2], methods[3])
     return out
+
+
+def _rule_columns(rule_idx: np.ndarray, n_in: int, tmax: int) -> np.ndarray:
+    """Each rule's membership-table column per input (:func:`_read_inputs`)."""
+    stride = 2 * tmax + 1
+    cols = np.zeros((rule_idx.shape[0], n_in), dtype=np.int64)
+    for r in range(rule_idx.shape[0]):
+        for i in range(n_in):
+            idx = int(rule_idx[r, i])
+            col = idx - 1 if idx > 0 else (tmax - idx - 1 if idx < 0 else 2 * tmax)
+            cols[r, i] = i * stride + col
+    return cols
+
+
+def piece_capacity(nbp: int, kmax: int, agg: int) -> int:
+    """Most pieces the general path stores for ``nbp`` breakpoints and ``kmax`` sets: the
+    upper envelope of k lines has at most k pieces on each elementary interval."""
+    return nbp * (kmax if agg == AGG_MAX else 1) + 1
+
+
+def _work_layout(head: np.ndarray, n_in: int, tmax: int, n_rules: int, kmax: int,
+                 agg: int) -> None:
+    """Offsets of the scratch areas in ``fwork``/``iwork`` into the header."""
+    nbp = 5 + 6 * kmax
+    head[H_NBP] = nbp
+    sizes_f = ((H_WSPAR, 4 * kmax), (H_WFU, kmax), (H_WFV, kmax), (H_WBP, nbp),
+               (H_WPC, 5 * piece_capacity(nbp, kmax, agg)), (H_WMU, n_in * (2 * tmax + 1)),
+               (H_WXIN, n_in), (H_WFIRED, max(n_rules, 1)), (H_WPTS, 6 * kmax),
+               (H_WSC, kmax), (H_WBUF, 4 * kmax))
+    w = kmax  # fwork[:kmax]: the implied sets' firing levels
+    for slot, size in sizes_f:
+        head[slot] = w
+        w += size
+    head[H_FWORK] = w
+    w = 3 * kmax  # iwork[:3 kmax]: the implied sets' kinds, NOT flags, terms
+    for slot, size in ((H_IFIRED, max(n_rules, 1)), (H_INPTS, kmax), (H_ICUR, kmax),
+                       (H_ISEG, kmax), (H_IACT, kmax)):
+        head[slot] = w
+        w += size
+    head[H_IWORK] = w
 
 
 def pack(var_f: np.ndarray, var_nterm: np.ndarray, kinds: np.ndarray, pars: np.ndarray,
@@ -1154,39 +1675,25 @@ def pack(var_f: np.ndarray, var_nterm: np.ndarray, kinds: np.ndarray, pars: np.n
     starts = np.cumsum([0] + [len(g) for g in groups])
     head[H_RGRP] = add_int(starts)
     head[H_RLIST] = add_int(np.array([r for g in groups for r in g], dtype=np.int64))
+    head[H_RCOL] = add_int(_rule_columns(rule_idx, n_in, tmax))
     head[H_TCENT] = var_f.size + pars.size + rule_w.size
     floats.append(_term_centroids(var_f, kinds, pars, n_in, n_out, methods))
     head[H_NIN], head[H_NOUT], head[H_NVAR] = n_in, n_out, nvar
-    head[H_TMAX], head[H_PMAX], head[H_NRULE], head[H_KMAX] = tmax, pmax, n_rules, kmax
+    head[H_TMAX], head[H_PMAX], head[H_KMAX] = tmax, pmax, kmax
     (head[H_AND], head[H_OR], head[H_IMP], head[H_AGG], head[H_DEFUZZ],
      head[H_TYPE]) = methods
     head[H_MATLAB] = 1 if matlab else 0
     head[H_NSAMP] = num_samples
     head[H_CLAMP] = 1 if clamp else 0
-    nbp = 5 + 6 * kmax
-    # the upper envelope of k lines has at most k pieces on each elementary interval
-    npiece = nbp * (kmax if methods[3] == AGG_MAX else 1) + 1
-    head[H_NBP], head[H_NPIECE] = nbp, npiece
-    w = kmax
-    head[H_WSPAR] = w
-    w += 4 * kmax
-    head[H_WFU] = w
-    w += kmax
-    head[H_WFV] = w
-    w += kmax
-    head[H_WBP] = w
-    w += nbp
-    head[H_WPC] = w
-    w += 5 * npiece
-    head[H_WMU] = w
-    w += n_in * tmax
-    head[H_WALPHA] = w
-    w += max(n_rules, 1)
-    head[H_WXIN] = w
-    w += n_in
-    head[H_WFIRED] = w
-    w += max(n_rules, 1)
-    head[H_FWORK] = w
-    head[H_IFIRED] = 3 * kmax
-    head[H_IWORK] = 3 * kmax + max(n_rules, 1)
+    head[H_ONEPASS] = 1
+    _work_layout(head, n_in, tmax, n_rules, kmax, methods[3])
     return np.concatenate(floats), np.concatenate(ints)
+
+
+def general_path_spec(fspec: np.ndarray, ispec: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A copy of a compiled spec that always takes the general path (stored pieces),
+    never the one-pass centroid: for the benchmark and the test comparing the two."""
+    ispec2 = np.array(ispec, dtype=np.int64)
+    ispec2[H_ONEPASS] = 0
+    ispec2.setflags(write=False)
+    return fspec, ispec2
