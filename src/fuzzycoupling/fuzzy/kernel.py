@@ -49,6 +49,7 @@ the two).
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, Any
 
 import numba as nb
 import numpy as np
@@ -132,8 +133,14 @@ GK_WG = np.array([0.129484966168869693270611432679082, 0.27970539148927666790146
 # work arrays, taken and dropped at every call between the stages, were more than half
 # of an evaluation's time.  It allocates nothing; the few functions that allocate
 # (the work arrays, the quadrature's stack, the tables built at compile time) keep it.
-jit = nb.njit(cache=True, nogil=True, error_model="numpy", _nrt=False)
-jit_alloc = nb.njit(cache=True, nogil=True, error_model="numpy", _nrt=True)
+_NO_REFCOUNT: dict[str, Any] = {"_nrt": False}  # numba's option, absent from its stubs
+_REFCOUNT: dict[str, Any] = {"_nrt": True}
+if TYPE_CHECKING:
+    jit = nb.njit(cache=True, nogil=True, error_model="numpy")
+    jit_alloc = jit
+else:
+    jit = nb.njit(cache=True, nogil=True, error_model="numpy", **_NO_REFCOUNT)
+    jit_alloc = nb.njit(cache=True, nogil=True, error_model="numpy", **_REFCOUNT)
 
 
 # --------------------------------------------------------------------------- memberships
@@ -700,21 +707,6 @@ def _bisector(npc: int, total: float, lo: float, hi: float, gl_n: int, nset: int
                 b = c
         return 0.5 * (a + b)
     return float(fw[wpc + 5 * (npc - 1) + 1]) if npc > 0 else 0.5 * (lo + hi)
-
-
-@jit
-def _plateau_add(total: float, mean: float, u: float, v: float) -> tuple[float, float]:
-    """Add the interval [u, v] to a running length-weighted mean of midpoints.
-
-    Weights by the ratio ``(v - u) / total``, never by a product of two lengths,
-    so tiny plateaus (1e-200 wide) neither underflow nor leave the interval.
-    """
-    w = v - u
-    if not w > 0.0:
-        return total, mean
-    total += w
-    mid = 0.5 * u + 0.5 * v
-    return total, mean + (mid - mean) * (w / total)
 
 
 @jit
@@ -1384,9 +1376,9 @@ def _sugeno_output(vo: int, nfired: int, fspec: np.ndarray, ispec: np.ndarray,
         num += a * z
         den += a
     if den == 0.0:
-        lo = fspec[o_var + 3 * vo]
-        hi = fspec[o_var + 3 * vo + 1]
-        return 0.5 * (lo + hi) if matlab else fspec[o_var + 3 * vo + 2]
+        lo = float(fspec[o_var + 3 * vo])
+        hi = float(fspec[o_var + 3 * vo + 1])
+        return 0.5 * (lo + hi) if matlab else float(fspec[o_var + 3 * vo + 2])
     if ispec[H_DEFUZZ] == DEF_WTSUM:
         return num
     return num / den
@@ -1478,9 +1470,9 @@ def _mamdani_output(o: int, nset: int, fspec: np.ndarray, ispec: np.ndarray, fw:
     precomputed centroid, the one-pass centroid, or the general path."""
     vo = ispec[H_NIN] + o
     o_var = ispec[H_VAR]
-    lo = fspec[o_var + 3 * vo]
-    hi = fspec[o_var + 3 * vo + 1]
-    default = fspec[o_var + 3 * vo + 2]
+    lo = float(fspec[o_var + 3 * vo])
+    hi = float(fspec[o_var + 3 * vo + 1])
+    default = float(fspec[o_var + 3 * vo + 2])
     matlab = ispec[H_MATLAB] != 0
     if nset == 0:
         return 0.5 * (lo + hi) if matlab else default
@@ -1495,7 +1487,7 @@ def _mamdani_output(o: int, nset: int, fspec: np.ndarray, ispec: np.ndarray, fw:
             fw[0] >= 1.0 if imp == IMP_MIN else fw[0] == 1.0):
         # one full, unclipped set (e.g. both inputs in the dead zone): its centroid,
         # computed by this same code when the system was compiled
-        c = fspec[ispec[H_TCENT] + o * ispec[H_TMAX] + iw[2 * K]]
+        c = float(fspec[ispec[H_TCENT] + o * ispec[H_TMAX] + iw[2 * K]])
         if c == c:
             return c
     one_pass = ispec[H_ONEPASS] != 0 and agg == AGG_MAX and method == DEF_CENTROID
