@@ -118,7 +118,7 @@ def random_system(rng: np.random.Generator, i: int, symmetric: bool) -> Engine:
         ante = tuple(int(rng.integers(-len(v.terms), len(v.terms) + 1)) if rng.random() < 0.8
                      else int(rng.integers(1, len(v.terms) + 1)) for v in inputs)
         if all(a == 0 for a in ante):
-            ante = (1,) + ante[1:]
+            ante = (1, *ante[1:])
         cons = (int(rng.integers(1, len(out.terms) + 1)) * (1 if rng.random() < 0.9 else -1),)
         w = float(rng.choice([1.0, rng.uniform(0.05, 1)]))
         conn = "or" if rng.random() < 0.25 else "and"
