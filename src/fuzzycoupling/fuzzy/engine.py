@@ -68,6 +68,8 @@ _DEFUZZ = {
 _TYPES = {"mamdani": k.TYPE_MAMDANI, "sugeno": k.TYPE_SUGENO}
 _ALL_TYPES = ("mamdani", "sugeno", "tsukamoto", "hybrid")
 MAX_MAGNITUDE = 1e150
+_NUMBER_TYPES = frozenset({float, int})
+_FLOAT_TYPE = frozenset({float})
 _TSUKAMOTO = ("rampmf", "sigmf", "smf", "zmf", "concavemf")
 """Largest magnitude of a range end or a parameter: centroid moments square it."""
 
@@ -455,6 +457,7 @@ class Engine:
     compat: Compat = "exact"
     _spec: CompiledSpec | None = field(init=False, repr=False, compare=False)
     _locked: bool = field(init=False, repr=False, compare=False)
+    _scalar_kernel: bool = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "inputs", tuple(self.inputs))
@@ -466,6 +469,9 @@ class Engine:
         self._check_rules()
         object.__setattr__(self, "_spec", self._compile() if self.compiled else None)
         object.__setattr__(self, "_locked", any(o.lock_range for o in self.outputs))
+        # a scalar call of a one-output system of <= 4 inputs goes straight to the kernel
+        object.__setattr__(self, "_scalar_kernel", self._spec is not None and not self._locked
+                           and len(self.outputs) == 1 and len(self.inputs) <= 4)
 
     def _check_options(self) -> None:
         _choice("Engine.type", self.type, _ALL_TYPES)
@@ -628,6 +634,16 @@ class Engine:
                              "compat='fuzzylite'); it has no compiled spec")
         return self._spec
 
+    def _with_general_kernel(self) -> Engine:
+        """Internal, for the benchmark and the tests that compare the kernel's two paths:
+        a copy whose compiled spec never takes the one-pass centroid (see
+        :func:`~fuzzycoupling.fuzzy.kernel.general_path_spec`).  Same results."""
+        new = replace(self)
+        if self._spec is not None:
+            object.__setattr__(new, "_spec", CompiledSpec(*k.general_path_spec(
+                self._spec.fspec, self._spec.ispec)))
+        return new
+
     def with_options(self, **changes: object) -> Engine:
         """A copy with some fields changed, e.g. ``engine.with_options(compat="matlab")``."""
         if "compat" in changes and "matlab" not in changes:
@@ -691,16 +707,27 @@ class Engine:
         if len(inputs) != n_in:
             names = [v.name for v in self.inputs]
             raise TypeError(f"evaluate() takes {n_in} inputs {names}, got {len(inputs)}")
-        if all(isinstance(x, float | int) for x in inputs):
-            if self.compat == "exact":  # the checks of _check_inputs, without numpy's cost
-                for var, x in zip(self.inputs, (float(v) for v in inputs), strict=True):  # type: ignore[arg-type]
+        kinds = set(map(type, inputs))
+        if kinds <= _NUMBER_TYPES or all(isinstance(x, float | int) for x in inputs):
+            xs: list[float] = (list(inputs) if kinds == _FLOAT_TYPE  # type: ignore[arg-type]
+                               else [float(v) for v in inputs])  # type: ignore[arg-type]
+            # the checks of _check_inputs, without numpy's cost; a finite sum says that
+            # every input is finite
+            if self.compat == "exact" and (self.on_out_of_range == "error"
+                                           or not math.isfinite(sum(xs))):
+                for var, x in zip(self.inputs, xs, strict=True):
                     if not math.isfinite(x):
                         raise ValueError(f"input {var.name!r} must be finite, got {x!r}")
                     if self.on_out_of_range == "error" and not (
                             var.range[0] <= x <= var.range[1]):
                         raise ValueError(f"input {var.name!r} = {x!r} lies outside its range "
                                          f"[{var.range[0]!r}, {var.range[1]!r}]")
-            X = np.array([inputs], dtype=np.float64)
+            spec = self._spec
+            if self._scalar_kernel and spec is not None:
+                xs += [0.0] * (4 - n_in)
+                return float(k.evaluate_scalars(xs[0], xs[1], xs[2], xs[3], spec.fspec,
+                                                spec.ispec))
+            X = np.array([xs], dtype=np.float64)
             if self._spec is not None and not self._locked:
                 Y = np.empty((1, len(self.outputs)))
                 k.evaluate_into(X, Y, self._spec.fspec, self._spec.ispec)

@@ -1546,6 +1546,22 @@ def evaluate_into(X: np.ndarray, Y: np.ndarray, fspec: np.ndarray, ispec: np.nda
 
 
 @jit_alloc
+def evaluate_scalars(x0: float, x1: float, x2: float, x3: float, fspec: np.ndarray,
+                     ispec: np.ndarray) -> float:
+    """The first output at one row of up to four inputs (the rest ignored): the scalar
+    call of ``Engine.evaluate``, with one dispatch instead of numpy's row arrays."""
+    X = np.empty((1, 4))
+    X[0, 0] = x0
+    X[0, 1] = x1
+    X[0, 2] = x2
+    X[0, 3] = x3
+    Y = np.empty((1, ispec[H_NOUT]))
+    fw, iw = make_work(ispec)
+    infer_row(X, Y, 0, fspec, ispec, fw, iw)
+    return float(Y[0, 0])
+
+
+@jit_alloc
 def _full_set_centroid(lo: float, hi: float, kind: int, p: np.ndarray, imp: int,
                        agg: int) -> float:
     """Centroid of one unclipped term over [lo, hi], by the general path for a single
