@@ -295,7 +295,7 @@ def _set_value(kind: int, p0: float, p1: float, p2: float, p3: float, neg: bool,
     return alpha * s
 
 
-# --------------------------------------------------------------------------- implied sets
+# --------------------------------------------------------------------------- aggregation
 # The active implied sets of one output live in the work arrays:
 #   iwork[j] kind, iwork[K + j] negated (0/1), iwork[2K + j] term index,
 #   fwork[j] firing level alpha, fwork[WSPAR + 4j : WSPAR + 4j + 4] shape parameters.
