@@ -110,8 +110,7 @@ def test_discretization_matches_scipy_and_compiled_expm(M: float, b: float, k: f
     Ad, Bd, *_ = cont2discrete((A, B, np.eye(2), np.zeros((2, 1))), T, method="zoh")
     np.testing.assert_allclose(Phi, Ad, rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(Gam, Bd, rtol=1e-12, atol=1e-18)
-    out = np.empty(6)
-    expm_zoh(M, b, k, T, out)
+    out = np.array(expm_zoh(M, b, k, T))
     # two independent exponentials (Padé vs Taylor): agreement limited by the squarings
     np.testing.assert_allclose(out[:4], Phi.ravel(), rtol=1e-10, atol=1e-15)
     np.testing.assert_allclose(out[4:], Gam.ravel(), rtol=1e-10, atol=1e-18)

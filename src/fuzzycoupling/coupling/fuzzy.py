@@ -78,8 +78,8 @@ class FuzzyCoupling(KernelCoupling):
         g in δ = 1 + g·f (the paper: g = 1), >= 0.
     """
 
-    _T_SLOT = k.P_T
-    _FAULT_SLOT = k.S_FAULT
+    _T_SLOT = k.FuzzyParam.T
+    _FAULT_SLOT = k.PIDState.FAULT
     _KERNEL_NAME = "fuzzy"
 
     _owner = "FuzzyCoupling"
@@ -91,18 +91,18 @@ class FuzzyCoupling(KernelCoupling):
                  output_limits: tuple[float | None, float | None] | None = None,
                  first_sample: FirstSample = "zero") -> None:
         owner = self._owner
-        params = _pid_params(owner, K, B, Ki, T, output_limits, first_sample,
-                             k.FUZZY_NPARAMS)
-        params[k.P_ERROR_SCALE] = check_positive(owner, "error_scale", error_scale)
-        params[k.P_RATE_SCALE] = check_positive(owner, "rate_scale", rate_scale)
-        params[k.P_WEIGHT_GAIN] = check_gain(owner, "weight_gain", weight_gain)
+        slots = _pid_params(owner, K, B, Ki, T, output_limits, first_sample)
+        slots["error_scale"] = check_positive(owner, "error_scale", error_scale)
+        slots["rate_scale"] = check_positive(owner, "rate_scale", rate_scale)
+        slots["weight_gain"] = check_gain(owner, "weight_gain", weight_gain)
         self._engine = _check_engine("engine", paper_engine() if engine is None else engine)
         self._negative_engine = (None if negative_engine is None
                                  else _check_engine("negative_engine", negative_engine))
-        params[k.P_NEG_MIRROR] = 1.0 if negative_engine is None else 0.0
+        slots["neg_mirror"] = 1.0 if negative_engine is None else 0.0
+        params = k.FuzzyParam.pack(**slots)
         params.setflags(write=False)
         self._params = params
-        self._state = np.zeros(k.STATE_SIZE)
+        self._state = np.zeros(k.PIDState.size())
         pos = self._engine.spec
         neg = pos if self._negative_engine is None else self._negative_engine.spec
         self._engine_arrays: tuple[NDArray[np.generic], ...] = (
@@ -129,12 +129,10 @@ class FuzzyCoupling(KernelCoupling):
 
     @property
     def components(self) -> FuzzyComponents:
-        s = self._state
-        return FuzzyComponents(p=float(s[k.S_P]), i=float(s[k.S_I]), d=float(s[k.S_D]),
-                               delta=float(s[k.S_DELTA]), f=float(s[k.S_F]),
-                               output=float(s[k.S_OUT]), saturated=bool(s[k.S_SATURATED]),
-                               displacement_error=float(s[k.S_E_PREV]),
-                               error_rate=float(s[k.S_RATE]))
+        s = k.PIDState.unpack(self._state)
+        return FuzzyComponents(p=s["p"], i=s["i"], d=s["d"], delta=s["delta"], f=s["f"],
+                               output=s["out"], saturated=bool(s["saturated"]),
+                               displacement_error=s["e_prev"], error_rate=s["rate"])
 
     # ------------------------------------------------------------------ compiled use
     @property

@@ -63,8 +63,8 @@ class PassivityController(KernelCoupling):
     coupling latches its own fault too).
     """
 
-    _T_SLOT = k.PC_T
-    _FAULT_SLOT = k.PC_FAULT
+    _T_SLOT = k.PassivityParam.T
+    _FAULT_SLOT = k.PassivityState.FAULT
     _KERNEL_NAME = "passivity"
 
     def __init__(self, coupling: Coupling, *, alpha_max: float = float("inf"),
@@ -79,17 +79,16 @@ class PassivityController(KernelCoupling):
         if isinstance(coupling, _SpringDamper) and coupling.causality != "impedance":
             raise ValueError(f"{owner}.coupling must output a force (impedance causality), "
                              f"got causality={coupling.causality!r}")
-        params = np.zeros(k.PC_NPARAMS)
-        params[k.PC_T] = coupling.T
-        params[k.PC_ALPHA_MAX] = check_positive(owner, "alpha_max", alpha_max, allow_inf=True)
-        params[k.PC_V2_MIN] = check_positive(owner, "v2_floor", v2_floor)
+        a_max = check_positive(owner, "alpha_max", alpha_max, allow_inf=True)
+        v2_min = check_positive(owner, "v2_floor", v2_floor)
         velocity = isinstance(coupling, AdamsHannafordCoupling) and coupling.ports == "velocity"
-        params[k.PC_VELOCITY_PORTS] = 1.0 if velocity else 0.0
         fs = check_choice(owner, "first_sample", first_sample, ("zero", "bumpless"))
-        params[k.PC_BUMPLESS] = 1.0 if fs == "bumpless" else 0.0
+        params = k.PassivityParam.pack(t=coupling.T, alpha_max=a_max, v2_min=v2_min,
+                                       velocity_ports=1.0 if velocity else 0.0,
+                                       bumpless=1.0 if fs == "bumpless" else 0.0)
         params.setflags(write=False)
         self._params = params
-        self._state = np.zeros(k.PC_STATE_SIZE)
+        self._state = np.zeros(k.PassivityState.size())
         self._coupling = coupling
         self._kernel = k.passivity_step
 
@@ -112,18 +111,17 @@ class PassivityController(KernelCoupling):
     @property
     def energy(self) -> float:
         """Corrected observed energy E(n) (J)."""
-        return float(self._state[k.PC_ENERGY])
+        return float(self._state[k.PassivityState.ENERGY])
 
     @property
     def fault(self) -> bool:
         """True once this controller or the wrapped coupling saw a NaN/inf input."""
-        return bool(self._state[k.PC_FAULT]) or self._coupling.fault
+        return bool(self._state[k.PassivityState.FAULT]) or self._coupling.fault
 
     @property
     def components(self) -> PassivityComponents:
-        s = self._state
+        s = k.PassivityState.unpack(self._state)
         return PassivityComponents(
-            observed_energy=float(s[k.PC_OBSERVED]), energy=float(s[k.PC_ENERGY]),
-            alpha=float(s[k.PC_ALPHA]), velocity=float(s[k.PC_V]),
-            force_in=float(s[k.PC_F_IN]), output=float(s[k.PC_OUT]),
+            observed_energy=s["observed"], energy=s["energy"], alpha=s["alpha"],
+            velocity=s["v"], force_in=s["f_in"], output=s["out"],
             inner=self._coupling.components)

@@ -39,16 +39,14 @@ class PIDComponents:
 
 def _pid_params(owner: str, K: float, B: float, Ki: float, T: float,
                 output_limits: tuple[float | None, float | None] | None,
-                first_sample: str, size: int) -> NDArray[np.float64]:
-    params = np.zeros(size)
-    params[k.P_K] = check_gain(owner, "K", K)
-    params[k.P_B] = check_gain(owner, "B", B)
-    params[k.P_KI] = check_gain(owner, "Ki", Ki)
-    params[k.P_T] = check_period(owner, T)
-    params[k.P_OUT_MIN], params[k.P_OUT_MAX] = check_limits(owner, output_limits)
+                first_sample: str) -> dict[str, float]:
+    """The :class:`~fuzzycoupling.coupling.kernels.PIDParam` slots, validated."""
+    slots = {"k": check_gain(owner, "K", K), "b": check_gain(owner, "B", B),
+             "ki": check_gain(owner, "Ki", Ki), "t": check_period(owner, T)}
+    slots["out_min"], slots["out_max"] = check_limits(owner, output_limits)
     fs = check_choice(owner, "first_sample", first_sample, _FIRST_SAMPLE)
-    params[k.P_BUMPLESS] = 1.0 if fs == "bumpless" else 0.0
-    return params
+    slots["bumpless"] = 1.0 if fs == "bumpless" else 0.0
+    return slots
 
 
 class PIDCoupling(KernelCoupling):
@@ -77,8 +75,8 @@ class PIDCoupling(KernelCoupling):
         existing error.
     """
 
-    _T_SLOT = k.P_T
-    _FAULT_SLOT = k.S_FAULT
+    _T_SLOT = k.PIDParam.T
+    _FAULT_SLOT = k.PIDState.FAULT
     _KERNEL_NAME = "pid"
 
     _owner = "PIDCoupling"
@@ -86,24 +84,24 @@ class PIDCoupling(KernelCoupling):
     def __init__(self, K: float, B: float, Ki: float, T: float, *,
                  output_limits: tuple[float | None, float | None] | None = None,
                  first_sample: FirstSample = "zero") -> None:
-        self._params = _pid_params(self._owner, K, B, Ki, T, output_limits, first_sample,
-                                   k.PID_NPARAMS)
+        self._params = k.PIDParam.pack(**_pid_params(self._owner, K, B, Ki, T,
+                                                     output_limits, first_sample))
         self._params.setflags(write=False)
-        self._state = np.zeros(k.STATE_SIZE)
+        self._state = np.zeros(k.PIDState.size())
         self._kernel = k.pid_step
 
     # ------------------------------------------------------------------ protocol
     @property
     def K(self) -> float:
-        return float(self._params[k.P_K])
+        return float(self._params[k.PIDParam.K])
 
     @property
     def B(self) -> float:
-        return float(self._params[k.P_B])
+        return float(self._params[k.PIDParam.B])
 
     @property
     def Ki(self) -> float:
-        return float(self._params[k.P_KI])
+        return float(self._params[k.PIDParam.KI])
 
     def step(self, x_r: float, x_i: float) -> float:
         """Command f_i(nT) (N·m) from the VE displacement x_r and device displacement x_i
@@ -112,11 +110,10 @@ class PIDCoupling(KernelCoupling):
 
     @property
     def components(self) -> PIDComponents:
-        s = self._state
-        return PIDComponents(p=float(s[k.S_P]), i=float(s[k.S_I]), d=float(s[k.S_D]),
-                             output=float(s[k.S_OUT]), saturated=bool(s[k.S_SATURATED]),
-                             displacement_error=float(s[k.S_E_PREV]),
-                             error_rate=float(s[k.S_RATE]))
+        s = k.PIDState.unpack(self._state)
+        return PIDComponents(p=s["p"], i=s["i"], d=s["d"], output=s["out"],
+                             saturated=bool(s["saturated"]), displacement_error=s["e_prev"],
+                             error_rate=s["rate"])
 
     # ------------------------------------------------------------------ compiled use
     # ------------------------------------------------------------------ analysis
@@ -139,9 +136,9 @@ class PIDCoupling(KernelCoupling):
         return control.tf(num, den, dt=self.T)
 
     def __repr__(self) -> str:
-        lo, hi = self._params[k.P_OUT_MIN], self._params[k.P_OUT_MAX]
+        lo, hi = self._params[k.PIDParam.OUT_MIN], self._params[k.PIDParam.OUT_MAX]
         lim = "None" if (lo, hi) == (-np.inf, np.inf) else f"({float(lo)!r}, {float(hi)!r})"
-        fs = "bumpless" if self._params[k.P_BUMPLESS] else "zero"
+        fs = "bumpless" if self._params[k.PIDParam.BUMPLESS] else "zero"
         return (f"{type(self).__name__}(K={self.K!r}, B={self.B!r}, Ki={self.Ki!r}, "
                 f"T={self.T!r}, output_limits={lim}, first_sample={fs!r})")
 

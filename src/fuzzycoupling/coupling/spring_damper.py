@@ -37,8 +37,8 @@ class SpringDamperComponents:
 
 
 class _SpringDamper(KernelCoupling):
-    _T_SLOT = k.SD_T
-    _FAULT_SLOT = k.SD_FAULT
+    _T_SLOT = k.SpringDamperParam.T
+    _FAULT_SLOT = k.SpringDamperState.FAULT
     _owner = "SpringDamperCoupling"
     _velocity_ports = False
 
@@ -48,21 +48,20 @@ class _SpringDamper(KernelCoupling):
         if _velocity_ports is not None:
             self._velocity_ports = _velocity_ports
         owner = self._owner
-        params = np.zeros(k.SD_NPARAMS)
-        params[k.SD_K] = check_gain(owner, "K", K)
-        params[k.SD_B] = check_gain(owner, "B", B)
-        params[k.SD_T] = check_period(owner, T)
+        gain_k = check_gain(owner, "K", K)
+        gain_b = check_gain(owner, "B", B)
+        period = check_period(owner, T)
         self._causality = check_choice(owner, "causality", causality, _CAUSALITY)
         fs = check_choice(owner, "first_sample", first_sample, ("zero", "bumpless"))
-        if self._causality == "admittance" and not params[k.SD_B] + params[k.SD_K] * \
-                params[k.SD_T] > 0.0:
+        if self._causality == "admittance" and not gain_b + gain_k * period > 0.0:
             raise ValueError(f"{owner}: admittance causality needs B + K·T > 0 to solve for "
                              f"the motion, got K={K!r}, B={B!r}")
-        params[k.SD_VELOCITY_PORTS] = 1.0 if self._velocity_ports else 0.0
-        params[k.SD_BUMPLESS] = 1.0 if fs == "bumpless" else 0.0
+        params = k.SpringDamperParam.pack(
+            k=gain_k, b=gain_b, t=period, velocity_ports=1.0 if self._velocity_ports else 0.0,
+            bumpless=1.0 if fs == "bumpless" else 0.0)
         params.setflags(write=False)
         self._params = params
-        self._state = np.zeros(k.SD_STATE_SIZE)
+        self._state = np.zeros(k.SpringDamperState.size())
         self._kernel = (k.spring_damper_step if self._causality == "impedance"
                         else k.spring_damper_admittance_step)
 
@@ -77,16 +76,15 @@ class _SpringDamper(KernelCoupling):
         ``"spring_damper_velocity"`` or ``"spring_damper_admittance"``."""
         if self._causality == "admittance":
             return "spring_damper_admittance"
-        return "spring_damper_velocity" if self._params[k.SD_VELOCITY_PORTS] else \
+        return "spring_damper_velocity" if self._params[k.SpringDamperParam.VELOCITY_PORTS] else \
             "spring_damper"
 
     @property
     def components(self) -> SpringDamperComponents:
-        s = self._state
+        s = k.SpringDamperState.unpack(self._state)
         return SpringDamperComponents(
-            deflection=float(s[k.SD_DX]), deflection_rate=float(s[k.SD_DV]),
-            spring=float(s[k.SD_P]), damper=float(s[k.SD_D]), force=float(s[k.SD_FORCE]),
-            output=float(s[k.SD_OUT]))
+            deflection=s["dx"], deflection_rate=s["dv"], spring=s["p"], damper=s["d"],
+            force=s["force"], output=s["out"])
 
 
 class SpringDamperCoupling(_SpringDamper):
@@ -161,7 +159,7 @@ class AdamsHannafordCoupling(_SpringDamper):
     @property
     def ports(self) -> str:
         """``"velocity"`` or ``"position"``."""
-        return "velocity" if self._params[k.SD_VELOCITY_PORTS] else "position"
+        return "velocity" if self._params[k.SpringDamperParam.VELOCITY_PORTS] else "position"
 
     def step(self, a: float, b: float) -> float:
         """Impedance: ``step(v_r, v_i) -> force``; admittance: ``step(f, v_r) -> v_i``."""

@@ -51,30 +51,30 @@ def coupling_params_c(prefix: str, coupling: Coupling) -> str:
     p = coupling.params if isinstance(coupling, KernelCoupling) else None
     if p is not None and kind in ("pid", "fuzzy"):
         lines += [
-            f"#define {P}_K {c_double(p[ck.P_K])}  /* K*g (N*m/rad), eq. (3)-(4) */",
-            f"#define {P}_B {c_double(p[ck.P_B])}  /* B*g (N*m*s/rad) */",
-            f"#define {P}_KI {c_double(p[ck.P_KI])}  /* Ki*g (N*m/(rad*s)) */",
-            f"#define {P}_OUT_MIN {_limit(p[ck.P_OUT_MIN])}  /* output limits (N*m) */",
-            f"#define {P}_OUT_MAX {_limit(p[ck.P_OUT_MAX])}",
-            f"#define {P}_BUMPLESS {int(p[ck.P_BUMPLESS] != 0.0)}  "
+            f"#define {P}_K {c_double(p[ck.PIDParam.K])}  /* K*g (N*m/rad), eq. (3)-(4) */",
+            f"#define {P}_B {c_double(p[ck.PIDParam.B])}  /* B*g (N*m*s/rad) */",
+            f"#define {P}_KI {c_double(p[ck.PIDParam.KI])}  /* Ki*g (N*m/(rad*s)) */",
+            f"#define {P}_OUT_MIN {_limit(p[ck.PIDParam.OUT_MIN])}  /* output limits (N*m) */",
+            f"#define {P}_OUT_MAX {_limit(p[ck.PIDParam.OUT_MAX])}",
+            f"#define {P}_BUMPLESS {int(p[ck.PIDParam.BUMPLESS] != 0.0)}  "
             "/* 0: e(-T) = 0, the zero initial state of eq. (3) */",
         ]
     if p is not None and kind == "fuzzy":
         lines += [
-            f"#define {P}_ERROR_SCALE {c_double(p[ck.P_ERROR_SCALE])}  "
+            f"#define {P}_ERROR_SCALE {c_double(p[ck.FuzzyParam.ERROR_SCALE])}  "
             "/* engine input 1 = e / error_scale (rad) */",
-            f"#define {P}_RATE_SCALE {c_double(p[ck.P_RATE_SCALE])}  "
+            f"#define {P}_RATE_SCALE {c_double(p[ck.FuzzyParam.RATE_SCALE])}  "
             "/* engine input 2 = de / rate_scale (rad/s) */",
-            f"#define {P}_WEIGHT_GAIN {c_double(p[ck.P_WEIGHT_GAIN])}  "
+            f"#define {P}_WEIGHT_GAIN {c_double(p[ck.FuzzyParam.WEIGHT_GAIN])}  "
             "/* delta = 1 + weight_gain * f, eq. (4) */",
-            f"#define {P}_NEG_MIRROR {int(p[ck.P_NEG_MIRROR] != 0.0)}  "
+            f"#define {P}_NEG_MIRROR {int(p[ck.FuzzyParam.NEG_MIRROR] != 0.0)}  "
             "/* 1: x_r < 0 uses f(-e, -de) */",
         ]
     if p is not None and kind == "spring_damper":
         lines += [
-            f"#define {P}_K {c_double(p[ck.SD_K])}  /* spring K*g (N*m/rad) */",
-            f"#define {P}_B {c_double(p[ck.SD_B])}  /* damper B*g (N*m*s/rad) */",
-            f"#define {P}_BUMPLESS {int(p[ck.SD_BUMPLESS] != 0.0)}",
+            f"#define {P}_K {c_double(p[ck.SpringDamperParam.K])}  /* spring K*g (N*m/rad) */",
+            f"#define {P}_B {c_double(p[ck.SpringDamperParam.B])}  /* damper B*g (N*m*s/rad) */",
+            f"#define {P}_BUMPLESS {int(p[ck.SpringDamperParam.BUMPLESS] != 0.0)}",
         ]
     return "\n".join(lines) + "\n"
 

@@ -30,7 +30,9 @@ the order a small 1:80 spur/planetary gearhead shows).
 
 from __future__ import annotations
 
+import struct
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import NDArray
@@ -143,9 +145,20 @@ def discretize(plant: LinearPlant, period: float) -> tuple[NDArray[np.float64],
     """Exact zero-order-hold discretization: ``Φ = e^{A T}``, ``Γ = ∫₀ᵀ e^{A s} ds B``.
 
     Computed once from the matrix exponential of the block matrix ``[[A, B], [0, 0]] T``
-    (as python-control's ``forced_response`` does).
+    (as python-control's ``forced_response`` does).  Remembered for the last few
+    hundred plants, since a sweep over coupling gains discretizes one plant per
+    scenario (each call returns fresh arrays).
     """
-    A, B = plant.matrices()
+    # keyed by the bits, so that -0.0 and 0.0 (equal as floats) are not mixed up
+    key = struct.pack("<4d", plant.inertia, plant.damping, plant.stiffness, period)
+    Phi, Gam = _discretize(key)
+    return Phi.copy(), Gam.copy()
+
+
+@lru_cache(maxsize=512)
+def _discretize(key: bytes) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    inertia, damping, stiffness, period = struct.unpack("<4d", key)
+    A, B = LinearPlant(inertia, damping, stiffness).matrices()
     n, m = A.shape[0], B.shape[1]
     blk = np.zeros((n + m, n + m))
     blk[:n, :n] = A

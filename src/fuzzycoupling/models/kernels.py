@@ -4,19 +4,59 @@ through thin wrappers, by the model classes, so each exists once."""
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import Any, TypeVar
 
 import numba as nb
 import numpy as np
+from numba.core import types
+from numba.extending import intrinsic
+from numba.np.arrayobj import make_array, populate_array
+
+from fuzzycoupling.models.operator import ForceShape
 
 __all__ = [
+    "borrowed",
+    "force_profile",
     "gaussian",
     "quantize",
     "ring_push",
+    "rng_reseed",
     "rng_seed",
 ]
 
 
 _MASK = (1 << 64) - 1
+_A = TypeVar("_A")
+
+
+@intrinsic
+def _borrowed(typingctx: object, array: types.Type) -> object:
+    """``borrowed(a)`` in compiled code: a view of array ``a`` that does not own its
+    memory (no reference count), for a hot loop over arrays its caller keeps alive.
+
+    Why: numba counts references to every array a compiled function passes to another
+    (an atomic add and subtract per array and call); in the simulator's step loop
+    those atomics cost more than the physics.  A borrowed view skips them.  Only take
+    it of an array that outlives the view (an argument of the outermost compiled
+    call, or a slice of one), never of a temporary.
+    """
+    if not isinstance(array, types.Array):
+        return None
+
+    def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
+        aryty = signature.args[0]
+        src = make_array(aryty)(context, builder, value=args[0])  # type: ignore[no-untyped-call]
+        dst = make_array(aryty)(context, builder)  # type: ignore[no-untyped-call]
+        populate_array(dst, data=src.data, shape=src.shape,  # type: ignore[no-untyped-call]
+                       strides=src.strides, itemsize=src.itemsize, meminfo=None)
+        return dst._getvalue()
+
+    return array(array), codegen
+
+
+#: ``borrowed(a)``: see :func:`_borrowed` (typed for the checker as the identity)
+borrowed: Callable[[_A], _A] = _borrowed  # type: ignore[assignment]
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
@@ -50,10 +90,16 @@ def ring_push(buf: np.ndarray, pos: np.ndarray, value: float) -> float:
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
+def rng_reseed(state: np.ndarray, seed: int) -> None:
+    """Reset a splitmix64 state (uint64 array of 1) to ``seed``."""
+    state[0] = np.uint64(seed & 0xFFFFFFFFFFFFFFFF)
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
 def rng_seed(seed: int) -> np.ndarray:
     """State of a splitmix64 generator (uint64 array of 1) for ``seed``."""
     s = np.empty(1, dtype=np.uint64)
-    s[0] = np.uint64(seed & 0xFFFFFFFFFFFFFFFF)
+    rng_reseed(s, seed)
     return s
 
 
@@ -78,3 +124,23 @@ def gaussian(state: np.ndarray) -> float:
     u1 = _uniform(state)
     u2 = _uniform(state)
     return math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def force_profile(shape: int, amplitude: float, start: float, duration: float,
+                  frequency: float, t: float) -> float:
+    """The operator's force F(t) (N) of a :class:`~fuzzycoupling.models.ForceProfile`
+    given by its :class:`~fuzzycoupling.models.operator.ForceShape` code and fields."""
+    if shape == ForceShape.NONE:
+        return 0.0
+    if shape == ForceShape.CONSTANT:
+        return amplitude
+    if t < start:
+        return 0.0
+    if shape == ForceShape.STEP:
+        return amplitude
+    if shape == ForceShape.RAMP:
+        return amplitude * (t - start)
+    if shape == ForceShape.SINE:
+        return amplitude * math.sin(2.0 * math.pi * frequency * (t - start))
+    return amplitude if t < start + duration else 0.0

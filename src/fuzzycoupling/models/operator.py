@@ -21,6 +21,7 @@ near its middle-to-end; a placeholder for calibration).
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass, field
 
 from fuzzycoupling.models.validate import check_choice, check_real
@@ -29,6 +30,7 @@ __all__ = [
     "DEFAULT_RADIUS",
     "FORCE_SHAPES",
     "ForceProfile",
+    "ForceShape",
     "Hand",
     "NoOperator",
     "Operator",
@@ -36,7 +38,21 @@ __all__ = [
 ]
 
 DEFAULT_RADIUS = 0.15
-FORCE_SHAPES = ("none", "constant", "step", "ramp", "sine", "pulse")
+
+
+class ForceShape(enum.IntEnum):
+    """The compiled loop's code of a :class:`ForceProfile` shape
+    (:func:`fuzzycoupling.models.kernels.force_profile`)."""
+
+    NONE = 0
+    CONSTANT = 1
+    STEP = 2
+    RAMP = 3
+    SINE = 4
+    PULSE = 5
+
+
+FORCE_SHAPES = tuple(shape.name.lower() for shape in ForceShape)
 
 
 @dataclass(frozen=True)
@@ -64,8 +80,8 @@ class ForceProfile:
 
     @property
     def code(self) -> int:
-        """Shape code for the compiled loop."""
-        return FORCE_SHAPES.index(self.shape)
+        """Shape code for the compiled loop (a :class:`ForceShape`)."""
+        return int(ForceShape[self.shape.upper()])
 
 
 @dataclass(frozen=True)

@@ -2,6 +2,7 @@
 UDP, serial), the packet format, the device server, the fixed-rate servo loop, the
 safety layer, recording and replay."""
 
+from fuzzycoupling.models import VirtualEnvironment
 from fuzzycoupling.runtime.config import (
     SERVO_DEFAULT_SAFETY,
     ServoScenario,
@@ -17,7 +18,6 @@ from fuzzycoupling.runtime.device import (
     device_opener,
     open_device,
 )
-from fuzzycoupling.runtime.environment import VirtualEnvironment
 from fuzzycoupling.runtime.packet import (
     Command,
     DropCounts,

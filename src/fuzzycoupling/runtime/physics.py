@@ -19,10 +19,10 @@ import time
 import numba as nb
 import numpy as np
 
-from fuzzycoupling.models.kernels import gaussian, quantize, rng_seed
+from fuzzycoupling.models.kernels import borrowed, force_profile, gaussian, quantize, rng_seed
 from fuzzycoupling.runtime.packet import Sample
 from fuzzycoupling.sim import Scenario
-from fuzzycoupling.sim import loop as L
+from fuzzycoupling.sim.loop import SensingParam, device_interval
 from fuzzycoupling.sim.simulate import device_rows
 
 __all__ = ["DevicePhysics", "RealTimePhysics"]
@@ -30,14 +30,20 @@ __all__ = ["DevicePhysics", "RealTimePhysics"]
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
 def _step_batch(D: np.ndarray, SO: np.ndarray, x: float, v: float, a: float,
-                tau: float, r: float, h: float, steps: int, n: int,
-                buf: np.ndarray) -> tuple[float, float, float, float]:
+                tau: float, r: float, h: float, steps: int,
+                n: int) -> tuple[float, float, float, float]:
     """``n`` sub-steps with the torque held, in one compiled call (a server that
     catches up after a stall steps thousands at once)."""
+    D = borrowed(D)
+    shape = int(SO[SensingParam.FORCE_SHAPE])
+    amp = SO[SensingParam.FORCE_AMPLITUDE]
+    start = SO[SensingParam.FORCE_START]
+    duration = SO[SensingParam.FORCE_DURATION]
+    freq = SO[SensingParam.FORCE_FREQUENCY]
     f = 0.0
     for j in range(n):
-        f = L._profile(SO, (steps + j) * h)
-        x, v, a = L.device_interval(D, x, v, tau + r * f, h, buf)
+        f = force_profile(shape, amp, start, duration, freq, (steps + j) * h)
+        x, v, a = device_interval(D, x, v, tau + r * f, h)
     return x, v, a, f
 
 
@@ -83,7 +89,6 @@ class DevicePhysics:
         self._q_force = s.sensors.force_resolution
         self._noise = s.sensors.force_noise
         self._rng = rng_seed(seed)
-        self._buf = np.empty(6)
         self.torque_limit = s.device.torque_limit
         self.radius = r
         self.steps = 0
@@ -93,7 +98,7 @@ class DevicePhysics:
         self._f_prof = 0.0
         self.torque = 0.0  # applied (saturated) motor torque, N·m
         # compile (or load) the stepping kernel now, not at the first step in real time
-        _step_batch(self._D, self._SO, 0.0, 0.0, 0.0, 0.0, r, self.h, 0, 0, self._buf)
+        _step_batch(self._D, self._SO, 0.0, 0.0, 0.0, 0.0, r, self.h, 0, 0)
 
     @property
     def time(self) -> float:
@@ -114,7 +119,7 @@ class DevicePhysics:
             return
         self.x, self.v, self.a, self._f_prof = _step_batch(
             self._D, self._SO, self.x, self.v, self.a, self.torque, self.radius, self.h,
-            self.steps, n, self._buf)
+            self.steps, n)
         self.steps += n
 
     def measure(self) -> tuple[float, float]:
@@ -125,9 +130,9 @@ class DevicePhysics:
         if self._has_operator:
             SO = self._SO
             r = self.radius
-            f_tip = (self._f_prof - SO[L.SO_OP + L.O_DAMPING] * r * self.v
-                     - SO[L.SO_OP + L.O_STIFFNESS] * r * self.x
-                     - SO[L.SO_OP + L.O_MASS] * r * self.a)
+            f_tip = (self._f_prof - SO[SensingParam.OPERATOR_DAMPING] * r * self.v
+                     - SO[SensingParam.OPERATOR_STIFFNESS] * r * self.x
+                     - SO[SensingParam.OPERATOR_MASS] * r * self.a)
         if self._noise > 0.0:
             f_tip += self._noise * float(gaussian(self._rng))
         return x_meas, self.radius * float(quantize(f_tip, self._q_force))

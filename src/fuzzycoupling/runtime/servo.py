@@ -52,9 +52,9 @@ from typing import Any
 
 from fuzzycoupling.coupling import Coupling, FuzzyCoupling, PIDCoupling
 from fuzzycoupling.coupling import kernels as ck
+from fuzzycoupling.models import VirtualEnvironment
 from fuzzycoupling.runtime.config import ServoScenario
 from fuzzycoupling.runtime.device import Device
-from fuzzycoupling.runtime.environment import VirtualEnvironment
 from fuzzycoupling.runtime.packet import FLAG_ESTOP, DropCounts, Sample
 from fuzzycoupling.runtime.recording import Recorder
 from fuzzycoupling.runtime.safety import Fault, SafetyLayer
@@ -121,8 +121,9 @@ def _components(coupling: object) -> Callable[[], tuple[float, float, float, flo
     if isinstance(coupling, PIDCoupling | FuzzyCoupling):
         s = coupling.state
         fuzzy = isinstance(coupling, FuzzyCoupling)
-        return lambda: (float(s[ck.S_P]), float(s[ck.S_I]), float(s[ck.S_D]),
-                        float(s[ck.S_DELTA]) if fuzzy else 1.0)
+        return lambda: (float(s[ck.PIDState.P]), float(s[ck.PIDState.I]),
+                        float(s[ck.PIDState.D]),
+                        float(s[ck.PIDState.DELTA]) if fuzzy else 1.0)
     return lambda: (0.0, 0.0, 0.0, 1.0)
 
 

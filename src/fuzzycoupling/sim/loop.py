@@ -15,148 +15,261 @@ regula falsi on the exact solution, using a compiled matrix exponential for the
 partial interval), the link stops there, and it sticks for the rest of the interval
 if the static torque is within the Coulomb limit, or slips the other way.  A double
 velocity reversal inside one period (a mode faster than ~1/(2T)) is not resolved.
+
+Every flat array the loop reads has its slot layout named here or beside its own
+kernel (:class:`DeviceParam`, :class:`SensingParam`, :class:`LoopConfig`,
+:class:`Signal`; the couplings' layouts in :mod:`fuzzycoupling.coupling.kernels`, the
+VE's in :mod:`fuzzycoupling.models.environment`); :mod:`fuzzycoupling.sim.simulate`
+packs them.
+
+Speed: the per-scenario rows are taken as :func:`~fuzzycoupling.models.kernels.borrowed`
+views, so the step loop passes arrays to its stages without reference counting, and
+the stages are small compiled functions that numba inlines.
 """
 
 from __future__ import annotations
 
-import math
+import enum
+from typing import Any
 
 import numba as nb
 import numpy as np
 
 from fuzzycoupling.coupling.kernels import (
-    PC_FAULT,
-    S_D,
-    S_DELTA,
-    S_FAULT,
-    S_I,
-    S_P,
-    SD_D,
-    SD_FAULT,
-    SD_P,
+    Layout,
+    PassivityState,
+    PIDState,
+    SpringDamperState,
     fuzzy_step,
     passivity_step,
     pid_step,
     spring_damper_step,
 )
 from fuzzycoupling.coupling.safety import SafetyState, safety_check, safety_hold, safety_output
-from fuzzycoupling.models.kernels import gaussian, quantize, ring_push, rng_seed
-
-SAFETY_OUT = int(SafetyState.COUPLING_OUT)
-
-# coupling codes
-C_NONE, C_PID, C_FUZZY, C_SPRING_DAMPER = 0, 1, 2, 3
-# environment codes
-E_STEP, E_WALL, E_FREE_MASS, E_DELAYED_WALL = 0, 1, 2, 3
-
-# device parameter slots
-D_M, D_B, D_K, D_FC, D_LIMIT = 0, 1, 2, 3, 4
-D_PHI00, D_PHI01, D_PHI10, D_PHI11, D_G0, D_G1 = 5, 6, 7, 8, 9, 10
-D_SIZE = 11
-
-# sensor / operator slots
-Q_ENC, Q_FORCE, Q_NOISE, Q_VPOLE = 0, 1, 2, 3
-O_MASS, O_DAMPING, O_STIFFNESS, O_RADIUS, O_SHAPE, O_AMP, O_START, O_DUR, O_FREQ = range(9)
-SO_SIZE = 13  # sensors 0..3, operator 4..12
-SO_OP = 4
-
-# environment slots
-V_AMP, V_STEP_K, V_POS, V_STIFF, V_DAMP, V_MASS, V_V0 = range(7)
-V_SIZE = 7
-
-# integer config slots
-(I_ENV, I_COUPLING, I_FB, I_COMP, I_ENVDELAY, I_ENGINE, I_SEED, I_IMPEDANCE, I_SAFETY,
- I_PASSIVITY) = range(10)
-I_SIZE = 10
-
-# recorded signals (rows of the output array)
-SIGNALS = (
-    "t", "x_r", "v_r", "x_i", "v_i", "x_i_measured", "v_i_estimated", "f_h", "f_h_true",
-    "f_r", "f_i", "torque", "proportional", "integral", "derivative", "set_point_weight",
-    "energy_operator", "energy_actuator", "energy_environment",
+from fuzzycoupling.models.environment import (
+    EnvironmentKind,
+    EnvironmentParam,
+    environment_advance,
+    environment_reference,
 )
-(R_T, R_XR, R_VR, R_XI, R_VI, R_XM, R_VE, R_FH, R_FHT, R_FR, R_FI, R_TAU, R_P, R_I, R_D,
- R_DELTA, R_EOP, R_EACT, R_EENV) = range(len(SIGNALS))
+from fuzzycoupling.models.kernels import (
+    borrowed,
+    force_profile,
+    gaussian,
+    quantize,
+    ring_push,
+    rng_reseed,
+)
+
+__all__ = [
+    "N_SIGNALS",
+    "SIGNALS",
+    "DeviceParam",
+    "KernelCode",
+    "LoopConfig",
+    "SensingParam",
+    "Signal",
+    "device_interval",
+    "expm_zoh",
+    "run_batch",
+]
+
+_STEP = EnvironmentKind.STEP
+_DELAYED_WALL = EnvironmentKind.DELAYED_WALL
+
+
+class KernelCode(enum.IntEnum):
+    """Which coupling kernel a scenario's row runs (``LoopConfig.COUPLING``)."""
+
+    NONE = 0
+    PID = 1
+    FUZZY = 2
+    SPRING_DAMPER = 3
+
+
+class DeviceParam(Layout):
+    """The device row: the plant (operator included), friction, torque limit, and the
+    exact ZOH matrices of ``M ẍ + b ẋ + k x = u`` over the period."""
+
+    INERTIA = 0  #: M (kg·m²)
+    DAMPING = 1  #: b (N·m·s/rad)
+    STIFFNESS = 2  #: k (N·m/rad)
+    COULOMB_FRICTION = 3  #: Coulomb friction torque (N·m)
+    TORQUE_LIMIT = 4  #: motor saturation (N·m)
+    PHI00 = 5  #: Φ(T)[0, 0]
+    PHI01 = 6  #: Φ(T)[0, 1]
+    PHI10 = 7  #: Φ(T)[1, 0]
+    PHI11 = 8  #: Φ(T)[1, 1]
+    GAMMA0 = 9  #: Γ(T)[0]
+    GAMMA1 = 10  #: Γ(T)[1]
+
+
+class SensingParam(Layout):
+    """The sensors and the operator at the finger."""
+
+    ENCODER_RESOLUTION = 0  #: rad per count (0: ideal)
+    FORCE_RESOLUTION = 1  #: N (0: ideal)
+    FORCE_NOISE = 2  #: standard deviation (N)
+    VELOCITY_POLE = 3  #: pole of the velocity filter (0: backward difference)
+    OPERATOR_MASS = 4  #: kg
+    OPERATOR_DAMPING = 5  #: N·s/m
+    OPERATOR_STIFFNESS = 6  #: N/m
+    RADIUS = 7  #: sensor radius (m)
+    FORCE_SHAPE = 8  #: :class:`~fuzzycoupling.models.operator.ForceShape` code
+    FORCE_AMPLITUDE = 9  #: N (N/s for a ramp)
+    FORCE_START = 10  #: s
+    FORCE_DURATION = 11  #: s
+    FORCE_FREQUENCY = 12  #: Hz
+
+
+class LoopConfig(enum.IntEnum):
+    """Slots of a scenario's integer (int64) row."""
+
+    ENVIRONMENT = 0  #: :class:`~fuzzycoupling.models.environment.EnvironmentKind`
+    COUPLING = 1  #: :class:`KernelCode`
+    FEEDBACK_DELAY = 2  #: samples
+    COMPUTATION_DELAY = 3  #: samples
+    ENVIRONMENT_DELAY = 4  #: samples (DelayedWall)
+    ENGINE = 5  #: index of the rule-table pair (fuzzy)
+    SEED = 6  #: force-sensor noise seed
+    IMPEDANCE = 7  #: 1: impedance causality, 0: admittance
+    SAFETY = 8  #: 1: through the safety layer
+    PASSIVITY = 9  #: 1: through the passivity observer/controller
+
+
+class Signal(enum.IntEnum):
+    """Recordable signals; ``Signal.X_R`` is :class:`~fuzzycoupling.sim.Trace`'s
+    ``x_r``."""
+
+    T = 0
+    X_R = 1
+    V_R = 2
+    X_I = 3
+    V_I = 4
+    X_I_MEASURED = 5
+    V_I_ESTIMATED = 6
+    F_H = 7
+    F_H_TRUE = 8
+    F_R = 9
+    F_I = 10
+    TORQUE = 11
+    PROPORTIONAL = 12
+    INTEGRAL = 13
+    DERIVATIVE = 14
+    SET_POINT_WEIGHT = 15
+    ENERGY_OPERATOR = 16
+    ENERGY_ACTUATOR = 17
+    ENERGY_ENVIRONMENT = 18
+
+
+#: recorded signal names, in :class:`Signal` order
+SIGNALS = tuple(sig.name.lower() for sig in Signal)
 N_SIGNALS = len(SIGNALS)
+_SAFETY_OUT = SafetyState.COUPLING_OUT
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def expm_zoh(M: float, b: float, k: float, tau: float, out: np.ndarray) -> None:
-    """Φ(τ), Γ(τ) of ``M ẍ + b ẋ + k x = u`` into ``out`` (6,) as
-    (Φ00, Φ01, Φ10, Φ11, Γ0, Γ1): exponential of the 3x3 block matrix by scaling and
-    squaring of a degree-20 Taylor polynomial (error below 1e-16 relative for the
-    scaled norm <= 0.5)."""
-    A = np.zeros((3, 3))
-    A[0, 1] = tau
-    A[1, 0] = -k / M * tau
-    A[1, 1] = -b / M * tau
-    A[1, 2] = tau / M
-    nrm = 0.0
-    for i in range(3):
-        s = 0.0
-        for j in range(3):
-            s += abs(A[i, j])
-        nrm = max(nrm, s)
+def expm_zoh(M: float, b: float, k: float,
+             tau: float) -> tuple[float, float, float, float, float, float]:
+    """Φ(τ), Γ(τ) of ``M ẍ + b ẋ + k x = u`` as (Φ00, Φ01, Φ10, Φ11, Γ0, Γ1):
+    exponential of the block matrix ``A = [[0, τ, 0], [-kτ/M, -bτ/M, τ/M], [0, 0, 0]]``
+    by scaling and squaring of a degree-20 Taylor polynomial (error below 1e-16
+    relative for the scaled norm <= 0.5).
+
+    Written out on the six entries that are not structurally 0 or 1; each sum keeps
+    the 3x3 product's order and its leading ``0.0 +``, so the result is the dense
+    product's bit for bit (the skipped terms are exact zeros).
+    """
+    a01 = tau
+    a10 = -k / M * tau
+    a11 = -b / M * tau
+    a12 = tau / M
+    nrm = max(max(0.0, 0.0 + 0.0 + abs(a01) + 0.0),
+              0.0 + abs(a10) + abs(a11) + abs(a12))
     sq = 0
     while nrm > 0.5:
         nrm *= 0.5
         sq += 1
     scale = 0.5**sq
-    for i in range(3):
-        for j in range(3):
-            A[i, j] *= scale
-    E = np.eye(3)
-    term = np.eye(3)
-    tmp = np.zeros((3, 3))
-    for n in range(1, 21):
-        for i in range(3):
-            for j in range(3):
-                s = 0.0
-                for m in range(3):
-                    s += term[i, m] * A[m, j]
-                tmp[i, j] = s / n
-        for i in range(3):
-            for j in range(3):
-                term[i, j] = tmp[i, j]
-                E[i, j] += tmp[i, j]
+    a01 *= scale
+    a10 *= scale
+    a11 *= scale
+    a12 *= scale
+    # Taylor terms A^n / n!; the first is A itself
+    t00, t01, t02 = 0.0, 0.0 + a01, 0.0
+    t10, t11, t12 = 0.0 + a10, 0.0 + a11, 0.0 + a12
+    e00, e01, e02 = 1.0 + t00, 0.0 + t01, 0.0 + t02
+    e10, e11, e12 = 0.0 + t10, 1.0 + t11, 0.0 + t12
+    for n in range(2, 21):
+        t00, t01, t02, t10, t11, t12 = (
+            (0.0 + t01 * a10) / n, (0.0 + t00 * a01 + t01 * a11) / n, (0.0 + t01 * a12) / n,
+            (0.0 + t11 * a10) / n, (0.0 + t10 * a01 + t11 * a11) / n, (0.0 + t11 * a12) / n)
+        e00 += t00
+        e01 += t01
+        e02 += t02
+        e10 += t10
+        e11 += t11
+        e12 += t12
     for _ in range(sq):
-        for i in range(3):
-            for j in range(3):
-                s = 0.0
-                for m in range(3):
-                    s += E[i, m] * E[m, j]
-                tmp[i, j] = s
-        for i in range(3):
-            for j in range(3):
-                E[i, j] = tmp[i, j]
-    out[0] = E[0, 0]
-    out[1] = E[0, 1]
-    out[2] = E[1, 0]
-    out[3] = E[1, 1]
-    out[4] = E[0, 2]
-    out[5] = E[1, 2]
+        e00, e01, e02, e10, e11, e12 = (
+            0.0 + e00 * e00 + e01 * e10, 0.0 + e00 * e01 + e01 * e11,
+            0.0 + e00 * e02 + e01 * e12 + e02,
+            0.0 + e10 * e00 + e11 * e10, 0.0 + e10 * e01 + e11 * e11,
+            0.0 + e10 * e02 + e11 * e12 + e12)
+    return e00, e01, e10, e11, e02, e12
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def _partial(D: np.ndarray, x: float, v: float, u: float, tau: float,
-             buf: np.ndarray) -> tuple[float, float]:
-    expm_zoh(D[D_M], D[D_B], D[D_K], tau, buf)
-    return (buf[0] * x + buf[1] * v + buf[4] * u, buf[2] * x + buf[3] * v + buf[5] * u)
+def _partial(D: np.ndarray, x: float, v: float, u: float, tau: float) -> tuple[float, float]:
+    p00, p01, p10, p11, g0, g1 = expm_zoh(D[DeviceParam.INERTIA], D[DeviceParam.DAMPING],
+                                          D[DeviceParam.STIFFNESS], tau)
+    return (p00 * x + p01 * v + g0 * u, p10 * x + p11 * v + g1 * u)
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def device_interval(D: np.ndarray, x: float, v: float, u: float, T: float,
-                    buf: np.ndarray) -> tuple[float, float, float]:
-    """Integrate the device over one period with held input torque ``u`` (N·m, motor
-    plus operator profile); returns ``(x, v, a)`` at the end (``a``: acceleration
-    from the left)."""
-    M = D[D_M]
-    b = D[D_B]
-    k = D[D_K]
-    fc = D[D_FC]
+def _reversal(D: np.ndarray, x: float, v: float, ue: float, h: float, ve: float,
+              T: float) -> tuple[float, float]:
+    """The instant ``tc`` in (0, h) where the velocity from ``(x, v)`` under torque
+    ``ue`` crosses 0 (Illinois regula falsi), and the position there."""
+    lo, hi = 0.0, h
+    glo, ghi = v, ve
+    side = 0
+    tc = 0.5 * h
+    xc = x
+    for _it in range(100):
+        tc = (lo * ghi - hi * glo) / (ghi - glo)
+        xc, g = _partial(D, x, v, ue, tc)
+        if g == 0.0 or hi - lo <= 1e-15 * T:
+            break
+        if g * glo > 0.0:
+            lo, glo = tc, g
+            if side == -1:
+                ghi *= 0.5
+            side = -1
+        else:
+            hi, ghi = tc, g
+            if side == 1:
+                glo *= 0.5
+            side = 1
+    return tc, xc
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def device_interval(D: np.ndarray, x: float, v: float, u: float,
+                    T: float) -> tuple[float, float, float]:
+    """Integrate the device (row ``D``, :class:`DeviceParam`) over one period with held
+    input torque ``u`` (N·m, motor plus operator profile); returns ``(x, v, a)`` at
+    the end (``a``: acceleration from the left)."""
+    M = D[DeviceParam.INERTIA]
+    b = D[DeviceParam.DAMPING]
+    k = D[DeviceParam.STIFFNESS]
+    fc = D[DeviceParam.COULOMB_FRICTION]
+    p00, p01 = D[DeviceParam.PHI00], D[DeviceParam.PHI01]
+    p10, p11 = D[DeviceParam.PHI10], D[DeviceParam.PHI11]
+    g0, g1 = D[DeviceParam.GAMMA0], D[DeviceParam.GAMMA1]
     if fc == 0.0:
-        xn = D[D_PHI00] * x + D[D_PHI01] * v + D[D_G0] * u
-        vn = D[D_PHI10] * x + D[D_PHI11] * v + D[D_G1] * u
+        xn = p00 * x + p01 * v + g0 * u
+        vn = p10 * x + p11 * v + g1 * u
         return xn, vn, (u - b * vn - k * xn) / M
     t = 0.0
     for _ in range(16):
@@ -170,33 +283,14 @@ def device_interval(D: np.ndarray, x: float, v: float, u: float, T: float,
             sgn = 1.0 if v > 0.0 else -1.0
         ue = u - sgn * fc
         if t == 0.0:
-            xe = D[D_PHI00] * x + D[D_PHI01] * v + D[D_G0] * ue
-            ve = D[D_PHI10] * x + D[D_PHI11] * v + D[D_G1] * ue
+            xe = p00 * x + p01 * v + g0 * ue
+            ve = p10 * x + p11 * v + g1 * ue
         else:
-            xe, ve = _partial(D, x, v, ue, h, buf)
+            xe, ve = _partial(D, x, v, ue, h)
         if v == 0.0 or ve * sgn >= 0.0:
             return xe, ve, (ue - b * ve - k * xe) / M
-        # velocity reversal inside (t, T): locate it (Illinois regula falsi)
-        lo, hi = 0.0, h
-        glo, ghi = v, ve
-        side = 0
-        tc = 0.5 * h
-        for _it in range(100):
-            tc = (lo * ghi - hi * glo) / (ghi - glo)
-            _, g = _partial(D, x, v, ue, tc, buf)
-            if g == 0.0 or hi - lo <= 1e-15 * T:
-                break
-            if g * glo > 0.0:
-                lo, glo = tc, g
-                if side == -1:
-                    ghi *= 0.5
-                side = -1
-            else:
-                hi, ghi = tc, g
-                if side == 1:
-                    glo *= 0.5
-                side = 1
-        x, _ = _partial(D, x, v, ue, tc, buf)
+        # velocity reversal inside (t, T): the link stops there
+        tc, x = _reversal(D, x, v, ue, h, ve, T)
         v = 0.0
         t += tc
         if t >= T:
@@ -204,223 +298,177 @@ def device_interval(D: np.ndarray, x: float, v: float, u: float, T: float,
     return x, v, 0.0
 
 
+# --------------------------------------------------------------------------- step stages
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def _profile(SO: np.ndarray, t: float) -> float:
-    shape = int(SO[SO_OP + O_SHAPE])
-    amp = float(SO[SO_OP + O_AMP])
-    start = float(SO[SO_OP + O_START])
-    if shape == 0:
-        return 0.0
-    if shape == 1:
-        return amp
-    if t < start:
-        return 0.0
-    if shape == 2:
-        return amp
-    if shape == 3:
-        return amp * (t - start)
-    if shape == 4:
-        return amp * math.sin(2.0 * math.pi * float(SO[SO_OP + O_FREQ]) * (t - start))
-    return amp if t < start + float(SO[SO_OP + O_DUR]) else 0.0
+def _sense(S: np.ndarray, operator: bool, rng: np.ndarray, x: float, v: float, a: float,
+           f_prof: float) -> tuple[float, float, float]:
+    """Encoder angle, force-sensor joint torque (quantized, noisy) and the true one."""
+    x_meas = quantize(x, S[SensingParam.ENCODER_RESOLUTION])
+    r = S[SensingParam.RADIUS]
+    f_tip = 0.0
+    if operator:
+        f_tip = (f_prof - S[SensingParam.OPERATOR_DAMPING] * r * v
+                 - S[SensingParam.OPERATOR_STIFFNESS] * r * x
+                 - S[SensingParam.OPERATOR_MASS] * r * a)
+    noise = S[SensingParam.FORCE_NOISE]
+    f_noisy = f_tip + noise * gaussian(rng) if noise > 0.0 else f_tip
+    return x_meas, r * quantize(f_noisy, S[SensingParam.FORCE_RESOLUTION]), r * f_tip
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def run_batch(n_steps: int, T: np.ndarray, DEV: np.ndarray, SO: np.ndarray, ENV: np.ndarray,
-              CFG: np.ndarray, CP: np.ndarray, CS: np.ndarray, SFP: np.ndarray,
-              SFS: np.ndarray, PCP: np.ndarray, PCS: np.ndarray, pos_fspec: np.ndarray,
-              pos_ispec: np.ndarray, neg_fspec: np.ndarray, neg_ispec: np.ndarray,
-              X: np.ndarray, Y: np.ndarray, fwork: np.ndarray, iwork: np.ndarray,
-              ring: np.ndarray, out: np.ndarray, sel: np.ndarray) -> None:
-    """Simulate scenario j = 0..N-1 for ``n_steps`` periods into ``out[j]``
-    (n_recorded, n_steps + 1).  ``sel[R_*]`` is the row of ``out`` that records signal
-    ``R_*``, or -1 to skip it (sweeps record a few signals; every store costs, since
-    the compiler must assume it may alias the parameter arrays).  ``CS`` (coupling
-    state), ``SFS`` (safety state, used where ``CFG[j, I_SAFETY]`` is 1, with the
-    parameters ``SFP[j]``) and ``ring`` (delay buffers, zeroed, 3 rings of width
-    ``ring.shape[2]``) are scratch, modified.  Where ``CFG[j, I_PASSIVITY]`` is 1 the
-    coupling's force goes through the passivity observer/controller (parameters
-    ``PCP[j]``, state ``PCS[j]``, modified)."""
-    s_t, s_xr, s_vr, s_xi, s_vi = sel[R_T], sel[R_XR], sel[R_VR], sel[R_XI], sel[R_VI]
-    s_xm, s_ve, s_fh, s_fht, s_fr = sel[R_XM], sel[R_VE], sel[R_FH], sel[R_FHT], sel[R_FR]
-    s_fi, s_tau, s_p, s_i, s_d = sel[R_FI], sel[R_TAU], sel[R_P], sel[R_I], sel[R_D]
-    s_delta, s_eop, s_eact, s_eenv = sel[R_DELTA], sel[R_EOP], sel[R_EACT], sel[R_EENV]
-    buf = np.empty(6)
-    pos_x = np.zeros(1, dtype=np.int64)
-    pos_c = np.zeros(1, dtype=np.int64)
-    pos_w = np.zeros(1, dtype=np.int64)
-    for j in range(DEV.shape[0]):
-        D = DEV[j]
-        S = SO[j]
-        V = ENV[j]
-        cfg = CFG[j]
-        params = CP[j]
-        state = CS[j]
-        sparams = SFP[j]
-        sstate = SFS[j]
-        safety = cfg[I_SAFETY] != 0
-        pcparams = PCP[j]
-        pcstate = PCS[j]
-        passivity = cfg[I_PASSIVITY] != 0
-        o = out[j]
-        Tj = T[j]
-        env = cfg[I_ENV]
-        coupling = cfg[I_COUPLING]
-        eng = cfg[I_ENGINE]
-        impedance = cfg[I_IMPEDANCE] != 0
-        ring_x = ring[j, 0, :cfg[I_FB]]
-        ring_c = ring[j, 1, :cfg[I_COMP]]
-        ring_w = ring[j, 2, :cfg[I_ENVDELAY]]
-        pos_x[0] = 0
-        pos_c[0] = 0
-        pos_w[0] = 0
-        rng = rng_seed(cfg[I_SEED])
-        q_enc = S[Q_ENC]
-        q_f = S[Q_FORCE]
-        noise = S[Q_NOISE]
-        vpole = S[Q_VPOLE]
-        m_op = S[SO_OP + O_MASS]
-        b_op = S[SO_OP + O_DAMPING]
-        k_op = S[SO_OP + O_STIFFNESS]
-        r = S[SO_OP + O_RADIUS]
-        limit = D[D_LIMIT]
-        x = 0.0
-        v = 0.0
-        a = 0.0
-        x_meas_prev = 0.0
-        v_est = 0.0
-        f_prof_held = 0.0
-        # VE state
-        xr = 0.0
-        vr = V[V_V0] if env != E_STEP else 0.0
-        xr_prev = 0.0
-        step_k = int(V[V_STEP_K])
-        e_op = 0.0
-        e_act = 0.0
-        e_env = 0.0
-        p_prev = 0.0
-        f_r_prev = 0.0
-        for k in range(n_steps + 1):
-            t = k * Tj
-            # --- sensing at t_k (from the left)
-            x_meas = quantize(x, q_enc)
-            v_raw = (x_meas - x_meas_prev) / Tj if k > 0 else 0.0
-            v_est = vpole * v_est + (1.0 - vpole) * v_raw
-            x_meas_prev = x_meas
-            f_tip = f_prof_held - b_op * r * v - k_op * r * x - m_op * r * a
-            if m_op == 0.0 and b_op == 0.0 and k_op == 0.0 and S[SO_OP + O_SHAPE] == 0.0:
-                f_tip = 0.0
-            f_noisy = f_tip + noise * gaussian(rng) if noise > 0.0 else f_tip
-            f_h = r * quantize(f_noisy, q_f)
-            f_h_true = r * f_tip
-            p_now = f_h_true * v
+def _couple(cfg: np.ndarray, control: tuple[Any, ...], engine: tuple[Any, ...], k: int,
+            t: float, T: float, x_r: float, x_fb: float,
+            f_h: float) -> tuple[float, float, float, float, float, float]:
+    """The coupling through the passivity and safety layers where the scenario has
+    them: ``(command, f_i, P, I, D, δ)``."""
+    params, state, pcparams, pcstate, sparams, sstate = control
+    safety = cfg[LoopConfig.SAFETY] != 0
+    if safety and not safety_check(sparams, sstate, k, x_fb, f_h, True, T, -1):
+        return safety_hold(sparams, sstate), sstate[_SAFETY_OUT], 0.0, 0.0, 0.0, 1.0
+    f_i = 0.0
+    comp_p = comp_i = comp_d = 0.0
+    delta = 1.0
+    c_fault = False
+    coupling = cfg[LoopConfig.COUPLING]
+    if coupling == KernelCode.PID or coupling == KernelCode.FUZZY:
+        if coupling == KernelCode.PID:
+            f_i = pid_step(params, state, x_r, x_fb)
+        else:
+            f_i = fuzzy_step(params, state, x_r, x_fb, *engine)
+            delta = state[PIDState.DELTA]
+        comp_p = state[PIDState.P]
+        comp_i = state[PIDState.I]
+        comp_d = state[PIDState.D]
+        c_fault = state[PIDState.FAULT] != 0.0
+    elif coupling == KernelCode.SPRING_DAMPER:
+        f_i = spring_damper_step(params, state, x_r, x_fb)
+        comp_p = state[SpringDamperState.P]
+        comp_d = state[SpringDamperState.D]
+        c_fault = state[SpringDamperState.FAULT] != 0.0
+    if cfg[LoopConfig.PASSIVITY] != 0:
+        f_i = passivity_step(pcparams, pcstate, f_i, x_r, x_fb)
+        c_fault = c_fault or pcstate[PassivityState.FAULT] != 0.0
+    u = safety_output(sparams, sstate, k, t, f_i, c_fault) if safety else f_i
+    return u, f_i, comp_p, comp_i, comp_d, delta
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def _record(o: np.ndarray, sel: np.ndarray, k: int, values: tuple[float, ...]) -> None:
+    """Store the selected signals of tick ``k`` (``values`` in :class:`Signal` order)."""
+    for i in range(N_SIGNALS):
+        row = sel[i]
+        if row >= 0:
+            o[row, k] = values[i]
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def _run_scenario(n_steps: int, T: float, D: np.ndarray, S: np.ndarray, V: np.ndarray,
+                  cfg: np.ndarray, control: tuple[Any, ...], engine: tuple[Any, ...],
+                  rings: tuple[Any, ...], rng: np.ndarray, o: np.ndarray,
+                  sel: np.ndarray) -> None:
+    """One scenario, tick by tick (see the module docstring for the order)."""
+    ring_x, ring_c, ring_w, pos = rings
+    pos_x, pos_c, pos_w = pos[0:1], pos[1:2], pos[2:3]
+    pos[:] = 0
+    rng_reseed(rng, cfg[LoopConfig.SEED])
+    kind = cfg[LoopConfig.ENVIRONMENT]
+    impedance = cfg[LoopConfig.IMPEDANCE] != 0
+    operator = not (S[SensingParam.OPERATOR_MASS] == 0.0 and S[SensingParam.OPERATOR_DAMPING]
+                    == 0.0 and S[SensingParam.OPERATOR_STIFFNESS] == 0.0
+                    and S[SensingParam.FORCE_SHAPE] == 0.0)
+    vpole = S[SensingParam.VELOCITY_POLE]
+    r = S[SensingParam.RADIUS]
+    limit = D[DeviceParam.TORQUE_LIMIT]
+    x = v = a = x_meas_prev = v_est = f_prof = 0.0
+    xr = xr_prev = 0.0
+    vr = V[EnvironmentParam.INITIAL_VELOCITY] if kind != _STEP else 0.0
+    e_op = e_act = e_env = p_prev = f_r_prev = 0.0
+    for k in range(n_steps + 1):
+        t = k * T
+        x_meas, f_h, f_h_true = _sense(S, operator, rng, x, v, a, f_prof)
+        v_raw = (x_meas - x_meas_prev) / T if k > 0 else 0.0
+        v_est = vpole * v_est + (1.0 - vpole) * v_raw
+        x_meas_prev = x_meas
+        p_now = f_h_true * v
+        if k > 0:
+            e_op += 0.5 * T * (p_prev + p_now)
+        p_prev = p_now
+        x_fb = ring_push(ring_x, pos_x, x_meas)
+        if kind == _STEP:
+            xr = environment_reference(V, kind, k, xr)
             if k > 0:
-                e_op += 0.5 * Tj * (p_prev + p_now)
-            p_prev = p_now
-            x_fb = ring_push(ring_x, pos_x, x_meas)
-            # --- VE output
-            if env == E_STEP:
-                xr = V[V_AMP] if k >= step_k else 0.0
-                if k > 0:
-                    vr = (xr - xr_prev) / Tj
-                    e_env += f_r_prev * (xr - xr_prev)
-            # --- coupling, through the safety layer where the scenario has one
-            comp_p = 0.0
-            comp_i = 0.0
-            comp_d = 0.0
-            delta = 1.0
-            if safety and not safety_check(sparams, sstate, k, x_fb, f_h, True, Tj, -1):
-                u = safety_hold(sparams, sstate)
-                f_i = sstate[SAFETY_OUT]
-            else:
-                f_i = 0.0
-                c_fault = False
-                if coupling == C_PID:
-                    f_i = pid_step(params, state, xr, x_fb)
-                    comp_p = state[S_P]
-                    comp_i = state[S_I]
-                    comp_d = state[S_D]
-                    c_fault = state[S_FAULT] != 0.0
-                elif coupling == C_FUZZY:
-                    f_i = fuzzy_step(params, state, xr, x_fb, pos_fspec[eng], pos_ispec[eng],
-                                     neg_fspec[eng], neg_ispec[eng], X, Y, fwork, iwork)
-                    comp_p = state[S_P]
-                    comp_i = state[S_I]
-                    comp_d = state[S_D]
-                    delta = state[S_DELTA]
-                    c_fault = state[S_FAULT] != 0.0
-                elif coupling == C_SPRING_DAMPER:
-                    f_i = spring_damper_step(params, state, xr, x_fb)
-                    comp_p = state[SD_P]
-                    comp_d = state[SD_D]
-                    c_fault = state[SD_FAULT] != 0.0
-                if passivity:
-                    f_i = passivity_step(pcparams, pcstate, f_i, xr, x_fb)
-                    c_fault = c_fault or pcstate[PC_FAULT] != 0.0
-                u = safety_output(sparams, sstate, k, t, f_i, c_fault) if safety else f_i
-            f_cmd = ring_push(ring_c, pos_c, u)
-            tau = f_cmd
-            if tau > limit:
-                tau = limit
-            elif tau < -limit:
-                tau = -limit
-            f_r = -f_i if impedance else f_h
-            f_r_prev = f_r
-            if s_t >= 0:
-                o[s_t, k] = t
-            if s_xr >= 0:
-                o[s_xr, k] = xr
-            if s_vr >= 0:
-                o[s_vr, k] = vr
-            if s_xi >= 0:
-                o[s_xi, k] = x
-            if s_vi >= 0:
-                o[s_vi, k] = v
-            if s_xm >= 0:
-                o[s_xm, k] = x_meas
-            if s_ve >= 0:
-                o[s_ve, k] = v_est
-            if s_fh >= 0:
-                o[s_fh, k] = f_h
-            if s_fht >= 0:
-                o[s_fht, k] = f_h_true
-            if s_fr >= 0:
-                o[s_fr, k] = f_r
-            if s_fi >= 0:
-                o[s_fi, k] = f_i
-            if s_tau >= 0:
-                o[s_tau, k] = tau
-            if s_p >= 0:
-                o[s_p, k] = comp_p
-            if s_i >= 0:
-                o[s_i, k] = comp_i
-            if s_d >= 0:
-                o[s_d, k] = comp_d
-            if s_delta >= 0:
-                o[s_delta, k] = delta
-            if s_eop >= 0:
-                o[s_eop, k] = e_op
-            if s_eact >= 0:
-                o[s_eact, k] = e_act
-            if s_eenv >= 0:
-                o[s_eenv, k] = e_env
-            if k == n_steps:
-                break
-            # --- VE update with f_r[k]
-            xr_prev = xr
-            if env != E_STEP:
-                x_spring = ring_push(ring_w, pos_w, xr) if env == E_DELAYED_WALL else xr
-                f_wall = 0.0
-                if env != E_FREE_MASS and x_spring > V[V_POS]:
-                    f_wall = V[V_STIFF] * (x_spring - V[V_POS])
-                if env != E_FREE_MASS and xr > V[V_POS]:
-                    f_wall += V[V_DAMP] * vr
-                if env == E_FREE_MASS:
-                    f_wall = V[V_DAMP] * vr
-                vr = vr + Tj * (f_r - f_wall) / V[V_MASS]
-                xr = xr + Tj * vr
-                e_env += f_r * (xr - xr_prev)
-            # --- device over [t_k, t_k+1)
-            f_prof_held = _profile(S, t)
-            x_old = x
-            x, v, a = device_interval(D, x, v, tau + r * f_prof_held, Tj, buf)
-            e_act += tau * (x - x_old)
+                vr = (xr - xr_prev) / T
+                e_env += f_r_prev * (xr - xr_prev)
+        u, f_i, comp_p, comp_i, comp_d, delta = _couple(cfg, control, engine, k, t, T, xr,
+                                                        x_fb, f_h)
+        tau = ring_push(ring_c, pos_c, u)
+        if tau > limit:
+            tau = limit
+        elif tau < -limit:
+            tau = -limit
+        f_r = -f_i if impedance else f_h
+        f_r_prev = f_r
+        _record(o, sel, k, (t, xr, vr, x, v, x_meas, v_est, f_h, f_h_true, f_r, f_i, tau,
+                            comp_p, comp_i, comp_d, delta, e_op, e_act, e_env))
+        if k == n_steps:
+            break
+        xr_prev = xr
+        if kind != _STEP:
+            x_spring = ring_push(ring_w, pos_w, xr) if kind == _DELAYED_WALL else xr
+            xr, vr = environment_advance(V, kind, xr, vr, x_spring, f_r, T)
+            e_env += f_r * (xr - xr_prev)
+        f_prof = force_profile(int(S[SensingParam.FORCE_SHAPE]),
+                               S[SensingParam.FORCE_AMPLITUDE], S[SensingParam.FORCE_START],
+                               S[SensingParam.FORCE_DURATION],
+                               S[SensingParam.FORCE_FREQUENCY], t)
+        x_old = x
+        x, v, a = device_interval(D, x, v, tau + r * f_prof, T)
+        e_act += tau * (x - x_old)
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def run_batch(n_steps: int, rows: tuple[Any, ...], control: tuple[Any, ...],
+              engines: tuple[Any, ...], scratch: tuple[Any, ...], out: np.ndarray,
+              sel: np.ndarray) -> None:
+    """Simulate scenario j = 0..N-1 for ``n_steps`` periods into ``out[j]``
+    (n_recorded, n_steps + 1).
+
+    Parameters
+    ----------
+    rows
+        ``(T, DEV, SEN, ENV, CFG)``: periods (N,) and the rows (N, size) of
+        :class:`DeviceParam`, :class:`SensingParam`,
+        :class:`~fuzzycoupling.models.environment.EnvironmentParam` and (int64)
+        :class:`LoopConfig`.
+    control
+        ``(CP, CS, PCP, PCS, SFP, SFS)``: coupling, passivity and safety parameters and
+        states (N, size) in their kernels' layouts; the states are modified.
+    engines
+        ``(pos_fspec, pos_ispec, neg_fspec, neg_ispec, X, Y, fwork, iwork)``: the
+        rule-table pairs stacked (row ``CFG[j, ENGINE]``) and the fuzzy scratch.
+    scratch
+        ``(ring, pos, rng)``: delay rings (N, 3, width) zeroed, int64 (3,), uint64 (1,).
+    sel
+        ``sel[Signal.X]`` is the row of ``out`` that records signal X, or -1 to skip
+        it (sweeps record a few signals; every store costs).
+    """
+    T, DEV, SEN, ENV, CFG = rows
+    CP, CS, PCP, PCS, SFP, SFS = control
+    pos_f, pos_i, neg_f, neg_i, X, Y, fwork, iwork = engines
+    ring, pos, rng = scratch
+    X, Y, fwork, iwork = borrowed(X), borrowed(Y), borrowed(fwork), borrowed(iwork)
+    pos = borrowed(pos)
+    rng = borrowed(rng)
+    sel = borrowed(sel)
+    for j in range(T.shape[0]):
+        cfg = borrowed(CFG[j])
+        e = cfg[LoopConfig.ENGINE]
+        engine = (borrowed(pos_f[e]), borrowed(pos_i[e]), borrowed(neg_f[e]),
+                  borrowed(neg_i[e]), X, Y, fwork, iwork)
+        ctl = (borrowed(CP[j]), borrowed(CS[j]), borrowed(PCP[j]), borrowed(PCS[j]),
+               borrowed(SFP[j]), borrowed(SFS[j]))
+        rings = (borrowed(ring[j, 0, :cfg[LoopConfig.FEEDBACK_DELAY]]),
+                 borrowed(ring[j, 1, :cfg[LoopConfig.COMPUTATION_DELAY]]),
+                 borrowed(ring[j, 2, :cfg[LoopConfig.ENVIRONMENT_DELAY]]), pos)
+        _run_scenario(n_steps, T[j], borrowed(DEV[j]), borrowed(SEN[j]), borrowed(ENV[j]),
+                      cfg, ctl, engine, rings, rng, borrowed(out[j]), sel)

@@ -4,7 +4,6 @@ compiled loop of :mod:`fuzzycoupling.sim.loop`.  ``simulate(s)`` is
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -20,16 +19,20 @@ from fuzzycoupling.coupling import (
 from fuzzycoupling.coupling import kernels as ck
 from fuzzycoupling.coupling.base import KernelCoupling
 from fuzzycoupling.coupling.safety import SAFETY_NPARAMS, SAFETY_STATE_SIZE
-from fuzzycoupling.models import DelayedWall, FreeMass, Step, Wall, delay_samples, discretize
-from fuzzycoupling.sim import loop as L
+from fuzzycoupling.models import EnvironmentParam, discretize, environment_row
 from fuzzycoupling.sim.controller import build_coupling, build_safety, paper_engines
+from fuzzycoupling.sim.loop import (
+    N_SIGNALS,
+    DeviceParam,
+    KernelCode,
+    LoopConfig,
+    SensingParam,
+    run_batch,
+)
 from fuzzycoupling.sim.scenario import Scenario
 from fuzzycoupling.sim.trace import Trace
 
-__all__ = ["SignalBatch", "simulate", "simulate_batch", "simulate_signals"]
-
-_ENV_CODES = {Step: L.E_STEP, Wall: L.E_WALL, FreeMass: L.E_FREE_MASS,
-              DelayedWall: L.E_DELAYED_WALL}
+__all__ = ["SignalBatch", "device_rows", "simulate", "simulate_batch", "simulate_signals"]
 
 
 def _stack(rows: list[NDArray[Any]]) -> NDArray[Any]:
@@ -41,8 +44,8 @@ def _stack(rows: list[NDArray[Any]]) -> NDArray[Any]:
 
 
 #: the loop's code of each coupling kernel (``Coupling.kernel_name``)
-_KERNEL_CODES = {"fuzzy": L.C_FUZZY, "pid": L.C_PID, "spring_damper": L.C_SPRING_DAMPER,
-                 "none": L.C_NONE}
+_KERNEL_CODES = {"fuzzy": KernelCode.FUZZY, "pid": KernelCode.PID,
+                 "spring_damper": KernelCode.SPRING_DAMPER, "none": KernelCode.NONE}
 
 
 def _kernel_code(coupling: Coupling) -> int:
@@ -67,23 +70,23 @@ class _Engines:
             self._arrays.append(arrays)
         return self._index[key]
 
-    def pack(self) -> tuple[list[NDArray[Any]], tuple[NDArray[Any], ...]]:
-        """``[pos_fspec, pos_ispec, neg_fspec, neg_ispec]`` (stacked) and the scratch
+    def pack(self) -> tuple[NDArray[Any], ...]:
+        """``(pos_fspec, pos_ispec, neg_fspec, neg_ispec)`` (stacked) and the scratch
         ``(X, Y, fwork, iwork)`` big enough for every pair."""
         if not self._arrays:  # the loop needs well-formed arrays even when no fuzzy runs
             upper, lower = paper_engines(0.1)
             self.add(FuzzyCoupling(1.0, 0.0, 0.0, 1e-3, engine=upper, negative_engine=lower))
-        stacked = [_stack([a[i] for a in self._arrays]) for i in range(4)]
+        stacked = tuple(_stack([a[i] for a in self._arrays]) for i in range(4))
         works = [ck.make_fuzzy_work(a[1], a[3]) for a in self._arrays]
         X, Y = works[0][0], works[0][1]
         fwork = max((w[2] for w in works), key=lambda a: a.size)
         iwork = max((w[3] for w in works), key=lambda a: a.size)
-        return stacked, (X, Y, fwork, iwork)
+        return (*stacked, X, Y, fwork, iwork)
 
 
 def _selection(signals: Sequence[str]) -> NDArray[np.int64]:
     names = Trace.signal_names()
-    sel = np.full(L.N_SIGNALS, -1, dtype=np.int64)
+    sel = np.full(N_SIGNALS, -1, dtype=np.int64)
     for row, name in enumerate(signals):
         if name not in names:
             raise ValueError(f"signals: unknown signal {name!r}; allowed: {list(names)}")
@@ -94,9 +97,10 @@ def _selection(signals: Sequence[str]) -> NDArray[np.int64]:
 
 
 def device_rows(s: Scenario, h: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """The compiled loop's device row (``L.D_*``: plant with the operator's mass,
-    damping and stiffness, Coulomb friction, torque limit, exact ZOH matrices over
-    ``h`` seconds) and sensor/operator row (``L.Q_*``, ``L.O_*``) of a scenario.
+    """The compiled loop's device row (:class:`~fuzzycoupling.sim.loop.DeviceParam`:
+    plant with the operator's mass, damping and stiffness, Coulomb friction, torque
+    limit, exact ZOH matrices over ``h`` seconds) and sensor/operator row
+    (:class:`~fuzzycoupling.sim.loop.SensingParam`) of a scenario.
 
     Shared with the real-time runtime, which steps the same device at a finer ``h``.
     """
@@ -105,20 +109,27 @@ def device_rows(s: Scenario, h: float) -> tuple[NDArray[np.float64], NDArray[np.
     plant = s.device.plant(extra_inertia=op.mass * r * r, extra_damping=op.damping * r * r,
                            stiffness=op.stiffness * r * r)
     Phi, Gam = discretize(plant, h)
-    D = np.empty(L.D_SIZE)
-    D[:L.D_PHI00] = (plant.inertia, plant.damping, plant.stiffness,
-                     s.device.coulomb_friction, s.device.torque_limit)
-    D[L.D_PHI00:] = (Phi[0, 0], Phi[0, 1], Phi[1, 0], Phi[1, 1], Gam[0, 0], Gam[1, 0])
+    D = DeviceParam.pack(
+        inertia=plant.inertia, damping=plant.damping, stiffness=plant.stiffness,
+        coulomb_friction=s.device.coulomb_friction, torque_limit=s.device.torque_limit,
+        phi00=Phi[0, 0], phi01=Phi[0, 1], phi10=Phi[1, 0], phi11=Phi[1, 1],
+        gamma0=Gam[0, 0], gamma1=Gam[1, 0])
     sen = s.sensors
     f = op.force
-    SO = np.array([sen.encoder_resolution, sen.force_resolution, sen.force_noise,
-                   sen.velocity_pole(h), op.mass, op.damping, op.stiffness, r, f.code,
-                   f.amplitude, f.start, f.duration, f.frequency], dtype=np.float64)
+    SO = SensingParam.pack(
+        encoder_resolution=sen.encoder_resolution, force_resolution=sen.force_resolution,
+        force_noise=sen.force_noise, velocity_pole=sen.velocity_pole(h),
+        operator_mass=op.mass, operator_damping=op.damping,
+        operator_stiffness=op.stiffness, radius=r, force_shape=f.code,
+        force_amplitude=f.amplitude, force_start=f.start, force_duration=f.duration,
+        force_frequency=f.frequency)
     return D, SO
 
 
 def _pack(scenarios: Sequence[Scenario], signals: Sequence[str]
           ) -> tuple[tuple[Any, ...], NDArray[np.float64]]:
+    """``run_batch``'s arguments for ``scenarios`` recording ``signals``, and the
+    output array they fill."""
     N = len(scenarios)
     n_steps = scenarios[0].sim.n_steps
     for s in scenarios:
@@ -127,70 +138,55 @@ def _pack(scenarios: Sequence[Scenario], signals: Sequence[str]
                              f"({scenarios[0].name!r}: {n_steps}, {s.name!r}: "
                              f"{s.sim.n_steps}); simulate them in separate batches")
     T = np.empty(N)
-    DEV = np.empty((N, L.D_SIZE))
-    SO = np.zeros((N, L.SO_SIZE))
-    ENV = np.zeros((N, L.V_SIZE))
-    CFG = np.zeros((N, L.I_SIZE), dtype=np.int64)
-    CP = np.zeros((N, max(ck.FUZZY_NPARAMS, ck.SD_NPARAMS)))
-    CS = np.zeros((N, max(ck.STATE_SIZE, ck.SD_STATE_SIZE)))
+    DEV = np.empty((N, DeviceParam.size()))
+    SEN = np.zeros((N, SensingParam.size()))
+    ENV = np.zeros((N, len(EnvironmentParam)))
+    CFG = np.zeros((N, len(LoopConfig)), dtype=np.int64)
+    CP = np.zeros((N, max(ck.FuzzyParam.size(), ck.SpringDamperParam.size())))
+    CS = np.zeros((N, max(ck.PIDState.size(), ck.SpringDamperState.size())))
     SFP = np.zeros((N, SAFETY_NPARAMS))
     SFS = np.zeros((N, SAFETY_STATE_SIZE))
-    PCP = np.zeros((N, ck.PC_NPARAMS))
-    PCS = np.zeros((N, ck.PC_STATE_SIZE))
+    PCP = np.zeros((N, ck.PassivityParam.size()))
+    PCS = np.zeros((N, ck.PassivityState.size()))
     engines = _Engines()
     ring_len = 1
     for j, s in enumerate(scenarios):
         Tj = s.sim.period
         T[j] = Tj
-        DEV[j], SO[j] = device_rows(s, Tj)
-        _pack_environment(s, ENV[j], CFG[j])
+        DEV[j], SEN[j] = device_rows(s, Tj)
+        env = environment_row(s.environment, Tj)
+        ENV[j] = env.params
+        cfg = CFG[j]
+        cfg[LoopConfig.ENVIRONMENT] = env.kind
+        cfg[LoopConfig.ENVIRONMENT_DELAY] = env.delay
+        cfg[LoopConfig.IMPEDANCE] = 1 if env.impedance else 0
         fb, comp = s.delay.samples(Tj)
-        CFG[j, L.I_FB] = fb
-        CFG[j, L.I_COMP] = comp
-        CFG[j, L.I_SEED] = s.sim.seed
-        ring_len = max(ring_len, fb, comp, int(CFG[j, L.I_ENVDELAY]))
+        cfg[LoopConfig.FEEDBACK_DELAY] = fb
+        cfg[LoopConfig.COMPUTATION_DELAY] = comp
+        cfg[LoopConfig.SEED] = s.sim.seed
+        ring_len = max(ring_len, fb, comp, env.delay)
         # the scenario's controller, built where the runtime builds it; its arrays go in
         coupling = build_coupling(s)
         if isinstance(coupling, PassivityController):
-            CFG[j, L.I_PASSIVITY] = 1
+            cfg[LoopConfig.PASSIVITY] = 1
             PCP[j] = coupling.params
             PCS[j] = coupling.state
             coupling = coupling.coupling
-        CFG[j, L.I_COUPLING] = _kernel_code(coupling)
+        cfg[LoopConfig.COUPLING] = _kernel_code(coupling)
         if isinstance(coupling, KernelCoupling):
             CP[j, :coupling.params.size] = coupling.params
             CS[j, :coupling.state.size] = coupling.state
         if isinstance(coupling, FuzzyCoupling):
-            CFG[j, L.I_ENGINE] = engines.add(coupling)
+            cfg[LoopConfig.ENGINE] = engines.add(coupling)
         limits = build_safety(s)
         if limits is not None:
-            CFG[j, L.I_SAFETY] = 1
+            cfg[LoopConfig.SAFETY] = 1
             SFP[j] = limits.kernel_params()
-    fuzzy, work = engines.pack()
-    ring = np.zeros((N, 3, ring_len))
-    sel = _selection(signals)
+    scratch = (np.zeros((N, 3, ring_len)), np.zeros(3, dtype=np.int64),
+               np.zeros(1, dtype=np.uint64))
     out = np.empty((N, len(signals), n_steps + 1))
-    return (n_steps, T, DEV, SO, ENV, CFG, CP, CS, SFP, SFS, PCP, PCS, *fuzzy, *work, ring,
-            out, sel), out
-
-
-def _pack_environment(s: Scenario, V: NDArray[np.float64], cfg: NDArray[np.int64]) -> None:
-    """The VE's row (``L.V_*``) and its config slots."""
-    env = s.environment
-    Tj = s.sim.period
-    cfg[L.I_ENV] = _ENV_CODES[type(env)]
-    if isinstance(env, Step):
-        V[L.V_AMP] = env.amplitude
-        V[L.V_STEP_K] = math.floor(env.step_time / Tj + 0.5)
-    else:
-        V[L.V_POS] = getattr(env, "position", math.inf)
-        V[L.V_STIFF] = getattr(env, "stiffness", 0.0)
-        V[L.V_DAMP] = env.damping
-        V[L.V_MASS] = env.mass
-        V[L.V_V0] = env.initial_velocity
-    if isinstance(env, DelayedWall):
-        cfg[L.I_ENVDELAY] = delay_samples("environment.delay", env.delay, Tj)
-    cfg[L.I_IMPEDANCE] = 1 if env.causality == "impedance" else 0
+    return (n_steps, (T, DEV, SEN, ENV, CFG), (CP, CS, PCP, PCS, SFP, SFS), engines.pack(),
+            scratch, out, _selection(signals)), out
 
 
 def simulate_batch(scenarios: Sequence[Scenario]) -> list[Trace]:
@@ -202,7 +198,7 @@ def simulate_batch(scenarios: Sequence[Scenario]) -> list[Trace]:
     if len(scenarios) == 0:
         return []
     args, out = _pack(scenarios, Trace.signal_names())
-    L.run_batch(*args)
+    run_batch(*args)
     out.flags.writeable = False
     names = Trace.signal_names()
     return [Trace(**{n: out[j, i] for i, n in enumerate(names)},  # type: ignore[arg-type]
@@ -246,7 +242,7 @@ def simulate_signals(scenarios: Sequence[Scenario], signals: Sequence[str]) -> S
     if len(scenarios) == 0:
         raise ValueError("scenarios: the batch is empty")
     args, out = _pack(scenarios, signals)
-    L.run_batch(*args)
+    run_batch(*args)
     out.flags.writeable = False
     return SignalBatch(signals, out, tuple(scenarios))
 
