@@ -1,33 +1,67 @@
-"""Simulator speed: a 10 s, 1 kHz scenario with the fuzzy coupling, one at a time and in
-a batch of 10,000, beside a plain Python loop measured in the same run.
+"""Simulator speed: a 10 s, 1 kHz scenario (paper experiment 1's device: Coulomb
+friction, encoder and force quantization), one at a time and in batches recording
+x_r and x_i (what a sweep's IAE and stability criterion need), with the fuzzy coupling,
+PID alone and the null coupling; beside a plain Python loop (the peer) and beside the
+previous simulator, all measured in the same run.
 
-Targets: one scenario <= 50 ms; batch >= 2,000,000 scenario-steps/s on one core.
+The previous simulator is measured in a subprocess when ``FUZZYCOUPLING_BASELINE``
+names a Python interpreter whose ``fuzzycoupling`` is the previous version (e.g. the
+main checkout's venv); the subprocess runs this file's own measurement.
+
+Targets (one core): fuzzy >= 4,000,000 and PID >= 8,000,000 scenario-steps/s; one
+scenario <= 50 ms.
 """
 
 from __future__ import annotations
 
+import json
+import os
+import subprocess
+import sys
 import time
+from pathlib import Path
 
-from rich.console import Console
-from rich.table import Table
-
-from fuzzycoupling.coupling import FuzzyCoupling
-from fuzzycoupling.fuzzy import paper_engine
-from fuzzycoupling.models import discretize
-from fuzzycoupling.sim import Scenario, load_scenario, simulate, simulate_batch, simulate_signals
-
-N_BATCH = 10_000
-N_FULL = 1_000  # full traces: 19 signals x 10,001 samples each, measured on a tenth
-CHUNK = 250  # traces of 250 x 10,001 samples x 19 signals fit in ~400 MB
-SIGNALS = ("x_r", "x_i")  # what IAE and the stability criterion of a sweep need
+N_BATCH = 2_000
+CHUNK = 1_000  # scenarios per simulate_signals call (2 x 10,001 samples each)
+SIGNALS = ("x_r", "x_i")
+KINDS = ("fuzzy", "pid", "none")
+TARGETS = {"fuzzy": ">= 4,000,000", "pid": ">= 8,000,000", "none": ""}
 
 
-def _scenario() -> Scenario:
-    return load_scenario("paper_exp1_fuzzy").with_values(sim__duration=10.0)
+def _scenario(kind: str):  # type: ignore[no-untyped-def]
+    from fuzzycoupling.sim import load_scenario
+
+    return load_scenario("paper_exp1_fuzzy").with_values(sim__duration=10.0,
+                                                         coupling__type=kind)
 
 
-def _python_loop(s: Scenario, seconds: float) -> float:
-    """The same loop in plain Python (ideal sensors, no friction events): s per step."""
+def measure() -> dict[str, float]:
+    """Scenario-steps/s of each batch kind and the single-run time (s), best of two."""
+    from fuzzycoupling.sim import simulate, simulate_signals
+
+    out: dict[str, float] = {}
+    s = _scenario("fuzzy")
+    simulate(s)  # compile / load the cache
+    out["single"] = min(_timed(lambda: simulate(s)) for _ in range(5))
+    for kind in KINDS:
+        s = _scenario(kind)
+        scen = [s.with_values(coupling__K=0.5 + 3.0 * i / N_BATCH,
+                              coupling__dead_zone=0.05 + 0.1 * (i % 7) / 7)
+                for i in range(N_BATCH)]
+        simulate_signals(scen[:2], SIGNALS)
+        best = min(_timed(lambda: [simulate_signals(scen[i:i + CHUNK], SIGNALS)
+                                   for i in range(0, N_BATCH, CHUNK)]) for _ in range(2))
+        out[kind] = N_BATCH * s.sim.n_steps / best
+    return out
+
+
+def _python_loop(seconds: float) -> float:
+    """The fuzzy loop in plain Python (ideal sensors, no friction events): s per step."""
+    from fuzzycoupling.coupling import FuzzyCoupling
+    from fuzzycoupling.fuzzy import paper_engine
+    from fuzzycoupling.models import discretize
+
+    s = _scenario("fuzzy")
     c = s.coupling
     T = s.sim.period
     fc = FuzzyCoupling(c.K, c.B, c.Ki, T, engine=paper_engine(c.dead_zone),
@@ -50,36 +84,49 @@ def _python_loop(s: Scenario, seconds: float) -> float:
     return (time.perf_counter() - t0) / n
 
 
+def _baseline() -> dict[str, float] | None:
+    python = os.environ.get("FUZZYCOUPLING_BASELINE")
+    if not python:
+        return None
+    code = "import json, benchmarks.sim as b; print(json.dumps(b.measure()))"
+    done = subprocess.run([python, "-c", code], cwd=Path(__file__).resolve().parents[1],
+                          capture_output=True, text=True, check=False)
+    if done.returncode != 0:
+        print(f"baseline failed: {done.stderr.strip()[-400:]}", file=sys.stderr)
+        return None
+    return json.loads(done.stdout.strip().splitlines()[-1])  # type: ignore[no-any-return]
+
+
 def main() -> None:
-    s = _scenario()
-    steps = s.sim.n_steps
-    simulate(s)  # compile / load the cache
-    single = min(_timed(lambda: simulate(s)) for _ in range(5))
-    scen = [s.with_values(coupling__K=0.5 + 3.0 * i / N_BATCH,
-                          coupling__dead_zone=0.05 + 0.1 * (i % 7) / 7) for i in range(N_BATCH)]
-    t0 = time.perf_counter()
-    for i in range(0, N_BATCH, 4 * CHUNK):
-        simulate_signals(scen[i:i + 4 * CHUNK], SIGNALS)
-    batch = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    for i in range(0, N_FULL, CHUNK):
-        simulate_batch(scen[i:i + CHUNK])
-    full = time.perf_counter() - t0
-    py_step = _python_loop(s, 1.0)
-    table = Table(title="Simulator: 10 s at 1 kHz, fuzzy coupling (one core)")
-    table.add_column("run")
-    table.add_column("time", justify="right")
-    table.add_column("scenario-steps/s", justify="right")
-    table.add_column("target", justify="right")
-    table.add_row("simulate (1 scenario)", f"{single * 1e3:.1f} ms", f"{steps / single:,.0f}",
-                  "<= 50 ms")
-    table.add_row(f"simulate_signals ({N_BATCH:,}; x_r, x_i)", f"{batch:.1f} s",
-                  f"{N_BATCH * steps / batch:,.0f}", ">= 2,000,000")
-    table.add_row(f"simulate_batch ({N_FULL:,}; all 19 signals)", f"{full:.1f} s",
-                  f"{N_FULL * steps / full:,.0f}", "")
-    table.add_row("plain Python loop (1 s, scaled to 10 s)", f"{py_step * steps * 1e3:.1f} ms",
-                  f"{1 / py_step:,.0f}", "baseline")
+    from rich.console import Console
+    from rich.table import Table
+
+    ours = measure()
+    before = _baseline()
+    ours_again = measure()  # after the baseline, so load drift shows in both
+    for key in ours:
+        ours[key] = min(ours[key], ours_again[key]) if key == "single" \
+            else max(ours[key], ours_again[key])
+    steps = _scenario("fuzzy").sim.n_steps
+    py_step = _python_loop(1.0)
+    table = Table(title="Simulator: 10 s at 1 kHz, x_r and x_i recorded (one core)")
+    for col in ("run", "scenario-steps/s", "previous", "speed-up", "target"):
+        table.add_column(col, justify="left" if col == "run" else "right")
+    for kind in KINDS:
+        prev = before[kind] if before else None
+        table.add_row(f"simulate_signals ({N_BATCH:,}), {kind}", f"{ours[kind]:,.0f}",
+                      f"{prev:,.0f}" if prev else "-",
+                      f"{ours[kind] / prev:.2f}x" if prev else "-", TARGETS[kind])
+    prev_single = before["single"] if before else None
+    table.add_row("simulate (1 scenario, fuzzy)", f"{ours['single'] * 1e3:.1f} ms",
+                  f"{prev_single * 1e3:.1f} ms" if prev_single else "-",
+                  f"{prev_single / ours['single']:.2f}x" if prev_single else "-", "<= 50 ms")
+    table.add_row("plain Python loop, fuzzy (peer)", f"{1 / py_step:,.0f}",
+                  f"{py_step * steps * 1e3:.0f} ms / run", "", "")
     Console().print(table)
+    if before is None:
+        print("previous: set FUZZYCOUPLING_BASELINE to the previous version's python "
+              "to measure it in this run")
 
 
 def _timed(fn: object) -> float:

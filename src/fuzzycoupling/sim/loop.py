@@ -299,23 +299,22 @@ def device_interval(D: np.ndarray, x: float, v: float, u: float,
 
 
 # --------------------------------------------------------------------------- step stages
-@nb.njit(cache=True, nogil=True, error_model="numpy")
-def _sense(S: np.ndarray, operator: bool, rng: np.ndarray, x: float, v: float, a: float,
-           f_prof: float) -> tuple[float, float, float]:
-    """Encoder angle, force-sensor joint torque (quantized, noisy) and the true one."""
-    x_meas = quantize(x, S[SensingParam.ENCODER_RESOLUTION])
-    r = S[SensingParam.RADIUS]
+@nb.njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _sense(sensing: tuple[float, ...], operator: bool, rng: np.ndarray, x: float, v: float,
+           a: float, f_prof: float) -> tuple[float, float, float]:
+    """Encoder angle, force-sensor joint torque (quantized, noisy) and the true one;
+    ``sensing``: the resolutions, noise, operator mass, damping, stiffness and radius
+    (:class:`SensingParam`)."""
+    q_enc, q_force, noise, m_op, b_op, k_op, r = sensing
+    x_meas = quantize(x, q_enc)
     f_tip = 0.0
     if operator:
-        f_tip = (f_prof - S[SensingParam.OPERATOR_DAMPING] * r * v
-                 - S[SensingParam.OPERATOR_STIFFNESS] * r * x
-                 - S[SensingParam.OPERATOR_MASS] * r * a)
-    noise = S[SensingParam.FORCE_NOISE]
+        f_tip = f_prof - b_op * r * v - k_op * r * x - m_op * r * a
     f_noisy = f_tip + noise * gaussian(rng) if noise > 0.0 else f_tip
-    return x_meas, r * quantize(f_noisy, S[SensingParam.FORCE_RESOLUTION]), r * f_tip
+    return x_meas, r * quantize(f_noisy, q_force), r * f_tip
 
 
-@nb.njit(cache=True, nogil=True, error_model="numpy")
+@nb.njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _couple(cfg: np.ndarray, control: tuple[Any, ...], engine: tuple[Any, ...], k: int,
             t: float, T: float, x_r: float, x_fb: float,
             f_h: float) -> tuple[float, float, float, float, float, float]:
@@ -352,13 +351,35 @@ def _couple(cfg: np.ndarray, control: tuple[Any, ...], engine: tuple[Any, ...], 
     return u, f_i, comp_p, comp_i, comp_d, delta
 
 
-@nb.njit(cache=True, nogil=True, error_model="numpy")
+@nb.njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _store(o: np.ndarray, row: int, k: int, value: float) -> None:
+    if row >= 0:
+        o[row, k] = value
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _record(o: np.ndarray, sel: np.ndarray, k: int, values: tuple[float, ...]) -> None:
-    """Store the selected signals of tick ``k`` (``values`` in :class:`Signal` order)."""
-    for i in range(N_SIGNALS):
-        row = sel[i]
-        if row >= 0:
-            o[row, k] = values[i]
+    """Store the selected signals of tick ``k`` (``values`` in :class:`Signal` order;
+    unrolled: a tuple indexed at run time costs a switch per signal)."""
+    _store(o, sel[Signal.T], k, values[0])
+    _store(o, sel[Signal.X_R], k, values[1])
+    _store(o, sel[Signal.V_R], k, values[2])
+    _store(o, sel[Signal.X_I], k, values[3])
+    _store(o, sel[Signal.V_I], k, values[4])
+    _store(o, sel[Signal.X_I_MEASURED], k, values[5])
+    _store(o, sel[Signal.V_I_ESTIMATED], k, values[6])
+    _store(o, sel[Signal.F_H], k, values[7])
+    _store(o, sel[Signal.F_H_TRUE], k, values[8])
+    _store(o, sel[Signal.F_R], k, values[9])
+    _store(o, sel[Signal.F_I], k, values[10])
+    _store(o, sel[Signal.TORQUE], k, values[11])
+    _store(o, sel[Signal.PROPORTIONAL], k, values[12])
+    _store(o, sel[Signal.INTEGRAL], k, values[13])
+    _store(o, sel[Signal.DERIVATIVE], k, values[14])
+    _store(o, sel[Signal.SET_POINT_WEIGHT], k, values[15])
+    _store(o, sel[Signal.ENERGY_OPERATOR], k, values[16])
+    _store(o, sel[Signal.ENERGY_ACTUATOR], k, values[17])
+    _store(o, sel[Signal.ENERGY_ENVIRONMENT], k, values[18])
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
@@ -376,8 +397,15 @@ def _run_scenario(n_steps: int, T: float, D: np.ndarray, S: np.ndarray, V: np.nd
     operator = not (S[SensingParam.OPERATOR_MASS] == 0.0 and S[SensingParam.OPERATOR_DAMPING]
                     == 0.0 and S[SensingParam.OPERATOR_STIFFNESS] == 0.0
                     and S[SensingParam.FORCE_SHAPE] == 0.0)
+    sensing = (S[SensingParam.ENCODER_RESOLUTION], S[SensingParam.FORCE_RESOLUTION],
+               S[SensingParam.FORCE_NOISE], S[SensingParam.OPERATOR_MASS],
+               S[SensingParam.OPERATOR_DAMPING], S[SensingParam.OPERATOR_STIFFNESS],
+               S[SensingParam.RADIUS])
     vpole = S[SensingParam.VELOCITY_POLE]
     r = S[SensingParam.RADIUS]
+    shape = int(S[SensingParam.FORCE_SHAPE])
+    profile = (S[SensingParam.FORCE_AMPLITUDE], S[SensingParam.FORCE_START],
+               S[SensingParam.FORCE_DURATION], S[SensingParam.FORCE_FREQUENCY])
     limit = D[DeviceParam.TORQUE_LIMIT]
     x = v = a = x_meas_prev = v_est = f_prof = 0.0
     xr = xr_prev = 0.0
@@ -385,7 +413,7 @@ def _run_scenario(n_steps: int, T: float, D: np.ndarray, S: np.ndarray, V: np.nd
     e_op = e_act = e_env = p_prev = f_r_prev = 0.0
     for k in range(n_steps + 1):
         t = k * T
-        x_meas, f_h, f_h_true = _sense(S, operator, rng, x, v, a, f_prof)
+        x_meas, f_h, f_h_true = _sense(sensing, operator, rng, x, v, a, f_prof)
         v_raw = (x_meas - x_meas_prev) / T if k > 0 else 0.0
         v_est = vpole * v_est + (1.0 - vpole) * v_raw
         x_meas_prev = x_meas
@@ -417,10 +445,7 @@ def _run_scenario(n_steps: int, T: float, D: np.ndarray, S: np.ndarray, V: np.nd
             x_spring = ring_push(ring_w, pos_w, xr) if kind == _DELAYED_WALL else xr
             xr, vr = environment_advance(V, kind, xr, vr, x_spring, f_r, T)
             e_env += f_r * (xr - xr_prev)
-        f_prof = force_profile(int(S[SensingParam.FORCE_SHAPE]),
-                               S[SensingParam.FORCE_AMPLITUDE], S[SensingParam.FORCE_START],
-                               S[SensingParam.FORCE_DURATION],
-                               S[SensingParam.FORCE_FREQUENCY], t)
+        f_prof = force_profile(shape, *profile, t)
         x_old = x
         x, v, a = device_interval(D, x, v, tau + r * f_prof, T)
         e_act += tau * (x - x_old)
