@@ -49,8 +49,7 @@ def measure() -> dict[str, float]:
                               coupling__dead_zone=0.05 + 0.1 * (i % 7) / 7)
                 for i in range(N_BATCH)]
         simulate_signals(scen[:2], SIGNALS)
-        best = min(_timed(lambda: [simulate_signals(scen[i:i + CHUNK], SIGNALS)
-                                   for i in range(0, N_BATCH, CHUNK)]) for _ in range(2))
+        best = min(_batch_time(scen) for _ in range(2))
         out[kind] = N_BATCH * s.sim.n_steps / best
     return out
 
@@ -127,6 +126,15 @@ def main() -> None:
     if before is None:
         print("previous: set FUZZYCOUPLING_BASELINE to the previous version's python "
               "to measure it in this run")
+
+
+def _batch_time(scen: list) -> float:  # type: ignore[type-arg]
+    from fuzzycoupling.sim import simulate_signals
+
+    t0 = time.perf_counter()
+    for i in range(0, len(scen), CHUNK):
+        simulate_signals(scen[i:i + CHUNK], SIGNALS)
+    return time.perf_counter() - t0
 
 
 def _timed(fn: object) -> float:
