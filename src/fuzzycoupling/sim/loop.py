@@ -300,86 +300,65 @@ def device_interval(D: np.ndarray, x: float, v: float, u: float,
 
 # --------------------------------------------------------------------------- step stages
 @nb.njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _sense(sensing: tuple[float, ...], operator: bool, rng: np.ndarray, x: float, v: float,
-           a: float, f_prof: float) -> tuple[float, float, float]:
+def _sense(sensing: tuple[float, ...], operator: bool, x: float, v: float, a: float,
+           f_prof: float, draw: float) -> tuple[float, float, float]:
     """Encoder angle, force-sensor joint torque (quantized, noisy) and the true one;
     ``sensing``: the resolutions, noise, operator mass, damping, stiffness and radius
-    (:class:`SensingParam`)."""
+    (:class:`SensingParam`); ``draw``: this tick's standard normal draw (0 without
+    noise)."""
     q_enc, q_force, noise, m_op, b_op, k_op, r = sensing
     x_meas = quantize(x, q_enc)
     f_tip = 0.0
     if operator:
         f_tip = f_prof - b_op * r * v - k_op * r * x - m_op * r * a
-    f_noisy = f_tip + noise * gaussian(rng) if noise > 0.0 else f_tip
+    f_noisy = f_tip + noise * draw if noise > 0.0 else f_tip
     return x_meas, r * quantize(f_noisy, q_force), r * f_tip
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _couple(cfg: np.ndarray, control: tuple[Any, ...], engine: tuple[Any, ...], k: int,
-            t: float, T: float, x_r: float, x_fb: float,
-            f_h: float) -> tuple[float, float, float, float, float, float]:
-    """The coupling through the passivity and safety layers where the scenario has
-    them: ``(command, f_i, P, I, D, δ)``."""
-    params, state, pcparams, pcstate, sparams, sstate = control
-    safety = cfg[LoopConfig.SAFETY] != 0
-    if safety and not safety_check(sparams, sstate, k, x_fb, f_h, True, T, -1):
-        return safety_hold(sparams, sstate), sstate[_SAFETY_OUT], 0.0, 0.0, 0.0, 1.0
-    f_i = 0.0
-    comp_p = comp_i = comp_d = 0.0
-    delta = 1.0
-    c_fault = False
-    coupling = cfg[LoopConfig.COUPLING]
-    if coupling == KernelCode.PID or coupling == KernelCode.FUZZY:
-        if coupling == KernelCode.PID:
-            f_i = pid_step(params, state, x_r, x_fb)
-        else:
-            f_i = fuzzy_step(params, state, x_r, x_fb, *engine)
-            delta = state[PIDState.DELTA]
-        comp_p = state[PIDState.P]
-        comp_i = state[PIDState.I]
-        comp_d = state[PIDState.D]
-        c_fault = state[PIDState.FAULT] != 0.0
-    elif coupling == KernelCode.SPRING_DAMPER:
-        f_i = spring_damper_step(params, state, x_r, x_fb)
-        comp_p = state[SpringDamperState.P]
-        comp_d = state[SpringDamperState.D]
-        c_fault = state[SpringDamperState.FAULT] != 0.0
-    if cfg[LoopConfig.PASSIVITY] != 0:
-        f_i = passivity_step(pcparams, pcstate, f_i, x_r, x_fb)
-        c_fault = c_fault or pcstate[PassivityState.FAULT] != 0.0
-    u = safety_output(sparams, sstate, k, t, f_i, c_fault) if safety else f_i
-    return u, f_i, comp_p, comp_i, comp_d, delta
-
-
-@nb.njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _store(o: np.ndarray, row: int, k: int, value: float) -> None:
-    if row >= 0:
-        o[row, k] = value
-
-
-@nb.njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _record(o: np.ndarray, sel: np.ndarray, k: int, values: tuple[float, ...]) -> None:
-    """Store the selected signals of tick ``k`` (``values`` in :class:`Signal` order;
-    unrolled: a tuple indexed at run time costs a switch per signal)."""
-    _store(o, sel[Signal.T], k, values[0])
-    _store(o, sel[Signal.X_R], k, values[1])
-    _store(o, sel[Signal.V_R], k, values[2])
-    _store(o, sel[Signal.X_I], k, values[3])
-    _store(o, sel[Signal.V_I], k, values[4])
-    _store(o, sel[Signal.X_I_MEASURED], k, values[5])
-    _store(o, sel[Signal.V_I_ESTIMATED], k, values[6])
-    _store(o, sel[Signal.F_H], k, values[7])
-    _store(o, sel[Signal.F_H_TRUE], k, values[8])
-    _store(o, sel[Signal.F_R], k, values[9])
-    _store(o, sel[Signal.F_I], k, values[10])
-    _store(o, sel[Signal.TORQUE], k, values[11])
-    _store(o, sel[Signal.PROPORTIONAL], k, values[12])
-    _store(o, sel[Signal.INTEGRAL], k, values[13])
-    _store(o, sel[Signal.DERIVATIVE], k, values[14])
-    _store(o, sel[Signal.SET_POINT_WEIGHT], k, values[15])
-    _store(o, sel[Signal.ENERGY_OPERATOR], k, values[16])
-    _store(o, sel[Signal.ENERGY_ACTUATOR], k, values[17])
-    _store(o, sel[Signal.ENERGY_ENVIRONMENT], k, values[18])
+    """Store the selected signals of tick ``k`` (``values`` in :class:`Signal` order).
+
+    Written out: a tuple indexed at run time costs a switch per signal, and a helper
+    per store would pass ``o`` (reference-counted) 19 times a tick."""
+    if sel[Signal.T] >= 0:
+        o[sel[Signal.T], k] = values[0]
+    if sel[Signal.X_R] >= 0:
+        o[sel[Signal.X_R], k] = values[1]
+    if sel[Signal.V_R] >= 0:
+        o[sel[Signal.V_R], k] = values[2]
+    if sel[Signal.X_I] >= 0:
+        o[sel[Signal.X_I], k] = values[3]
+    if sel[Signal.V_I] >= 0:
+        o[sel[Signal.V_I], k] = values[4]
+    if sel[Signal.X_I_MEASURED] >= 0:
+        o[sel[Signal.X_I_MEASURED], k] = values[5]
+    if sel[Signal.V_I_ESTIMATED] >= 0:
+        o[sel[Signal.V_I_ESTIMATED], k] = values[6]
+    if sel[Signal.F_H] >= 0:
+        o[sel[Signal.F_H], k] = values[7]
+    if sel[Signal.F_H_TRUE] >= 0:
+        o[sel[Signal.F_H_TRUE], k] = values[8]
+    if sel[Signal.F_R] >= 0:
+        o[sel[Signal.F_R], k] = values[9]
+    if sel[Signal.F_I] >= 0:
+        o[sel[Signal.F_I], k] = values[10]
+    if sel[Signal.TORQUE] >= 0:
+        o[sel[Signal.TORQUE], k] = values[11]
+    if sel[Signal.PROPORTIONAL] >= 0:
+        o[sel[Signal.PROPORTIONAL], k] = values[12]
+    if sel[Signal.INTEGRAL] >= 0:
+        o[sel[Signal.INTEGRAL], k] = values[13]
+    if sel[Signal.DERIVATIVE] >= 0:
+        o[sel[Signal.DERIVATIVE], k] = values[14]
+    if sel[Signal.SET_POINT_WEIGHT] >= 0:
+        o[sel[Signal.SET_POINT_WEIGHT], k] = values[15]
+    if sel[Signal.ENERGY_OPERATOR] >= 0:
+        o[sel[Signal.ENERGY_OPERATOR], k] = values[16]
+    if sel[Signal.ENERGY_ACTUATOR] >= 0:
+        o[sel[Signal.ENERGY_ACTUATOR], k] = values[17]
+    if sel[Signal.ENERGY_ENVIRONMENT] >= 0:
+        o[sel[Signal.ENERGY_ENVIRONMENT], k] = values[18]
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
@@ -387,12 +366,21 @@ def _run_scenario(n_steps: int, T: float, D: np.ndarray, S: np.ndarray, V: np.nd
                   cfg: np.ndarray, control: tuple[Any, ...], engine: tuple[Any, ...],
                   rings: tuple[Any, ...], rng: np.ndarray, o: np.ndarray,
                   sel: np.ndarray) -> None:
-    """One scenario, tick by tick (see the module docstring for the order)."""
+    """One scenario, tick by tick (see the module docstring for the order).
+
+    The coupling's dispatch and the stores are written in the loop rather than in
+    inlined helpers: numba's inliner passes each array through a reference count per
+    tick, which costs more than the physics; the scalar stages are helpers."""
+    params, state, pcparams, pcstate, sparams, sstate = control
+    pos_f, pos_i, neg_f, neg_i, X, Y, fwork, iwork = engine
     ring_x, ring_c, ring_w, pos = rings
     pos_x, pos_c, pos_w = pos[0:1], pos[1:2], pos[2:3]
     pos[:] = 0
     rng_reseed(rng, cfg[LoopConfig.SEED])
     kind = cfg[LoopConfig.ENVIRONMENT]
+    coupling = cfg[LoopConfig.COUPLING]
+    safety = cfg[LoopConfig.SAFETY] != 0
+    passivity = cfg[LoopConfig.PASSIVITY] != 0
     impedance = cfg[LoopConfig.IMPEDANCE] != 0
     operator = not (S[SensingParam.OPERATOR_MASS] == 0.0 and S[SensingParam.OPERATOR_DAMPING]
                     == 0.0 and S[SensingParam.OPERATOR_STIFFNESS] == 0.0
@@ -401,6 +389,7 @@ def _run_scenario(n_steps: int, T: float, D: np.ndarray, S: np.ndarray, V: np.nd
                S[SensingParam.FORCE_NOISE], S[SensingParam.OPERATOR_MASS],
                S[SensingParam.OPERATOR_DAMPING], S[SensingParam.OPERATOR_STIFFNESS],
                S[SensingParam.RADIUS])
+    noisy = S[SensingParam.FORCE_NOISE] > 0.0
     vpole = S[SensingParam.VELOCITY_POLE]
     r = S[SensingParam.RADIUS]
     shape = int(S[SensingParam.FORCE_SHAPE])
@@ -413,22 +402,45 @@ def _run_scenario(n_steps: int, T: float, D: np.ndarray, S: np.ndarray, V: np.nd
     e_op = e_act = e_env = p_prev = f_r_prev = 0.0
     for k in range(n_steps + 1):
         t = k * T
-        x_meas, f_h, f_h_true = _sense(sensing, operator, rng, x, v, a, f_prof)
-        v_raw = (x_meas - x_meas_prev) / T if k > 0 else 0.0
-        v_est = vpole * v_est + (1.0 - vpole) * v_raw
+        # --- sensing at t_k (from the left), the feedback delay, the VE's output
+        draw = gaussian(rng) if noisy else 0.0
+        x_meas, f_h, f_h_true = _sense(sensing, operator, x, v, a, f_prof, draw)
+        v_est, e_op, p_prev = _estimate(k, T, vpole, x_meas, x_meas_prev, v_est, e_op,
+                                        p_prev, f_h_true * v)
         x_meas_prev = x_meas
-        p_now = f_h_true * v
-        if k > 0:
-            e_op += 0.5 * T * (p_prev + p_now)
-        p_prev = p_now
         x_fb = ring_push(ring_x, pos_x, x_meas)
         if kind == _STEP:
             xr = environment_reference(V, kind, k, xr)
             if k > 0:
                 vr = (xr - xr_prev) / T
                 e_env += f_r_prev * (xr - xr_prev)
-        u, f_i, comp_p, comp_i, comp_d, delta = _couple(cfg, control, engine, k, t, T, xr,
-                                                        x_fb, f_h)
+        # --- the coupling, through the safety layer where the scenario has one
+        comp_p = comp_i = comp_d = 0.0
+        delta = 1.0
+        if safety and not safety_check(sparams, sstate, k, x_fb, f_h, True, T, -1):
+            u = safety_hold(sparams, sstate)
+            f_i = sstate[_SAFETY_OUT]
+        else:
+            f_i = 0.0
+            c_fault = False
+            if coupling == KernelCode.PID or coupling == KernelCode.FUZZY:
+                if coupling == KernelCode.PID:
+                    f_i = pid_step(params, state, xr, x_fb)
+                else:
+                    f_i = fuzzy_step(params, state, xr, x_fb, pos_f, pos_i, neg_f, neg_i, X,
+                                     Y, fwork, iwork)
+                    delta = state[PIDState.DELTA]
+                comp_p, comp_i, comp_d = state[PIDState.P], state[PIDState.I], state[PIDState.D]
+                c_fault = state[PIDState.FAULT] != 0.0
+            elif coupling == KernelCode.SPRING_DAMPER:
+                f_i = spring_damper_step(params, state, xr, x_fb)
+                comp_p, comp_d = state[SpringDamperState.P], state[SpringDamperState.D]
+                c_fault = state[SpringDamperState.FAULT] != 0.0
+            if passivity:
+                f_i = passivity_step(pcparams, pcstate, f_i, xr, x_fb)
+                c_fault = c_fault or pcstate[PassivityState.FAULT] != 0.0
+            u = safety_output(sparams, sstate, k, t, f_i, c_fault) if safety else f_i
+        # --- the computation delay and the motor's saturation
         tau = ring_push(ring_c, pos_c, u)
         if tau > limit:
             tau = limit
@@ -440,6 +452,7 @@ def _run_scenario(n_steps: int, T: float, D: np.ndarray, S: np.ndarray, V: np.nd
                             comp_p, comp_i, comp_d, delta, e_op, e_act, e_env))
         if k == n_steps:
             break
+        # --- the VE advances with f_r[k]; the device over [t_k, t_k+1)
         xr_prev = xr
         if kind != _STEP:
             x_spring = ring_push(ring_w, pos_w, xr) if kind == _DELAYED_WALL else xr
@@ -449,6 +462,19 @@ def _run_scenario(n_steps: int, T: float, D: np.ndarray, S: np.ndarray, V: np.nd
         x_old = x
         x, v, a = device_interval(D, x, v, tau + r * f_prof, T)
         e_act += tau * (x - x_old)
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _estimate(k: int, T: float, vpole: float, x_meas: float, x_meas_prev: float,
+              v_est: float, e_op: float, p_prev: float,
+              p_now: float) -> tuple[float, float, float]:
+    """The velocity estimate (filtered backward difference) and the operator's energy
+    (trapezoid of the power ``p_now``): ``(v_est, e_op, p_now)``."""
+    v_raw = (x_meas - x_meas_prev) / T if k > 0 else 0.0
+    v_est = vpole * v_est + (1.0 - vpole) * v_raw
+    if k > 0:
+        e_op += 0.5 * T * (p_prev + p_now)
+    return v_est, e_op, p_now
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
