@@ -22,9 +22,12 @@ kernel (:class:`DeviceParam`, :class:`SensingParam`, :class:`LoopConfig`,
 VE's in :mod:`fuzzycoupling.models.environment`); :mod:`fuzzycoupling.sim.simulate`
 packs them.
 
-Speed: the per-scenario rows are taken as :func:`~fuzzycoupling.models.kernels.borrowed`
-views, so the step loop passes arrays to its stages without reference counting, and
-the stages are small compiled functions that numba inlines.
+Speed: numba reference-counts every array a compiled function hands to another, an
+atomic add and subtract per array and call, which in this loop cost more than the
+physics.  So the per-scenario rows are :func:`~fuzzycoupling.models.kernels.borrowed`
+views (no count), the scalar stages (:func:`_sense`, :func:`_estimate`) are inlined
+helpers, and the per-tick work that touches arrays (the coupling kernels, the delay
+rings, the stores) is written in the step loop of :func:`_run_scenario`.
 """
 
 from __future__ import annotations
