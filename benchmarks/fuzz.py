@@ -8,7 +8,14 @@ Kinds and default sizes (``--scale`` multiplies them):
   numbers) datagrams, and 1 MB of stream in random chunks; counts accepted packets
   with reserved flags;
 * files: damaged and huge scenario, sweep and recording files through their loaders
-  (and ``fuzzycoupling run`` in-process for some scenarios); counts clean errors.
+  (and ``fuzzycoupling run`` in-process for some scenarios); counts clean errors;
+* engines: 700k points through the paper's engines and every ``.fis`` of the shared
+  corpus that loads (when the corpus sits beside the checkout), exact mode: finite
+  hostile batches (huge, out of range) and scalar calls with NaN/inf; counts non-finite
+  outputs, outputs outside the output range, refusals of finite inputs, acceptances of
+  non-finite ones, and scalar results that differ from the batch's bits;
+* fis files: 3000 damaged corpus ``.fis`` files through ``read_system`` and one
+  evaluation of each that loads.
 
 Every case is counted as tried / ok / clean error / traceback (an exception of
 another type) / hang (over ``--hang`` s, by SIGALRM) / non-finite output.
@@ -404,6 +411,145 @@ def fuzz_recordings(n: int, seed: int, hang: float, tmp: Path) -> dict[str, Any]
     return {"counts": dict(tally), "examples": examples}
 
 
+# --------------------------------------------------------------------------- engines
+def _corpus_fis() -> list[Path]:
+    """The shared ``.fis`` corpus, when this checkout sits beside it (else none)."""
+    root = Path(__file__).resolve().parents[2] / "shared" / "testdata"
+    return sorted((root / "fis").glob("*.fis")) + sorted((root / "fuzzylite").rglob("*.fis"))
+
+
+def _engines() -> list[tuple[str, Any]]:
+    import warnings
+
+    from fuzzycoupling.fuzzy import FisFormatError, FisWarning, read_system
+
+    warnings.simplefilter("ignore", FisWarning)  # the corpus's own quirks, known
+    from fuzzycoupling.sim import paper_engines
+
+    out: list[tuple[str, Any]] = []
+    for dz in (0.0, 0.1, 0.3):
+        pos, neg = paper_engines(dz)
+        out += [(f"paper dead zone {dz}", pos), (f"paper lower table, dead zone {dz}", neg)]
+    for f in _corpus_fis():
+        try:
+            out.append((f.name, read_system(f)))
+        except (FisFormatError, ValueError):  # refused on purpose (type-2, smooth C...)
+            continue
+    return out
+
+
+def _engine_input(rng: random.Random, lo: float, hi: float, finite: bool) -> float:
+    r = rng.random()
+    if r < 0.4:
+        return rng.uniform(lo, hi)
+    if r < 0.55:
+        return rng.choice((lo, hi, 0.0, -0.0, (lo + hi) / 2))
+    if r < 0.75:
+        return rng.uniform(lo - 10 * (hi - lo), hi + 10 * (hi - lo))
+    if r < 0.9 or finite:
+        v = rng.choice((-1, 1)) * 10.0 ** rng.uniform(10, 308.25)
+        return v if math.isfinite(v) else rng.choice(HUGE)
+    return rng.choice((math.nan, math.inf, -math.inf))
+
+
+def fuzz_engines(points: int, seed: int) -> dict[str, Any]:
+    """Exact-mode engines on hostile inputs: the documented policy is a clamp to the
+    input range, a ValueError naming the input for NaN/inf, and a finite output inside
+    the output range (Mamdani) for every finite input; a scalar call gives the same
+    bits as the same point in a batch."""
+    engines = _engines()
+    rng = random.Random(seed)
+    tally: Counter[str] = Counter()
+    examples: list[str] = []
+    batch = 1000
+    n_batches = max(1, (points * 9 // 10) // batch)
+    n_scalar = points - n_batches * batch
+    for b in range(n_batches):  # finite hostile batches
+        name, eng = engines[b % len(engines)]
+        cols = [np.array([_engine_input(rng, *v.range, True) for _ in range(batch)])
+                for v in eng.inputs]
+        tally["tried"] += batch
+        try:
+            out = eng.evaluate(*cols)
+        except Exception as exc:
+            tally["tracebacks"] += 1
+            if len(examples) < 5:
+                examples.append(f"{name}: {type(exc).__name__}: {str(exc)[:160]}")
+            continue
+        outs = out if isinstance(out, tuple) else (out,)
+        for o, (var, y) in enumerate(zip(eng.outputs, outs, strict=True)):
+            bad = ~np.isfinite(y)
+            tally["non-finite outputs"] += int(bad.sum())
+            if eng.output_kind(o) == "mamdani":
+                lo, hi = var.range
+                tally["outside the output range"] += int(((y < lo) | (y > hi))[~bad].sum())
+        tally["ok"] += batch
+        j = rng.randrange(batch)  # one point of each batch again, as a scalar call
+        one = eng.evaluate(*[float(c[j]) for c in cols])
+        one = one if isinstance(one, tuple) else (one,)
+        tally["scalar = batch checked"] += 1
+        if any(np.float64(a).tobytes() != np.float64(y[j]).tobytes()
+               for a, y in zip(one, outs, strict=True)):
+            tally["scalar != batch"] += 1
+    for i in range(n_scalar):  # scalar calls, non-finite inputs included
+        name, eng = engines[i % len(engines)]
+        xs = [_engine_input(rng, *v.range, False) for v in eng.inputs]
+        tally["tried"] += 1
+        try:
+            out = eng.evaluate(*xs)
+        except ValueError as exc:
+            if all(math.isfinite(x) for x in xs):
+                tally["finite input refused"] += 1
+            elif "must be finite" in str(exc) or "finite" in str(exc):
+                tally["clean errors"] += 1
+            else:
+                tally["unclear errors"] += 1
+            continue
+        except Exception as exc:
+            tally["tracebacks"] += 1
+            if len(examples) < 5:
+                examples.append(f"{name}: {type(exc).__name__}: {str(exc)[:160]}")
+            continue
+        if not all(math.isfinite(x) for x in xs):
+            tally["non-finite input accepted"] += 1
+        outs = out if isinstance(out, tuple) else (out,)
+        tally["non-finite outputs"] += sum(not math.isfinite(y) for y in outs)
+        tally["ok"] += 1
+    return {"counts": dict(tally), "examples": examples,
+            "systems": len(engines)}
+
+
+def fuzz_fis_files(n: int, seed: int, hang: float, tmp: Path) -> dict[str, Any]:
+    """Damaged ``.fis`` files of the corpus through ``read_system`` and, when one loads,
+    one evaluation at the middle of every input range."""
+    import warnings
+
+    from fuzzycoupling.fuzzy import FisFormatError, FisWarning, read_system
+
+    warnings.simplefilter("ignore", FisWarning)
+    files = _corpus_fis()
+    if not files:
+        return {"counts": {"skipped (no corpus beside this checkout)": 1}, "examples": []}
+    goods = [f.read_bytes() for f in files]
+    rng = random.Random(seed)
+    tally: Counter[str] = Counter()
+    examples: list[str] = []
+    p = tmp / "f.fis"
+    for _ in range(n):
+        p.write_bytes(damage(rng, rng.choice(goods)))
+        eng = attempt(tally, (FisFormatError,), lambda: read_system(p), hang, examples)
+        if eng is None:
+            continue
+        mids = [(v.range[0] + v.range[1]) / 2 for v in eng.inputs]
+        tally["evaluated"] += 1
+        out = attempt(Counter(), (ValueError,), lambda e=eng, m=mids: e.evaluate(*m), hang,
+                      examples)
+        outs = out if isinstance(out, tuple) else (out,)
+        if out is not None and not all(math.isfinite(y) for y in outs):
+            tally["non-finite outputs"] += 1
+    return {"counts": dict(tally), "examples": examples}
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog="python -m benchmarks.fuzz")
     ap.add_argument("--scale", type=float, default=1.0)
@@ -421,6 +567,8 @@ def main(argv: list[str] | None = None) -> None:
             "sweep files": lambda: fuzz_sweeps(int(2000 * k), args.seed, args.hang, tmp),
             "sweep chunks": lambda: fuzz_chunks(int(150 * k), args.seed, args.hang, tmp),
             "recordings": lambda: fuzz_recordings(int(3000 * k), args.seed, args.hang, tmp),
+            "engines": lambda: fuzz_engines(int(700_000 * k), args.seed),
+            "fis files": lambda: fuzz_fis_files(int(3000 * k), args.seed, args.hang, tmp),
         }
         for name, job in jobs.items():
             if args.only and name.split()[0] not in args.only:
