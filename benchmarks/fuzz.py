@@ -581,6 +581,10 @@ def main(argv: list[str] | None = None) -> None:
                 counts = {"non-finite outputs": 0, "un-latched overflow": 0, **counts}
             if name == "sweep chunks":
                 counts = {"wrong results.csv": 0, **counts}
+            if name == "engines":
+                counts = {"non-finite outputs": 0, "outside the output range": 0,
+                          "scalar != batch": 0, "finite input refused": 0,
+                          "non-finite input accepted": 0, "unclear errors": 0, **counts}
             for key, v in sorted(counts.items()):
                 print(f"   {key}: {v}")
             for key, v in res.items():
