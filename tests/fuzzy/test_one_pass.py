@@ -8,18 +8,20 @@
 * The paper's system: mirror symmetry bit for bit and the exact 0 of the dead zone.
 * Smooth output sets (Gaussian, bell, sigmoid; adaptive Gauss-Kronrod in the
   kernel) against ``scipy.integrate.quad`` of the aggregate written from the
-  definitions.
+  definitions; on random systems with crossings, quad integrates between the
+  aggregate's kinks located by ``scipy.optimize.brentq`` (centroid and bisector).
 """
 
 from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Callable
 from fractions import Fraction
 
 import numpy as np
 import pytest
-from scipy import integrate
+from scipy import integrate, optimize
 
 from fuzzycoupling.fuzzy import Engine, InputVariable, OutputVariable, Rule, paper_engine
 from fuzzycoupling.fuzzy import kernel as k
@@ -176,13 +178,11 @@ def _ref_mf(term: Term, y: np.ndarray) -> np.ndarray:
     raise TypeError(type(term).__name__)
 
 
-SMOOTH_CASES = [
-    pytest.param("min", "max", marks=pytest.mark.xfail(
-        strict=True, reason="known: where two clipped smooth sets cross under max, the "
-        "adaptive Gauss-Kronrod accepts a cell whose |K15 - G7| is accidentally small: "
-        "centroid off by 6.5e-9 at x = 0.263 (the crossing is no breakpoint)")),
-    ("prod", "max"), ("min", "sum"), ("prod", "probor"),
-]
+# ("min", "max") was a known defect until the kernel split smooth pieces at the
+# aggregate's kinks: the crossing of two clipped sets was no breakpoint, and the
+# adaptive Gauss-Kronrod accepted a cell whose |K15 - G7| was accidentally small
+# (centroid off by 6.5e-9 at x = 0.263).
+SMOOTH_CASES = [("min", "max"), ("prod", "max"), ("min", "sum"), ("prod", "probor")]
 
 
 @pytest.mark.parametrize(("implication", "aggregation"), SMOOTH_CASES)
@@ -230,3 +230,127 @@ def test_smooth_output_sets_match_quad(implication: str, aggregation: str) -> No
         ref = moment / area
         assert math.isfinite(ours[n])
         assert abs(ours[n] - ref) <= 1e-10 * (hi - lo), (xv, ours[n], ref)
+
+
+# --------------------------------------------------------------------------- smooth, random
+def _random_smooth(rng: np.random.Generator) -> tuple[list[Term], list[float], list[bool],
+                                                       float, float]:
+    """2-4 Gaussian/bell/sigmoid terms over a random range, firing levels, negations."""
+    lo = float(rng.uniform(-4.0, -2.0))
+    hi = float(rng.uniform(2.0, 5.0))
+    terms: list[Term] = []
+    for j in range(int(rng.integers(2, 5))):
+        kind = rng.integers(3)
+        c = float(rng.uniform(lo, hi))
+        if kind == 0:
+            terms.append(Gaussian(f"t{j}", float(rng.uniform(0.3, 1.5)), c))
+        elif kind == 1:
+            terms.append(Bell(f"t{j}", float(rng.uniform(0.3, 1.5)), float(rng.uniform(1, 4)),
+                              c))
+        else:
+            slope = float(rng.uniform(1.0, 6.0)) * (1 if rng.random() < 0.5 else -1)
+            terms.append(Sigmoid(f"t{j}", slope, c))
+    alphas = [float(v) for v in rng.uniform(0.2, 1.0, len(terms))]
+    negs = [bool(rng.random() < 0.15) for _ in terms]
+    return terms, alphas, negs, lo, hi
+
+
+def _ref_aggregate(terms: list[Term], alphas: list[float], negs: list[bool],
+                   implication: str) -> tuple[Callable[[int, np.ndarray], np.ndarray],
+                                              Callable[[int, np.ndarray], np.ndarray],
+                                              Callable[[float], float]]:
+    """The implied sets and their max, written from the definitions (vectorised)."""
+    def raw(j: int, y: np.ndarray) -> np.ndarray:
+        s = _ref_mf(terms[j], y)
+        return 1.0 - s if negs[j] else s
+
+    def implied(j: int, y: np.ndarray) -> np.ndarray:
+        s = raw(j, y)
+        return np.minimum(alphas[j], s) if implication == "min" else alphas[j] * s
+
+    def mu(y: float) -> float:
+        return max(float(implied(j, np.array(y))) for j in range(len(terms)))
+
+    return raw, implied, mu
+
+
+def _ref_kinks(terms: list[Term], alphas: list[float], negs: list[bool], implication: str,
+               lo: float, hi: float) -> list[float]:
+    """Where the max of the implied sets changes formula (top set, or the top set's
+    clipping), found on a 40001-point grid and refined by brentq on the difference."""
+    raw, implied, _ = _ref_aggregate(terms, alphas, negs, implication)
+    y = np.linspace(lo, hi, 40001)
+    vals = np.array([implied(j, y) for j in range(len(terms))])
+    top = np.argmax(vals, axis=0)
+    clipped = np.array([raw(j, y) > alphas[j] for j in range(len(terms))])[top, np.arange(y.size)]
+    code = 2 * top + (clipped if implication == "min" else 0)
+    kinks = []
+    for i in np.nonzero(np.diff(code))[0]:
+        j, q = int(top[i]), int(top[i + 1])
+        if j != q:
+            def f(t: float, j: int = j, q: int = q) -> float:
+                return float(implied(j, np.array(t)) - implied(q, np.array(t)))
+        else:
+            def f(t: float, j: int = j) -> float:
+                return float(raw(j, np.array(t))) - alphas[j]
+        if f(y[i]) * f(y[i + 1]) <= 0.0:
+            kinks.append(optimize.brentq(f, y[i], y[i + 1], xtol=1e-15, rtol=1e-15))
+    return kinks
+
+
+def _quad_pieces(mu: Callable[[float], float], cuts: list[float], weight: bool) -> list[float]:
+    return [integrate.quad(lambda t: (t if weight else 1.0) * mu(t), a, b, limit=200,
+                           epsabs=1e-15, epsrel=1e-13)[0] for a, b in itertools.pairwise(cuts)]
+
+
+@pytest.mark.parametrize("implication", ["min", "prod"])
+@pytest.mark.parametrize("defuzzifier", ["centroid", "bisector"])
+def test_random_smooth_systems_with_crossings_match_quad(implication: str,
+                                                         defuzzifier: str) -> None:
+    """Random Gaussian/bell/sigmoid mixes (some negated), firing levels set by rule
+    weights, max aggregation.  Reference: quad between the aggregate's kinks (brentq on
+    the definitions); the bisector by brentq on the cumulative integral.
+
+    Tolerance from the kernel's stated accuracy: each smooth piece is integrated to an
+    estimated 1e-14 (hi - lo) on the area and 1e-14 (hi - lo) max(|lo|, |hi|, 1) on the
+    moment; these systems have fewer than 50 pieces, |lo|, |hi|, |centroid| <= 5 and
+    area >= 0.05, so the centroid is within 50e-14 (hi - lo) (5 + 5) / 0.05 =
+    1e-10 (hi - lo); the bisector within that area error over mu there (>= 0.05) as well.
+    Before the kinks were breakpoints, the worst case here was off by about 1e-5."""
+    rng = np.random.default_rng(20261216 + 7 * (implication == "min") + (defuzzifier == "centroid"))
+    checked = 0
+    with_kinks = 0
+    for _ in range(12):
+        terms, alphas, negs, lo, hi = _random_smooth(rng)
+        x = InputVariable("x", (0.0, 1.0), (Trapezoid("all", -1.0, -1.0, 2.0, 2.0),))
+        y = OutputVariable("y", (lo, hi), tuple(terms))
+        rules = tuple(Rule((1,), (-(j + 1) if negs[j] else j + 1,), alphas[j])
+                      for j in range(len(terms)))
+        engine = Engine((x,), (y,), rules, implication=implication, aggregation="max",
+                        defuzzifier=defuzzifier)
+        ours = float(engine.evaluate_rows(np.array([[0.5]]))[0, 0])
+        _, _, mu = _ref_aggregate(terms, alphas, negs, implication)
+        kinks = _ref_kinks(terms, alphas, negs, implication, lo, hi)
+        cuts = [lo, *sorted(kinks), hi]
+        areas = _quad_pieces(mu, cuts, weight=False)
+        area = math.fsum(areas)
+        if area < 0.05:
+            continue
+        if defuzzifier == "centroid":
+            ref = math.fsum(_quad_pieces(mu, cuts, weight=True)) / area
+        else:
+            cum = np.cumsum(areas)
+            i = int(np.searchsorted(cum, 0.5 * area))
+            before = float(cum[i - 1]) if i > 0 else 0.0
+
+            def rest(t: float, a: float = cuts[i], off: float = before - 0.5 * area,
+                     mu: Callable[[float], float] = mu) -> float:
+                return off + integrate.quad(mu, a, t, epsabs=1e-15, epsrel=1e-13)[0]
+
+            ref = optimize.brentq(rest, cuts[i], cuts[i + 1], xtol=1e-14, rtol=1e-15)
+            if mu(ref) < 0.05:
+                continue
+        checked += 1
+        with_kinks += len(kinks) > 0
+        assert abs(ours - ref) <= 1e-10 * (hi - lo), (terms, alphas, negs, ours, ref)
+    assert checked >= 8 and with_kinks >= 6
