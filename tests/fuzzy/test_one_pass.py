@@ -25,7 +25,16 @@ from scipy import integrate, optimize
 
 from fuzzycoupling.fuzzy import Engine, InputVariable, OutputVariable, Rule, paper_engine
 from fuzzycoupling.fuzzy import kernel as k
-from fuzzycoupling.fuzzy.membership import Bell, Gaussian, Sigmoid, Term, Trapezoid, Triangle
+from fuzzycoupling.fuzzy.membership import (
+    Bell,
+    DiffSigmoid,
+    Gaussian,
+    ProdSigmoid,
+    Sigmoid,
+    Term,
+    Trapezoid,
+    Triangle,
+)
 
 
 def _run(spec: tuple[np.ndarray, np.ndarray], X: np.ndarray) -> np.ndarray:
@@ -172,6 +181,10 @@ def _ref_mf(term: Term, y: np.ndarray) -> np.ndarray:
         return 1.0 / (1.0 + np.abs((y - term.c) / term.a) ** (2.0 * term.b))
     if isinstance(term, Sigmoid):
         return 1.0 / (1.0 + np.exp(-term.slope * (y - term.center)))
+    if isinstance(term, DiffSigmoid):  # ProdSigmoid (a subclass) first
+        s1 = 1.0 / (1.0 + np.exp(-term.slope1 * (y - term.center1)))
+        s2 = 1.0 / (1.0 + np.exp(-term.slope2 * (y - term.center2)))
+        return s1 * s2 if isinstance(term, ProdSigmoid) else np.abs(s1 - s2)
     if isinstance(term, Triangle):
         return np.clip(np.minimum((y - term.a) / (term.b - term.a),
                                   (term.c - y) / (term.c - term.b)), 0.0, 1.0)
@@ -354,3 +367,62 @@ def test_random_smooth_systems_with_crossings_match_quad(implication: str,
         with_kinks += len(kinks) > 0
         assert abs(ours - ref) <= 1e-10 * (hi - lo), (terms, alphas, negs, ours, ref)
     assert checked >= 8 and with_kinks >= 6
+
+
+def _ref_clip_points(raw: Callable[[int, np.ndarray], np.ndarray], alphas: list[float],
+                     lo: float, hi: float) -> list[float]:
+    """Where each set meets its firing level: sign changes of mu_j - alpha_j on a
+    40001-point grid, refined by brentq."""
+    grid = np.linspace(lo, hi, 40001)
+    out = []
+    for j, a in enumerate(alphas):
+        def f(t: float, j: int = j, a: float = a) -> float:
+            return float(raw(j, np.array(t))) - a
+
+        d = raw(j, grid) - a
+        for i in np.nonzero(np.diff(np.sign(d)))[0]:
+            out.append(optimize.brentq(f, grid[i], grid[i + 1], xtol=1e-15, rtol=1e-15))
+    return out
+
+
+@pytest.mark.parametrize("aggregation", ["sum", "probor", "max"])
+def test_clip_points_without_closed_form_match_quad(aggregation: str) -> None:
+    """dsigmf and psigmf sets under min implication: their clip points have no closed
+    form, so the kernel locates them (with the crossings under max).  Reference: quad
+    between the clip points and crossings, found by brentq on the definitions; the
+    tolerance as in the test above (fewer than 50 pieces, |y| <= 5, area >= 0.05)."""
+    lo, hi = -4.0, 5.0
+    terms: list[Term] = [DiffSigmoid("d", 4.0, -2.5, 2.5, 0.5),
+                         ProdSigmoid("p", 3.0, 0.0, -1.5, 3.5),
+                         DiffSigmoid("n", 1.5, 1.0, 6.0, 4.0), Gaussian("g", 0.8, -1.0)]
+    x = InputVariable("x", (0.0, 1.0), (Trapezoid("all", -1.0, -1.0, 2.0, 2.0),))
+    y = OutputVariable("y", (lo, hi), tuple(terms))
+    rng = np.random.default_rng(7)
+    checked = 0
+    for _ in range(8):
+        alphas = [float(v) for v in rng.uniform(0.15, 0.95, len(terms))]
+        rules = tuple(Rule((1,), (j + 1,), a) for j, a in enumerate(alphas))
+        engine = Engine((x,), (y,), rules, implication="min", aggregation=aggregation)
+        ours = float(engine.evaluate_rows(np.array([[0.5]]))[0, 0])
+        negs = [False] * len(terms)
+        raw, implied, _ = _ref_aggregate(terms, alphas, negs, "min")
+
+        def mu(t: float, implied: Callable[[int, np.ndarray], np.ndarray] = implied) -> float:
+            vals = [float(implied(j, np.array(t))) for j in range(len(terms))]
+            if aggregation == "max":
+                return max(vals)
+            acc = 0.0
+            for v in vals:
+                acc = acc + v if aggregation == "sum" else acc + v - acc * v
+            return acc
+
+        cuts = [lo, hi, *_ref_clip_points(raw, alphas, lo, hi)]
+        if aggregation == "max":
+            cuts += _ref_kinks(terms, alphas, negs, "min", lo, hi)
+        cuts = sorted(cuts)
+        area = math.fsum(_quad_pieces(mu, cuts, weight=False))
+        assert area > 0.05
+        ref = math.fsum(_quad_pieces(mu, cuts, weight=True)) / area
+        assert abs(ours - ref) <= 1e-10 * (hi - lo), (alphas, ours, ref)
+        checked += 1
+    assert checked == 8
