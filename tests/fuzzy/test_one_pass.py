@@ -329,7 +329,7 @@ def test_random_smooth_systems_with_crossings_match_quad(implication: str,
     moment; these systems have fewer than 50 pieces, |lo|, |hi|, |centroid| <= 5 and
     area >= 0.05, so the centroid is within 50e-14 (hi - lo) (5 + 5) / 0.05 =
     1e-10 (hi - lo); the bisector within that area error over mu there (>= 0.05) as well.
-    Before the kinks were breakpoints, the worst case here was off by about 1e-5."""
+    Before the kinks were breakpoints, the worst case here was off by 3.5e-8."""
     rng = np.random.default_rng(20261216 + 7 * (implication == "min") + (defuzzifier == "centroid"))
     checked = 0
     with_kinks = 0

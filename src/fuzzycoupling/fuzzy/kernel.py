@@ -21,7 +21,12 @@ centroid, bisector and maxima are exact up to rounding.  ``probor`` aggregation
 gives polynomial pieces, integrated exactly by Gauss-Legendre quadrature of
 sufficient order.  Smooth output terms (Gaussian, bell, sigmoid, splines) are
 integrated by adaptive Gauss-Kronrod (7-15) quadrature to a relative accuracy
-well below 1e-10.
+well below 1e-10, on pieces split at the aggregate's kinks that are no
+breakpoint: under ``max`` where the top set changes (two sets cross) or meets its
+clip level, and the clip points that have no closed form (dsigmf, psigmf, zmf,
+smf, pimf); each is located by bisection to adjacent doubles
+(:func:`_smooth_pieces`).  An interior kink fools the quadrature's error estimate
+(errors of 1e-8 to 1e-5 were seen before).
 
 The centroid sums its pieces outward from 0 (right half left-to-right, left half
 right-to-left), and every breakpoint and piece formula is written so that it is
