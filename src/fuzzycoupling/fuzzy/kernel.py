@@ -611,21 +611,22 @@ def _smooth_pieces(u: float, v: float, extra: int, nset: int, imp: int, agg: int
 @jit
 def build_pieces(lo: float, hi: float, nset: int, imp: int, agg: int, fw: np.ndarray,
                  iw: np.ndarray, K: int, sp: int, wfu: int, wfv: int, wbp: int,
-                 wpc: int) -> int:
+                 wpc: int, kinks: bool) -> int:
     """Cut ``[lo, hi]`` into pieces on which the aggregated set has one simple form.
 
     Writes rows ``(u, v, f(u), f(v), kind)`` at ``fw[wpc + 5i]``, left to right, with 0
-    always a boundary when ``lo < 0 < hi``; returns their number.
+    always a boundary when ``lo < 0 < hi``; returns their number.  ``kinks``: split
+    smooth pieces at the aggregate's kinks (for the integrals; the maxima need not).
     """
     all_pl = True
     # kinks to locate: under max the crossings; otherwise only clip points that
     # _breakpoints cannot place analytically
-    search = agg == AGG_MAX
+    search = kinks and agg == AGG_MAX
     for j in range(nset):
         kd = iw[j]
         if kd != TRI and kd != TRAP:
             all_pl = False
-        if imp == IMP_MIN and (kd == DSIG or kd == PSIG or kd == ZMF or kd == SMF
+        if kinks and imp == IMP_MIN and (kd == DSIG or kd == PSIG or kd == ZMF or kd == SMF
                                or kd == PIMF):
             search = True
     nbp = _breakpoints(lo, hi, nset, imp, fw, iw, K, sp, wbp)
@@ -1565,7 +1566,7 @@ def _general_defuzz(lo: float, hi: float, default: float, nset: int, ispec: np.n
     method = ispec[H_DEFUZZ]
     wpc = ispec[H_WPC]
     npc = build_pieces(lo, hi, nset, imp, agg, fw, iw, K, sp, ispec[H_WFU], ispec[H_WFV],
-                       ispec[H_WBP], wpc)
+                       ispec[H_WBP], wpc, method == DEF_CENTROID or method == DEF_BISECTOR)
     gl_n = (nset + 3) // 2
     if gl_n > MAX_GL:
         gl_n = MAX_GL
@@ -1693,7 +1694,7 @@ def _full_set_centroid(lo: float, hi: float, kind: int, p: np.ndarray, imp: int,
     iw[0] = kind
     sp, wfu, wfv, wbp = K, 5 * K, 6 * K, 7 * K
     wpc = wbp + nbp
-    npc = build_pieces(lo, hi, 1, imp, agg, fw, iw, K, sp, wfu, wfv, wbp, wpc)
+    npc = build_pieces(lo, hi, 1, imp, agg, fw, iw, K, sp, wfu, wfv, wbp, wpc, True)
     area, moment = _centroid(npc, lo, hi, 2, 1, imp, agg, fw, iw, K, sp, wpc)
     if not area > 0.0:
         return math.nan
