@@ -34,43 +34,48 @@ def small_engine(**options: object) -> Engine:
 @pytest.mark.parametrize("field", ["and_method", "or_method", "implication", "aggregation",
                                    "defuzzifier", "type", "on_out_of_range"])
 def test_bad_method_names(field: str) -> None:
-    with pytest.raises(ValueError, match=field):
+    with pytest.raises(ValueError, match=rf"^Engine\.{field} = 'median': must be (one of \[|'clamp' or 'error'$)"):
         small_engine(**{field: "median"})
 
 
 def test_bad_rule_length_and_term_index() -> None:
-    with pytest.raises(ValueError, match=r"rules\[0\].*1 antecedent"):
+    lengths = r"^Engine\.rules\[0\] \(antecedent, consequent\) lengths = "
+    with pytest.raises(ValueError, match=lengths + r"\(1, 1\): must be \(2, 1\)"):
         Engine((X1, X2), (Y,), (Rule((1,), (1,)),))
-    with pytest.raises(ValueError, match=r"rules\[0\].*2 consequent"):
+    with pytest.raises(ValueError, match=lengths + r"\(2, 2\): must be \(2, 1\)"):
         Engine((X1, X2), (Y,), (Rule((1, 1), (1, 1)),))
-    with pytest.raises(ValueError, match=r"rules\[1\] refers to term 3 of 'x2'"):
+    with pytest.raises(ValueError, match=r"^Engine\.rules\[1\] term index of 'x2' = 3: "
+                       r"must be in -2\.\.2 "):
         Engine((X1, X2), (Y,), (Rule((1, 1), (1,)), Rule((1, 3), (1,))))
-    with pytest.raises(ValueError, match=r"term -3 of 'y'"):
+    with pytest.raises(ValueError, match=r"^Engine\.rules\[0\] term index of 'y' = -3: "
+                       r"must be in -2\.\.2 "):
         Engine((X1, X2), (Y,), (Rule((1, 1), (-3,)),))
 
 
 def test_other_validation() -> None:
-    with pytest.raises(ValueError, match="weight"):
+    with pytest.raises(ValueError, match=r"^Rule\.weight = 1\.5: must be in \[0, 1\]$"):
         Rule((1, 1), (1,), weight=1.5)
-    with pytest.raises(ValueError, match="connective"):
+    with pytest.raises(ValueError, match=r"^Rule\.connective = 'xor': must be 'and' or 'or'$"):
         Rule((1, 1), (1,), connective="xor")  # type: ignore[arg-type]
-    with pytest.raises(ValueError, match="range"):
+    with pytest.raises(ValueError, match=r"^InputVariable 'x'\.range = \(1\.0, 0\.0\): must be "
+                       r"finite, with lo < hi$"):
         InputVariable("x", (1.0, 0.0))
-    with pytest.raises(ValueError, match="duplicate"):
+    with pytest.raises(ValueError, match=r"^Engine variable names = \['x1'\]: must be unique"):
         Engine((X1, X1), (Y,), ())
-    with pytest.raises(ValueError, match="defuzzifier"):
+    with pytest.raises(ValueError, match=r"^Engine\.defuzzifier = 'wtaver': must be centroid, "
+                       r"bisector, mom, som or lom for a mamdani system"):
         small_engine(defuzzifier="wtaver")
-    with pytest.raises(ValueError, match="num_samples"):
+    with pytest.raises(ValueError, match=r"^Engine\.num_samples = 1: must be an integer >= 2$"):
         small_engine(num_samples=1)
 
 
 def test_nan_and_inf_inputs_name_the_input() -> None:
     eng = small_engine()
-    with pytest.raises(ValueError, match="'x2' must be finite"):
+    with pytest.raises(ValueError, match=r"^input 'x2' = nan: must be finite$"):
         eng.evaluate(0.5, math.nan)
-    with pytest.raises(ValueError, match="'x1' must be finite"):
+    with pytest.raises(ValueError, match=r"^input 'x1' = inf: must be finite$"):
         eng.evaluate(np.array([0.1, math.inf]), 0.5)
-    with pytest.raises(ValueError, match="'x2' must be finite"):
+    with pytest.raises(ValueError, match=r"^input 'x2' = -inf: must be finite$"):
         eng.evaluate_rows(np.array([[0.1, 0.2], [0.3, -math.inf]]))
 
 
@@ -80,9 +85,11 @@ def test_out_of_range_clamp_or_error() -> None:
     assert eng.evaluate(-0.5, 9.0) == eng.evaluate(0.0, 1.0)
     strict = eng.with_options(on_out_of_range="error")
     assert strict.evaluate(1.0, 0.0) == eng.evaluate(1.0, 0.0)  # the ends are inside
-    with pytest.raises(ValueError, match=r"'x1' = 1.7 lies outside its range \[0.0, 1.0\]"):
+    with pytest.raises(ValueError, match=r"^input 'x1' = 1\.7: must be in its range "
+                       r"\[0\.0, 1\.0\]$"):
         strict.evaluate(1.7, 0.5)
-    with pytest.raises(ValueError, match="'x2'"):
+    with pytest.raises(ValueError, match=r"^input 'x2' = -0\.1: must be in its range "
+                       r"\[0\.0, 1\.0\]$"):
         strict.evaluate(np.array([0.5, 0.5]), np.array([0.5, -0.1]))
 
 
@@ -116,10 +123,14 @@ def test_rule_parse() -> None:
     assert rule == Rule((2, -1), (1,), weight=0.5, connective="and")
     rule = Rule.parse("IF x2 is big OR x1 is lo THEN y is pos", (X1, X2), (Y,))
     assert rule == Rule((1, 2), (2,), connective="or")
-    for bad, msg in [("if x1 is hi and x2 is big or x1 is lo then y is pos", "mixing"),
-                     ("x1 is hi then y is pos", "expected 'if"),
-                     ("if x3 is hi then y is pos", "unknown variable 'x3'"),
-                     ("if x1 is mid then y is pos", "no term 'mid'")]:
+    for bad, msg in [("if x1 is hi and x2 is big or x1 is lo then y is pos",
+                      r"^rule = '.*': must be written with one connective"),
+                     ("x1 is hi then y is pos",
+                      r"^rule = 'x1 is hi then y is pos': must be 'if <conditions> then"),
+                     ("if x3 is hi then y is pos",
+                      r"^rule '.*': variable = 'x3': must be an input, one of \['x1', 'x2'\]$"),
+                     ("if x1 is mid then y is pos",
+                      r"^.variable 'x1' term = 'mid': must be one of \['lo', 'hi'\].$")]:
         with pytest.raises((ValueError, KeyError), match=msg):
             Rule.parse(bad, (X1, X2), (Y,))
 
@@ -128,7 +139,8 @@ def test_rule_table() -> None:
     rules = rule_table([["neg", "pos"], ["pos", "neg"]], (X1, X2), Y)
     assert [r.antecedent for r in rules] == [(1, 1), (1, 2), (2, 1), (2, 2)]
     assert [r.consequent for r in rules] == [(1,), (2,), (2,), (1,)]
-    with pytest.raises(ValueError, match="2x2"):
+    with pytest.raises(ValueError, match=r"^rule table shape = '1x\[2\]': must be 2x2 "
+                       r"\(x1 rows x x2 columns\)$"):
         rule_table([["neg", "pos"]], (X1, X2), Y)
 
 
@@ -146,9 +158,10 @@ def test_scalar_returns_float_and_arrays_broadcast() -> None:
     assert np.shape(eng.evaluate(np.array([0.3]), -0.2)) == (1,)
     assert eng.evaluate_rows([[0.3, -0.2]]).shape == (1, 1)
     assert eng(0.3, -0.2) == s
-    with pytest.raises(TypeError, match="takes 2 inputs"):
+    with pytest.raises(TypeError, match=r"^evaluate\(\) number of inputs = 1: must be "
+                       r"2 \['displacement_error', 'displacement_error_rate'\]$"):
         eng.evaluate(0.3)
-    with pytest.raises(ValueError, match=r"shape \(N, 2\)"):
+    with pytest.raises(ValueError, match=r"^rows shape = \(3, 3\): must be \(N, 2\)$"):
         eng.evaluate_rows(np.zeros((3, 3)))
 
 

@@ -134,12 +134,12 @@ def test_scalar_in_float_out_and_shapes() -> None:
 ])
 def test_invalid_parameters_are_named(make: object, field: str) -> None:
     assert callable(make)
-    with pytest.raises(ValueError, match=field):
+    with pytest.raises(ValueError, match=rf"^[A-Za-z0-9]+\.{field} = \S.*: must be \S"):
         make()
 
 
 def test_non_numeric_parameter_is_a_type_error() -> None:
-    with pytest.raises(TypeError, match=r"Triangle\.b"):
+    with pytest.raises(TypeError, match=r"^Triangle\.b = 'x': must be a real number$"):
         Triangle("t", 0.0, "x", 1.0)  # type: ignore[arg-type]
 
 

@@ -32,6 +32,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from fuzzycoupling.fuzzy import kernel as k
 from fuzzycoupling.fuzzy.membership import Constant, Linear, Term
+from fuzzycoupling.validate import invalid
 
 __all__ = [
     "Engine",
@@ -76,9 +77,7 @@ _TSUKAMOTO = ("rampmf", "sigmf", "smf", "zmf", "concavemf")
 
 def _choice(field_name: str, value: object, allowed: Mapping[str, int] | Sequence[str]) -> None:
     if value not in allowed:
-        raise ValueError(
-            f"{field_name} must be one of {sorted(allowed)}, got {value!r}"
-        )
+        raise invalid(field_name, value, f"one of {sorted(allowed)}")
 
 
 def _check_range(owner: str, rng: tuple[float, float], degenerate: bool = False
@@ -86,15 +85,14 @@ def _check_range(owner: str, rng: tuple[float, float], degenerate: bool = False
     try:
         lo, hi = (float(rng[0]), float(rng[1]))
     except (TypeError, ValueError, IndexError):
-        raise ValueError(f"{owner}.range must be a pair (lo, hi) of numbers, got {rng!r}") from None
+        raise invalid(f"{owner}.range", rng, "a pair (lo, hi) of numbers") from None
     ok = lo <= hi if degenerate else lo < hi
     if not (math.isfinite(lo) and math.isfinite(hi)) or not ok:
         rel = "<=" if degenerate else "<"
-        raise ValueError(f"{owner}.range must be finite with lo {rel} hi, got {rng!r}")
+        raise invalid(f"{owner}.range", rng, f"finite, with lo {rel} hi")
     if max(abs(lo), abs(hi)) > MAX_MAGNITUDE:
-        raise ValueError(f"{owner}.range = {rng!r}: both ends must lie in "
-                         f"[-{MAX_MAGNITUDE:g}, {MAX_MAGNITUDE:g}] (beyond, the centroid's "
-                         "moments overflow)")
+        raise invalid(f"{owner}.range", rng, f"within [-{MAX_MAGNITUDE:g}, {MAX_MAGNITUDE:g}] "
+                      "at both ends (beyond, the centroid's moments overflow)")
     return lo, hi
 
 
@@ -106,12 +104,12 @@ def _check_terms(owner: str, terms: Sequence[Term]) -> tuple[Term, ...]:
     terms = tuple(terms)
     for t in terms:
         if not isinstance(t, Term):
-            raise TypeError(f"{owner}.terms must hold Term objects, got {t!r}")
+            raise invalid(f"{owner}.terms", t, "Term objects", TypeError)
         for p in t.params:
             if abs(p) > MAX_MAGNITUDE and not math.isinf(p):
-                raise ValueError(f"{owner}: term {t.name!r} parameter {p!r} must lie in "
-                                 f"[-{MAX_MAGNITUDE:g}, {MAX_MAGNITUDE:g}] (beyond, its "
-                                 "arithmetic overflows)")
+                raise invalid(f"{owner} term {t.name!r} parameter", p,
+                              f"within [-{MAX_MAGNITUDE:g}, {MAX_MAGNITUDE:g}] (beyond, its "
+                              "arithmetic overflows)")
     # duplicate term names are allowed, as in MATLAB (rules index terms); a rule's
     # text names the first term of that name, as in fuzzylite
     return terms
@@ -133,14 +131,14 @@ class InputVariable:
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
-            raise ValueError(f"InputVariable.name must be a non-empty string, got {self.name!r}")
+            raise invalid("InputVariable.name", self.name, "a non-empty string")
         owner = f"InputVariable {self.name!r}"
         object.__setattr__(self, "range", _check_range(owner, self.range))
         object.__setattr__(self, "terms", _check_terms(owner, self.terms))
         for t in self.terms:
             if isinstance(t, Constant | Linear):
-                raise TypeError(f"{owner}: term {t.name!r} is a Sugeno output term "
-                                f"({t.mf_type}); inputs need membership functions")
+                raise invalid(f"{owner} term {t.name!r}", t.mf_type, "a membership function "
+                              "(constant and linear are Sugeno output terms)", TypeError)
 
     def term_index(self, name: str) -> int:
         """0-based index of the term called ``name``."""
@@ -152,8 +150,8 @@ class InputVariable:
             object.__setattr__(self, "_term_index", index)
         if name in index:
             return int(index[name])
-        raise KeyError(f"variable {self.name!r} has no term {name!r}; "
-                       f"terms are {[t.name for t in self.terms]}")
+        raise KeyError(f"variable {self.name!r} term = {name!r}: must be one of "
+                       f"{[t.name for t in self.terms]}")
 
 
 @dataclass(frozen=True)
@@ -175,7 +173,7 @@ class OutputVariable(InputVariable):
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
-            raise ValueError(f"OutputVariable.name must be a non-empty string, got {self.name!r}")
+            raise invalid("OutputVariable.name", self.name, "a non-empty string")
         owner = f"OutputVariable {self.name!r}"
         terms = _check_terms(owner, self.terms)
         sugeno = bool(terms) and all(isinstance(t, Constant | Linear) for t in terms)
@@ -184,13 +182,13 @@ class OutputVariable(InputVariable):
         if self.default is not None:
             d = float(self.default)
             if math.isinf(d) or (d == d and abs(d) > MAX_MAGNITUDE):
-                raise ValueError(f"{owner}.default must be finite (|default| <= "
-                                 f"{MAX_MAGNITUDE:g}) or nan, got {self.default!r}")
+                raise invalid(f"{owner}.default", self.default,
+                              f"finite with |default| <= {MAX_MAGNITUDE:g}, or nan")
             object.__setattr__(self, "default", d)
         if self.resolution is not None and (
                 not isinstance(self.resolution, int) or not 1 <= self.resolution <= 10**7):
-            raise ValueError(f"{owner}.resolution must be None or an integer in [1, 10**7], "
-                             f"got {self.resolution!r}")
+            raise invalid(f"{owner}.resolution", self.resolution,
+                          "None or an integer in [1, 10**7]")
 
     @property
     def default_value(self) -> float:
@@ -235,34 +233,34 @@ class Rule:
         object.__setattr__(self, "consequent", tuple(int(i) for i in self.consequent))
         w = float(self.weight)
         if not (math.isfinite(w) and 0.0 <= w <= 1.0):
-            raise ValueError(f"Rule.weight must lie in [0, 1], got {self.weight!r}")
+            raise invalid("Rule.weight", self.weight, "in [0, 1]")
         object.__setattr__(self, "weight", w)
         if self.connective not in ("and", "or"):
-            raise ValueError(f"Rule.connective must be 'and' or 'or', got {self.connective!r}")
+            raise invalid("Rule.connective", self.connective, "'and' or 'or'")
         hedges = tuple(tuple(h) for h in self.hedges)
         n = len(self.antecedent) + len(self.consequent)
         if hedges and len(hedges) != n:
-            raise ValueError(f"Rule.hedges must be empty or hold {n} tuples (one per input "
-                             f"and output), got {len(hedges)}")
+            raise invalid("Rule.hedges", hedges,
+                          f"empty or {n} tuples (one per input and output)")
         for hs in hedges:
             for h in hs:
                 if h not in HEDGES:
-                    raise ValueError(f"Rule.hedges: unknown hedge {h!r}; allowed: "
-                                     f"{list(HEDGES)}")
+                    raise invalid("Rule.hedges entry", h, f"one of {list(HEDGES)}")
         for i, hs in enumerate(hedges[: len(self.antecedent)]):
             if "any" in hs and (hs[-1] != "any" or self.antecedent[i] != 0):
-                raise ValueError("Rule.hedges: 'any' must be the last hedge of an input "
-                                 "whose index is 0 (it stands for the term)")
-        for hs in hedges[len(self.antecedent):]:
+                raise invalid(f"Rule.hedges[{i}]", hs, "'any' only as the last hedge of an "
+                              "input whose index is 0 (it stands for the term)")
+        for i, hs in enumerate(hedges[len(self.antecedent):], len(self.antecedent)):
             if "any" in hs:
-                raise ValueError("Rule.hedges: 'any' cannot modify an output")
+                raise invalid(f"Rule.hedges[{i}]", hs, "without 'any' (it cannot modify an "
+                              "output)")
         object.__setattr__(self, "hedges", hedges if any(hedges) else ())
         chained = tuple((int(o), int(t), tuple(h)) for o, t, h in self.chained)
         for o, t, hs in chained:
             if t == 0 or o < 0 or o >= len(self.consequent) or not set(hs) <= set(HEDGES) - {
                     "any"}:
-                raise ValueError(f"Rule.chained entry {(o, t, hs)!r}: expected (output index, "
-                                 "non-zero term index, hedges)")
+                raise invalid("Rule.chained entry", (o, t, hs),
+                              "(output index, non-zero term index, hedges)")
         object.__setattr__(self, "chained", chained)
         clauses = sum(1 for p, i in enumerate(self.antecedent) if i or self.hedges_of(p))
         if clauses + len(chained) == 1:
@@ -283,14 +281,13 @@ class Rule:
         m = re.fullmatch(r"\s*if\s+(.+?)\s+then\s+(.+?)(?:\s+with\s+(\S+))?\s*", text,
                          re.I | re.S)
         if not m:
-            raise ValueError(f"rule {text!r}: expected 'if <conditions> then <outputs> "
-                             "[with <weight>]'")
+            raise invalid("rule", text, "'if <conditions> then <outputs> [with <weight>]'")
         cond, cons, weight = m.group(1), m.group(2), m.group(3)
         parts_and = re.split(r"\s+and\s+", cond, flags=re.I)
         parts_or = re.split(r"\s+or\s+", cond, flags=re.I)
         if len(parts_and) > 1 and len(parts_or) > 1:
-            raise ValueError(f"rule {text!r}: mixing 'and' and 'or' is not supported; "
-                             "write one connective per rule")
+            raise invalid("rule", text, "written with one connective ('and' or 'or', not "
+                          "both)")
         connective: Literal["and", "or"] = "or" if len(parts_or) > 1 else "and"
         parts = parts_or if connective == "or" else parts_and
         n_in = len(inputs)
@@ -304,8 +301,7 @@ class Rule:
         def clause(p: str, output: bool) -> None:
             words = p.split()
             if len(words) < 3 or words[1].lower() != "is":
-                raise ValueError(f"rule {text!r}: cannot read clause {p!r}; "
-                                 "expected '<variable> is [hedges] <term>'")
+                raise invalid(f"rule {text!r}: clause", p, "'<variable> is [hedges] <term>'")
             pos = positions.get(words[0], -1)
             if pos >= n_in and not output:
                 var = variables[pos]
@@ -315,16 +311,17 @@ class Rule:
                 if hs_c and hs_c[0] == "not":
                     hs_c, sign = hs_c[1:], -1
                 if any(h not in HEDGES or h == "any" for h in hs_c):
-                    raise ValueError(f"rule {text!r}: unknown hedge in {p!r}")
+                    raise invalid(f"rule {text!r}: clause", p,
+                                  f"written with hedges among {list(HEDGES)[:-1]}")
                 chained.append((pos - n_in, sign * (var.term_index(term_c) + 1), tuple(hs_c)))
                 return
             if (pos >= n_in) != output or pos < 0:
                 kind = "output" if output else "input"
                 known = [v.name for v in (outputs if output else inputs)]
-                raise ValueError(f"rule {text!r}: unknown variable {words[0]!r} (an {kind}); "
-                                 f"expected one of {known}")
+                raise invalid(f"rule {text!r}: variable", words[0],
+                              f"an {kind}, one of {known}")
             if idx[pos] != 0 or hedges[pos]:
-                raise ValueError(f"rule {text!r}: variable {words[0]!r} appears twice")
+                raise invalid(f"rule {text!r}: variable", words[0], "named once")
             var = variables[pos]
             *raw, term = words[2:]
             hs = [h.lower() for h in raw]
@@ -333,8 +330,8 @@ class Rule:
                 return
             bad = [h for h in hs if h not in HEDGES or h == "any"]
             if bad:
-                raise ValueError(f"rule {text!r}: {bad[0]!r} is not a hedge; allowed: "
-                                 f"{[h for h in HEDGES if h != 'any']}")
+                raise invalid(f"rule {text!r}: hedge", bad[0],
+                              f"one of {[h for h in HEDGES if h != 'any']}")
             ti = var.term_index(term) + 1
             if hs and hs[0] == "not" and not output:
                 hs, ti = hs[1:], -ti
@@ -348,7 +345,7 @@ class Rule:
         try:
             w = float(weight) if weight else 1.0
         except ValueError:
-            raise ValueError(f"rule {text!r}: weight {weight!r} is not a number") from None
+            raise invalid(f"rule {text!r}: weight", weight, "a number") from None
         return cls(tuple(idx[:n_in]), tuple(idx[n_in:]), w, connective, tuple(hedges),
                    tuple(chained))
 
@@ -357,8 +354,9 @@ class Rule:
         def clause(var: InputVariable, index: int, hs: tuple[str, ...], output: bool) -> str:
             words = [var.name, "is"]
             if index < 0 and output:
-                raise ValueError(f"rule {self}: the complement consequent {index} of "
-                                 f"{var.name!r} (a MATLAB NOT) has no rule-text form")
+                raise invalid(f"rule {self} consequent of {var.name!r}", index,
+                              ">= 0 to be written as rule text (a MATLAB NOT complement has "
+                              "no rule-text form)")
             if index < 0:
                 words.append("not")
             words += list(hs)
@@ -383,11 +381,8 @@ def rule_table(table: Sequence[Sequence[str]], inputs: tuple[InputVariable, Inpu
     (term ``i`` of ``inputs[0]``, term ``j`` of ``inputs[1]``), as in Fig. 3."""
     a, b = inputs
     if len(table) != len(a.terms) or any(len(row) != len(b.terms) for row in table):
-        raise ValueError(
-            f"rule table must be {len(a.terms)}x{len(b.terms)} "
-            f"({a.name} rows x {b.name} columns), got "
-            f"{len(table)}x{[len(r) for r in table]}"
-        )
+        raise invalid("rule table shape", f"{len(table)}x{[len(r) for r in table]}",
+                      f"{len(a.terms)}x{len(b.terms)} ({a.name} rows x {b.name} columns)")
     return tuple(
         Rule((i + 1, j + 1), (output.term_index(name) + 1,))
         for i, row in enumerate(table)
@@ -482,36 +477,34 @@ class Engine:
         _choice("Engine.defuzzifier", self.defuzzifier, _DEFUZZ)
         _choice("Engine.compat", self.compat, ("exact", "matlab", "fuzzylite"))
         if self.matlab is not None and not isinstance(self.matlab, bool | np.bool_):
-            raise ValueError(f"Engine.matlab must be True, False or None, got {self.matlab!r}")
+            raise invalid("Engine.matlab", self.matlab, "True, False or None")
         if self.matlab and self.compat == "fuzzylite":
-            raise ValueError("Engine.matlab=True contradicts compat='fuzzylite'; give one of "
-                             "them (compat is 'exact', 'matlab' or 'fuzzylite')")
+            raise invalid("Engine.matlab", self.matlab, "False or None with compat='fuzzylite' "
+                          "(give one of them; compat is 'exact', 'matlab' or 'fuzzylite')")
         if self.matlab is not None:
             compat = "matlab" if self.matlab else (
                 "exact" if self.compat == "matlab" else self.compat)
             object.__setattr__(self, "compat", compat)
         object.__setattr__(self, "matlab", self.compat == "matlab")
         if self.on_out_of_range not in ("clamp", "error"):
-            raise ValueError("Engine.on_out_of_range must be 'clamp' or 'error', "
-                             f"got {self.on_out_of_range!r}")
+            raise invalid("Engine.on_out_of_range", self.on_out_of_range, "'clamp' or 'error'")
         if not isinstance(self.num_samples, int) or self.num_samples < 2:
-            raise ValueError(f"Engine.num_samples must be an integer >= 2, "
-                             f"got {self.num_samples!r}")
+            raise invalid("Engine.num_samples", self.num_samples, "an integer >= 2")
 
     def _check_variables(self) -> None:
         if not self.inputs:
-            raise ValueError("Engine.inputs must hold at least one InputVariable")
+            raise invalid("Engine.inputs", self.inputs, "at least one InputVariable")
         if not self.outputs:
-            raise ValueError("Engine.outputs must hold at least one OutputVariable")
-        for v in self.inputs:
+            raise invalid("Engine.outputs", self.outputs, "at least one OutputVariable")
+        for i, v in enumerate(self.inputs):
             if not isinstance(v, InputVariable) or isinstance(v, OutputVariable):
-                raise TypeError(f"Engine.inputs must hold InputVariable objects, got {v!r}")
-        for v in self.outputs:
+                raise invalid(f"Engine.inputs[{i}]", v, "an InputVariable", TypeError)
+        for i, v in enumerate(self.outputs):
             if not isinstance(v, OutputVariable):
-                raise TypeError(f"Engine.outputs must hold OutputVariable objects, got {v!r}")
+                raise invalid(f"Engine.outputs[{i}]", v, "an OutputVariable", TypeError)
         dup = _duplicates([v.name for v in self.inputs + self.outputs])
         if dup:
-            raise ValueError(f"Engine variables have duplicate names {dup}")
+            raise invalid("Engine variable names", dup, "unique (these repeat)")
 
     def output_kind(self, o: int) -> Literal["mamdani", "sugeno", "tsukamoto"]:
         """How output ``o`` is inferred (a hybrid system decides per output)."""
@@ -524,53 +517,57 @@ class Engine:
     def _check_outputs(self) -> None:
         weighted = self.defuzzifier in ("wtaver", "wtsum")
         if self.type in ("sugeno", "tsukamoto") and not weighted:
-            raise ValueError(f"Engine.defuzzifier of a {self.type} system must be 'wtaver' or "
-                             f"'wtsum', got {self.defuzzifier!r}")
+            raise invalid("Engine.defuzzifier", self.defuzzifier,
+                          f"'wtaver' or 'wtsum' for a {self.type} system")
         if self.type == "mamdani" and weighted:
-            raise ValueError(f"Engine.defuzzifier {self.defuzzifier!r} needs type='sugeno'")
+            raise invalid("Engine.defuzzifier", self.defuzzifier, "centroid, bisector, mom, "
+                          "som or lom for a mamdani system (wtaver and wtsum need "
+                          "type='sugeno')")
         if self.type == "hybrid" and weighted:
-            raise ValueError("Engine.defuzzifier of a hybrid system is its Mamdani outputs' "
-                             "(centroid, bisector, mom, som or lom); its Sugeno outputs use "
-                             f"wtaver; got {self.defuzzifier!r}")
+            raise invalid("Engine.defuzzifier", self.defuzzifier, "its Mamdani outputs' "
+                          "(centroid, bisector, mom, som or lom) for a hybrid system; its "
+                          "Sugeno outputs use wtaver")
         for o, out in enumerate(self.outputs):
             kind = self.output_kind(o)
             for t in out.terms:
                 is_sugeno_term = isinstance(t, Constant | Linear)
                 if kind == "sugeno" and not is_sugeno_term:
-                    raise TypeError(f"output {out.name!r} term {t.name!r}: a sugeno system needs "
-                                    f"constant or linear output terms, got {t.mf_type}")
+                    raise invalid(f"output {out.name!r} term {t.name!r}", t.mf_type,
+                                  "constant or linear in a sugeno system", TypeError)
                 if kind != "sugeno" and is_sugeno_term:
-                    raise TypeError(f"output {out.name!r} term {t.name!r}: a {kind} output "
-                                    f"needs membership functions, got {t.mf_type}")
+                    raise invalid(f"output {out.name!r} term {t.name!r}", t.mf_type,
+                                  f"a membership function in a {kind} output", TypeError)
                 if kind == "tsukamoto" and t.mf_type not in _TSUKAMOTO:
-                    raise TypeError(f"output {out.name!r} term {t.name!r}: a tsukamoto output "
-                                    f"needs monotonic terms {list(_TSUKAMOTO)}, got {t.mf_type}")
+                    raise invalid(f"output {out.name!r} term {t.name!r}", t.mf_type,
+                                  f"monotonic in a tsukamoto output, one of {list(_TSUKAMOTO)}",
+                                  TypeError)
                 if isinstance(t, Linear) and len(t.coefficients) != len(self.inputs) + 1:
-                    raise ValueError(
-                        f"output {out.name!r} term {t.name!r}: a linear term needs "
-                        f"{len(self.inputs) + 1} coefficients (one per input and a constant), "
-                        f"got {len(t.coefficients)}")
+                    raise invalid(
+                        f"output {out.name!r} term {t.name!r} coefficients", t.coefficients,
+                        f"{len(self.inputs) + 1} numbers (one per input and a constant), "
+                        f"not {len(t.coefficients)}")
 
     def _check_rules(self) -> None:
         n_in, n_out = len(self.inputs), len(self.outputs)
         for r, rule in enumerate(self.rules):
             if not isinstance(rule, Rule):
-                raise TypeError(f"Engine.rules[{r}] must be a Rule, got {rule!r}")
+                raise invalid(f"Engine.rules[{r}]", rule, "a Rule", TypeError)
             if len(rule.antecedent) != n_in or len(rule.consequent) != n_out:
-                raise ValueError(
-                    f"Engine.rules[{r}] has {len(rule.antecedent)} antecedent and "
-                    f"{len(rule.consequent)} consequent entries; the system has "
-                    f"{n_in} inputs and {n_out} outputs")
+                raise invalid(
+                    f"Engine.rules[{r}] (antecedent, consequent) lengths",
+                    (len(rule.antecedent), len(rule.consequent)),
+                    f"({n_in}, {n_out}): the system's inputs and outputs")
             for idx, var in zip(rule.antecedent + rule.consequent, self.inputs + self.outputs,
                                 strict=True):
                 if abs(idx) > len(var.terms):
-                    raise ValueError(
-                        f"Engine.rules[{r}] refers to term {idx} of {var.name!r}, which has "
-                        f"{len(var.terms)} terms (allowed: -{len(var.terms)}..{len(var.terms)})")
+                    raise invalid(
+                        f"Engine.rules[{r}] term index of {var.name!r}", idx,
+                        f"in -{len(var.terms)}..{len(var.terms)} ({var.name!r} has "
+                        f"{len(var.terms)} terms)")
             for o, t, _ in rule.chained:
                 if o >= n_out or abs(t) > len(self.outputs[o].terms):
-                    raise ValueError(f"Engine.rules[{r}].chained refers to term {t} of output "
-                                     f"{o}, which does not exist")
+                    raise invalid(f"Engine.rules[{r}].chained entry", (o, t, _),
+                                  "an existing output and term of it")
 
     @property
     def compiled(self) -> bool:
@@ -661,14 +658,13 @@ class Engine:
             bad = ~np.isfinite(col)
             if bad.any():
                 v = float(col[bad][0])
-                raise ValueError(f"input {var.name!r} must be finite, got {v!r}")
+                raise invalid(f"input {var.name!r}", v, "finite")
             if self.on_out_of_range == "error":
                 lo, hi = var.range
                 out = (col < lo) | (col > hi)
                 if out.any():
                     v = float(col[out][0])
-                    raise ValueError(f"input {var.name!r} = {v!r} lies outside its range "
-                                     f"[{lo!r}, {hi!r}]")
+                    raise invalid(f"input {var.name!r}", v, f"in its range [{lo!r}, {hi!r}]")
 
     def _run(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
         self._check_inputs(X)
@@ -692,7 +688,7 @@ class Engine:
         """
         Xa = np.ascontiguousarray(X, dtype=np.float64)
         if Xa.ndim != 2 or Xa.shape[1] != len(self.inputs):
-            raise ValueError(f"rows must have shape (N, {len(self.inputs)}), got {Xa.shape}")
+            raise invalid("rows shape", Xa.shape, f"(N, {len(self.inputs)})")
         return self._run(Xa)
 
     def evaluate(self, *inputs: ArrayLike) -> float | tuple[float, ...] | NDArray[np.float64] \
@@ -706,7 +702,8 @@ class Engine:
         n_in = len(self.inputs)
         if len(inputs) != n_in:
             names = [v.name for v in self.inputs]
-            raise TypeError(f"evaluate() takes {n_in} inputs {names}, got {len(inputs)}")
+            raise invalid("evaluate() number of inputs", len(inputs), f"{n_in} {names}",
+                          TypeError)
         kinds = set(map(type, inputs))
         if kinds <= _NUMBER_TYPES or all(isinstance(x, float | int) for x in inputs):
             xs: list[float] = (list(inputs) if kinds == _FLOAT_TYPE  # type: ignore[arg-type]
@@ -717,11 +714,11 @@ class Engine:
                                            or not math.isfinite(sum(xs))):
                 for var, x in zip(self.inputs, xs, strict=True):
                     if not math.isfinite(x):
-                        raise ValueError(f"input {var.name!r} must be finite, got {x!r}")
+                        raise invalid(f"input {var.name!r}", x, "finite")
                     if self.on_out_of_range == "error" and not (
                             var.range[0] <= x <= var.range[1]):
-                        raise ValueError(f"input {var.name!r} = {x!r} lies outside its range "
-                                         f"[{var.range[0]!r}, {var.range[1]!r}]")
+                        raise invalid(f"input {var.name!r}", x,
+                                      f"in its range [{var.range[0]!r}, {var.range[1]!r}]")
             spec = self._spec
             if self._scalar_kernel and spec is not None:
                 xs += [0.0] * (4 - n_in)

@@ -22,6 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzycoupling.fuzzy import kernel as k
+from fuzzycoupling.validate import invalid
 
 __all__ = [
     "Bell",
@@ -55,9 +56,12 @@ def _finite(owner: str, field_name: str, value: float) -> float:
     try:
         v = float(value)
     except (TypeError, ValueError):
-        raise TypeError(f"{owner}.{field_name} must be a real number, got {value!r}") from None
+        raise invalid(f"{owner}.{field_name}", value, "a real number", TypeError) from None
+    except OverflowError:  # an int beyond ±1.8e308
+        raise invalid(f"{owner}.{field_name}", value, "finite (a float holds up to "
+                      "±1.8e308)") from None
     if not math.isfinite(v):
-        raise ValueError(f"{owner}.{field_name} must be finite, got {value!r}")
+        raise invalid(f"{owner}.{field_name}", value, "finite")
     return v
 
 
@@ -67,9 +71,7 @@ def _ordered(owner: str, names: tuple[str, ...], values: tuple[float, ...]) -> N
     ):
         if v1 > v2:
             order = " <= ".join(names)
-            raise ValueError(
-                f"{owner} parameters must satisfy {order}; got {n1}={v1!r} > {n2}={v2!r}"
-            )
+            raise invalid(f"{owner}.{n2}", v2, f">= {n1} = {v1!r} ({order})")
 
 
 @dataclass(frozen=True)
@@ -92,8 +94,7 @@ class Term:
 
     def _check_name(self) -> None:
         if not isinstance(self.name, str) or not self.name:
-            raise ValueError(f"{type(self).__name__}.name must be a non-empty string, "
-                             f"got {self.name!r}")
+            raise invalid(f"{type(self).__name__}.name", self.name, "a non-empty string")
 
     def __call__(self, x: ArrayLike) -> NDArray[np.float64] | float:
         """Membership degree of ``x`` (scalar in, float out; array in, array out)."""
@@ -188,12 +189,10 @@ class DeadZone(Trapezoid):
         h = _finite("DeadZone", "half_support", half_support)
         c = _finite("DeadZone", "center", center)
         if h <= 0.0:
-            raise ValueError(f"DeadZone.half_support must be > 0, got {half_support!r}")
+            raise invalid("DeadZone.half_support", half_support, "> 0")
         if not 0.0 <= d < 2.0 * h:
-            raise ValueError(
-                f"DeadZone.dead_zone must satisfy 0 <= dead_zone < 2*half_support = {2 * h!r}, "
-                f"got {dead_zone!r}"
-            )
+            raise invalid("DeadZone.dead_zone", dead_zone,
+                          f"in [0, 2*half_support) = [0, {2 * h!r})")
         object.__setattr__(self, "name", name)
         object.__setattr__(self, "dead_zone", d)
         object.__setattr__(self, "half_support", h)
@@ -223,7 +222,7 @@ class Gaussian(Term):
         s = _finite("Gaussian", "sigma", self.sigma)
         m = _finite("Gaussian", "mean", self.mean)
         if s <= 0.0:
-            raise ValueError(f"Gaussian.sigma must be > 0, got {self.sigma!r}")
+            raise invalid("Gaussian.sigma", self.sigma, "> 0")
         object.__setattr__(self, "sigma", s)
         object.__setattr__(self, "mean", m)
 
@@ -249,7 +248,7 @@ class Gaussian2(Term):
             object.__setattr__(self, n, _finite("Gaussian2", n, getattr(self, n)))
         for n in ("sigma1", "sigma2"):
             if getattr(self, n) <= 0.0:
-                raise ValueError(f"Gaussian2.{n} must be > 0, got {getattr(self, n)!r}")
+                raise invalid(f"Gaussian2.{n}", getattr(self, n), "> 0")
 
     @property
     def params(self) -> tuple[float, ...]:
@@ -271,7 +270,7 @@ class Bell(Term):
         for n in ("a", "b", "c"):
             object.__setattr__(self, n, _finite("Bell", n, getattr(self, n)))
         if self.a == 0.0:
-            raise ValueError("Bell.a (the width) must be non-zero, got 0.0")
+            raise invalid("Bell.a", self.a, "non-zero (it is the width)")
 
     @property
     def params(self) -> tuple[float, ...]:
@@ -409,7 +408,8 @@ class Linear(Term):
             _finite("Linear", f"coefficients[{i}]", c) for i, c in enumerate(self.coefficients)
         )
         if not coeffs:
-            raise ValueError("Linear.coefficients must hold at least the constant term")
+            raise invalid("Linear.coefficients", self.coefficients,
+                          "non-empty (at least the constant term)")
         object.__setattr__(self, "coefficients", coeffs)
 
     @property
@@ -516,8 +516,8 @@ class Binary(_NumpyTerm):
         object.__setattr__(self, "start", _finite("Binary", "start", self.start))
         d = float(self.direction)
         if d != d or d == self.start:
-            raise ValueError(f"Binary.direction must differ from start={self.start!r}, "
-                             f"got {self.direction!r}")
+            raise invalid("Binary.direction", self.direction,
+                          f"a number other than start = {self.start!r} (inf allowed)")
         object.__setattr__(self, "direction", d)
 
     @property
@@ -543,7 +543,7 @@ class Cosine(_NumpyTerm):
     def __post_init__(self) -> None:
         self._set_finite(("center", "width"))
         if self.width <= 0.0:
-            raise ValueError(f"Cosine.width must be > 0, got {self.width!r}")
+            raise invalid("Cosine.width", self.width, "> 0")
 
     @property
     def params(self) -> tuple[float, ...]:
@@ -569,7 +569,7 @@ class Spike(_NumpyTerm):
     def __post_init__(self) -> None:
         self._set_finite(("center", "width"))
         if self.width <= 0.0:
-            raise ValueError(f"Spike.width must be > 0, got {self.width!r}")
+            raise invalid("Spike.width", self.width, "> 0")
 
     @property
     def params(self) -> tuple[float, ...]:
@@ -594,7 +594,8 @@ class Concave(_NumpyTerm):
     def __post_init__(self) -> None:
         self._set_finite(("inflection", "end"))
         if self.inflection == self.end:
-            raise ValueError(f"Concave.inflection must differ from end={self.end!r}")
+            raise invalid("Concave.inflection", self.inflection,
+                          f"other than end = {self.end!r}")
 
     @property
     def params(self) -> tuple[float, ...]:
@@ -628,8 +629,7 @@ class SemiEllipse(_NumpyTerm):
     def __post_init__(self) -> None:
         self._set_finite(("start", "end"))
         if not self.start < self.end:
-            raise ValueError(f"SemiEllipse parameters must satisfy start < end; got "
-                             f"start={self.start!r}, end={self.end!r}")
+            raise invalid("SemiEllipse.end", self.end, f"> start = {self.start!r}")
 
     @property
     def params(self) -> tuple[float, ...]:
@@ -661,13 +661,13 @@ class Discrete(_NumpyTerm):
         self._check_name()
         vals = tuple(_finite("Discrete", f"xy[{i}]", v) for i, v in enumerate(self.xy))
         if len(vals) < 2 or len(vals) % 2:
-            raise ValueError(f"Discrete.xy must hold pairs x y (at least one), got "
-                             f"{len(vals)} numbers")
+            raise invalid("Discrete.xy", self.xy,
+                          f"pairs x y, at least one (got {len(vals)} numbers)")
         xs, ys = vals[0::2], vals[1::2]
         if any(b < a for a, b in itertools.pairwise(xs)):
-            raise ValueError(f"Discrete.xy x values must be non-decreasing, got {xs}")
+            raise invalid("Discrete.xy x values", xs, "non-decreasing")
         if any(not 0.0 <= y <= 1.0 for y in ys):
-            raise ValueError(f"Discrete.xy y values must lie in [0, 1], got {ys}")
+            raise invalid("Discrete.xy y values", ys, "in [0, 1]")
         object.__setattr__(self, "xy", vals)
 
     @property

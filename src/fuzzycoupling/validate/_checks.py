@@ -16,7 +16,17 @@ from __future__ import annotations
 import math
 from collections.abc import Collection
 
-__all__ = ["check_choice", "check_int", "check_limits", "check_real"]
+__all__ = ["check_choice", "check_int", "check_limits", "check_real", "invalid"]
+
+
+def invalid(name: str, value: object, rule: str,
+            error: type[Exception] = ValueError) -> Exception:
+    """The error ``{name} = {value!r}: must be {rule}``, of type ``error``, to raise.
+
+    For the checks the ``check_*`` functions do not cover (an order between two
+    parameters, a shape, a set of names): ``raise invalid("Rule.weight", w, "in [0, 1]")``.
+    """
+    return error(f"{name} = {value!r}: must be {rule}")
 
 
 def _sign_rule(positive: bool, nonnegative: bool) -> str:
