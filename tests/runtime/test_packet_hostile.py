@@ -62,10 +62,11 @@ def test_reserved_flags_rejected(kind: int, flags: int, stream: bool) -> None:
 def test_defined_flags_accepted_and_encoders_refuse_reserved() -> None:
     c = PacketDecoder(KIND_COMMAND).decode(encode_command(Command(1, 0, 0.0, FLAG_ESTOP)))
     assert c is not None and c.flags == FLAG_ESTOP
-    with pytest.raises(ValueError, match=r"Command\.flags = 0x0002: reserved bits set; "
-                                         r"allowed bits 0x0001"):
+    with pytest.raises(ValueError, match=r"^Command\.flags = 0x0002: must be within the "
+                                         r"allowed bits 0x0001 \(reserved bits set\)$"):
         encode_command(Command(1, 0, 0.0, 0x0002))
-    with pytest.raises(ValueError, match=r"Sample\.flags = 0x0001: reserved bits set"):
+    with pytest.raises(ValueError, match=r"^Sample\.flags = 0x0001: must be within the allowed bits "
+                                         r"0x0000 \(reserved bits set\)$"):
         encode_sample(Sample(1, 0, 0.0, 0.0, 1))
 
 

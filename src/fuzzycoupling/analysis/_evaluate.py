@@ -18,6 +18,7 @@ from fuzzycoupling.sim import (
     compute_metrics,
     simulate_batch,
 )
+from fuzzycoupling.validate import invalid
 
 __all__ = ["Row", "apply_values", "evaluate_points"]
 
@@ -37,8 +38,8 @@ def apply_values(base: Scenario, values: Mapping[str, float]) -> Scenario:
             section = SafetyLimits()  # a sweep over a safety value adds the table
         if section is None or not dataclasses.is_dataclass(section) or not any(
                 f.name == name and f.init for f in dataclasses.fields(section)):
-            raise ScenarioError(f"sweep key {key!r}: not a scenario value; use "
-                                "'section.key', e.g. 'coupling.K' or 'delay.feedback'")
+            raise invalid("sweep key", key, "a scenario value 'section.key', e.g. "
+                          "'coupling.K' or 'delay.feedback'", ScenarioError)
         current = getattr(section, name)
         v: Any = value
         if current is None:

@@ -10,6 +10,7 @@ from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 from fuzzycoupling.analysis.parallel import WorkerPool, check_workers
+from fuzzycoupling.validate import invalid
 
 __all__ = ["Scheduler", "check_scheduler", "execute"]
 
@@ -22,9 +23,9 @@ def check_scheduler(scheduler: Scheduler, workers: int | None) -> None:
     if workers is not None:
         check_workers(workers)
         if scheduler is not None:
-            raise ValueError(f"workers = {workers!r} with scheduler = {scheduler!r}: workers "
-                             "sizes the local pool; a Dask cluster brings its own workers "
-                             "and 'sync' runs in this thread, so give one or the other")
+            raise invalid("workers", workers, f"None with scheduler = {scheduler!r}: workers "
+                          "sizes the local pool; a Dask cluster brings its own workers and "
+                          "'sync' runs in this thread, so give one or the other")
 
 
 def execute(fn: Callable[..., Any], tasks: Sequence[tuple[int, tuple[Any, ...]]],

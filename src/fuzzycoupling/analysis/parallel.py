@@ -34,6 +34,8 @@ from collections.abc import Callable, Iterator, Sequence
 from types import TracebackType
 from typing import Any
 
+from fuzzycoupling.validate import invalid
+
 __all__ = ["WorkerPool", "check_workers", "default_workers"]
 
 
@@ -52,8 +54,8 @@ def check_workers(workers: object, name: str = "workers") -> int:
     if workers is None:
         return default_workers()
     if isinstance(workers, bool) or not isinstance(workers, numbers.Integral) or workers < 1:
-        raise ValueError(f"{name} = {workers!r}: must be an integer >= 1 (the number of "
-                         "worker processes; 1 runs in this process) or None for every core")
+        raise invalid(name, workers, "an integer >= 1 (the number of worker processes; 1 "
+                      "runs in this process) or None for every core")
     return int(workers)
 
 

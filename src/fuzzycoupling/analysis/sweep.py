@@ -75,6 +75,7 @@ from fuzzycoupling.sim import (
     run_bytes,
     scenario_source,
 )
+from fuzzycoupling.validate import invalid
 
 __all__ = ["AnalyticBoundary", "SweepError", "SweepResult", "SweepSpec", "analytic_boundary",
            "load_sweep", "parse_sweep", "plot_sweep_map", "read_results", "run_sweep"]
@@ -118,13 +119,13 @@ class SweepSpec:
 
 def _number(key: str, name: str, value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float):
-        raise SweepError(f"[parameters] {key!r}: {name} = {value!r} must be a number")
+        raise invalid(f"[parameters] {key!r} {name}", value, "a number", SweepError)
     try:
         v = float(value)
     except OverflowError:
         v = math.inf
     if not math.isfinite(v):
-        raise SweepError(f"[parameters] {key!r}: {name} = {value!r} must be finite")
+        raise invalid(f"[parameters] {key!r} {name}", value, "finite", SweepError)
     return v
 
 
@@ -135,10 +136,10 @@ def _axis_length(key: str, spec: Any, max_points: int) -> int:
     if isinstance(spec, Mapping) and "num" in spec:
         num = spec["num"]
         if isinstance(num, bool) or not isinstance(num, int) or num < 1:
-            raise SweepError(f"[parameters] {key!r}: num = {num!r} must be an integer >= 1")
+            raise invalid(f"[parameters] {key!r} num", num, "an integer >= 1", SweepError)
         if num > max_points:
-            raise SweepError(f"[parameters] {key!r}: num = {num} is more than the "
-                             f"{max_points} points a sweep may have")
+            raise invalid(f"[parameters] {key!r} num", num,
+                          f"<= {max_points}, the points a sweep may have", SweepError)
         return num
     return 1  # _grid_values gives the error
 
@@ -152,36 +153,38 @@ def _grid_values(key: str, spec: Any) -> list[float]:
         start = _number(key, "start", spec["start"])
         stop = _number(key, "stop", spec["stop"])
         if not math.isfinite(stop - start):
-            raise SweepError(f"[parameters] {key!r}: start = {start!r}, stop = {stop!r}: "
-                             "the spacing overflows; need a finite stop - start")
+            raise invalid(f"[parameters] {key!r} (start, stop)", (start, stop),
+                          "a finite stop - start (the spacing overflows)", SweepError)
         if spec.get("log", False):
             if start <= 0 or stop <= 0:
-                raise SweepError(f"[parameters] {key!r}: log spacing needs start, stop > 0")
+                raise invalid(f"[parameters] {key!r} (start, stop)", (start, stop),
+                              "> 0 for log spacing", SweepError)
             values = np.geomspace(start, stop, num)
         else:
             values = np.linspace(start, stop, num)
         if not np.isfinite(values).all():
-            raise SweepError(f"[parameters] {key!r}: start = {start!r}, stop = {stop!r}, "
-                             f"num = {num!r}: the values are not all finite")
+            raise invalid(f"[parameters] {key!r} (start, stop, num)", (start, stop, num),
+                          "a spacing whose values are all finite", SweepError)
         return [float(v) for v in values]
-    raise SweepError(f"[parameters] {key!r} = {spec!r}: a grid parameter is a list of "
-                     "numbers or {start, stop, num[, log]}")
+    raise invalid(f"[parameters] {key!r}", spec, "a grid parameter: a list of numbers or "
+                  "{start, stop, num[, log]}", SweepError)
 
 
 def _mc_bounds(key: str, spec: Any) -> tuple[float, float, bool]:
     if not (isinstance(spec, Mapping) and {"low", "high"} <= set(spec) <= {"low", "high",
                                                                             "log"}):
-        raise SweepError(f"[parameters] {key!r} = {spec!r}: a monte_carlo parameter is "
-                         "{low, high[, log]}")
+        raise invalid(f"[parameters] {key!r}", spec, "a monte_carlo parameter: "
+                      "{low, high[, log]}", SweepError)
     lo, hi = _number(key, "low", spec["low"]), _number(key, "high", spec["high"])
     if not lo <= hi:
-        raise SweepError(f"[parameters] {key!r}: need low <= high, got {lo}, {hi}")
+        raise invalid(f"[parameters] {key!r} (low, high)", (lo, hi), "low <= high",
+                      SweepError)
     log = bool(spec.get("log", False))
     if log and lo <= 0:
-        raise SweepError(f"[parameters] {key!r}: log sampling needs low > 0")
+        raise invalid(f"[parameters] {key!r} low", lo, "> 0 for log sampling", SweepError)
     if not math.isfinite(hi - lo):
-        raise SweepError(f"[parameters] {key!r}: low = {lo!r}, high = {hi!r}: high - low "
-                         "overflows; need a finite range")
+        raise invalid(f"[parameters] {key!r} (low, high)", (lo, hi),
+                      "a finite range (high - low overflows)", SweepError)
     return lo, hi, log
 
 
@@ -198,16 +201,15 @@ def _check_budget(scenario: Scenario, n_points: int, chunk: int, max_points: int
     """Refuse a sweep above :data:`MAX_POINTS` or whose chunk batch exceeds the
     memory budget, before any point is made."""
     if n_points > max_points:
-        raise SweepError(f"the sweep has {n_points} points, more than the {max_points} a "
-                         "sweep may have; split it into several sweep files")
+        raise invalid("number of sweep points", n_points, f"<= {max_points} (split the "
+                      "sweep into several sweep files)", SweepError)
     n_batch = min(chunk, n_points)
     need = n_batch * run_bytes(scenario.sim.n_steps, 1)
     budget = memory_budget()
     if need > budget:
-        raise SweepError(f"chunk_size = {chunk}: a batch of {n_batch} runs of "
-                         f"{scenario.sim.n_steps} steps needs {need / 1024**3:.3g} GiB, more "
-                         f"than the memory budget of {budget / 1024**3:.3g} GiB; use a "
-                         "smaller chunk_size")
+        raise invalid("chunk_size", chunk, f"smaller: a batch of {n_batch} runs of "
+                      f"{scenario.sim.n_steps} steps needs {need / 1024**3:.3g} GiB, more "
+                      f"than the memory budget of {budget / 1024**3:.3g} GiB", SweepError)
 
 
 def _check_values(scenario: Scenario, keys: tuple[str, ...],
@@ -235,9 +237,9 @@ def _points(data: Mapping[str, Any], scenario: Scenario, method: str,
     n = data.get("samples")
     seed = data.get("seed", 0)
     if not isinstance(n, int) or isinstance(n, bool) or n < 1:
-        raise SweepError(f"samples = {n!r}: monte_carlo needs an integer >= 1")
+        raise invalid("samples", n, "an integer >= 1 for monte_carlo", SweepError)
     if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
-        raise SweepError(f"seed = {seed!r}: must be an integer >= 0")
+        raise invalid("seed", seed, "an integer >= 0", SweepError)
     _check_budget(scenario, n, chunk, max_points)
     _check_values(scenario, keys, [list(_mc_bounds(k, params[k])[:2]) for k in keys])
     rng = np.random.default_rng(seed)
@@ -253,23 +255,25 @@ def parse_sweep(data: Mapping[str, Any], *, base_dir: Path | None = None,
                "criterion")
     for k in data:
         if k not in allowed:
-            raise SweepError(f"unknown key {k!r}; allowed: {', '.join(allowed)}")
+            raise invalid(f"unknown key {k!r}", data[k], f"left out; allowed: "
+                          f"{', '.join(allowed)}", SweepError)
     src = data.get("scenario")
     if not isinstance(src, str):
-        raise SweepError(f"scenario = {src!r}: must be a shipped name or a .toml path")
+        raise invalid("scenario", src, "a shipped name or a .toml path", SweepError)
     scenario = load_scenario(scenario_source(src, base_dir=base_dir))
     method = data.get("method", "grid")
     if method not in METHODS:
-        raise SweepError(f"method = {method!r}: must be one of {list(METHODS)}")
+        raise invalid("method", method, f"one of {list(METHODS)}", SweepError)
     chunk = data.get("chunk_size", 64)
     if not isinstance(chunk, int) or isinstance(chunk, bool) or chunk < 1:
-        raise SweepError(f"chunk_size = {chunk!r}: must be an integer >= 1")
+        raise invalid("chunk_size", chunk, "an integer >= 1", SweepError)
     params = data.get("parameters")
     if not isinstance(params, Mapping) or not params:
-        raise SweepError("[parameters] missing or empty: give at least one dotted key")
+        raise invalid("[parameters]", params, "a table of at least one dotted key",
+                      SweepError)
     crit_t = data.get("criterion", {})
     if not isinstance(crit_t, Mapping):
-        raise SweepError(f"criterion = {crit_t!r}: must be a table [criterion]")
+        raise invalid("criterion", crit_t, "a table [criterion]", SweepError)
     try:
         criterion = StabilityCriterion(**crit_t)
     except (TypeError, ValueError) as exc:

@@ -41,6 +41,7 @@ from fuzzycoupling.analysis.parallel import WorkerPool, check_workers
 from fuzzycoupling.coupling import PIDGains, ziegler_nichols
 from fuzzycoupling.models import discretize
 from fuzzycoupling.sim import CouplingSpec, Scenario, coupling_keys, iae, simulate
+from fuzzycoupling.validate import invalid
 
 __all__ = ["BOUNDS", "UNSTABLE_PENALTY", "TuningResult", "UltimateCycle", "loop_response",
            "tune", "ultimate_cycle"]
@@ -221,8 +222,8 @@ def tune(scenario: Scenario, *, criterion: StabilityCriterion | None = None,
     ctype = scenario.coupling.type
     keys = _tunable(scenario.coupling)
     if not keys:
-        raise ValueError(f"coupling.type = {ctype!r}: nothing to tune; use a coupling "
-                         "with gains (pid, fuzzy, spring_damper, adams_hannaford, passivity)")
+        raise invalid("coupling.type", ctype, "a coupling with gains to tune (pid, fuzzy, "
+                      "spring_damper, adams_hannaford, passivity)")
     check_workers(workers)
     problem = _Problem(scenario, keys, crit)
     with WorkerPool(workers) as pool:

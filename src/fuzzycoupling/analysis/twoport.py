@@ -66,7 +66,7 @@ from numpy.typing import NDArray
 
 from fuzzycoupling.coupling import PIDCoupling, VirtualCouplingDesign, adams_hannaford_design
 from fuzzycoupling.models import CAUSALITIES, LinearPlant
-from fuzzycoupling.validate import check_choice, check_real
+from fuzzycoupling.validate import check_choice, check_real, invalid
 
 __all__ = ["ImmittanceMatrix", "LlewellynResult", "adams_hannaford_admittance",
            "haptic_two_port", "llewellyn", "nyquist_grid", "plot_llewellyn"]
@@ -174,7 +174,8 @@ def haptic_two_port(plant: LinearPlant, coupling: PIDCoupling, *,
     m_p = check_real("proxy_mass", proxy_mass, nonnegative=True)
     b_p = check_real("proxy_damping", proxy_damping, nonnegative=True)
     if kind == "impedance" and (m_p or b_p):
-        raise ValueError("proxy_mass, proxy_damping: only for causality='admittance'")
+        raise invalid("(proxy_mass, proxy_damping)", (proxy_mass, proxy_damping),
+                      "(0, 0) unless causality='admittance'")
     T = coupling.T
     w = nyquist_grid(T) if omega is None else np.asarray(omega, dtype=float)
     jw = (1j * w).astype(np.complex128)

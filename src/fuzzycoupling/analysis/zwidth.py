@@ -34,6 +34,7 @@ from fuzzycoupling.analysis.wall import device_damping_of, passivity_boundary_st
 from fuzzycoupling.files import atomic_write
 from fuzzycoupling.models import Delays, Device, NoOperator, Sensors, Step
 from fuzzycoupling.sim import CouplingSpec, Scenario, SimSettings
+from fuzzycoupling.validate import invalid
 
 __all__ = ["ZWidthMap", "plot_zwidth", "zwidth_map", "zwidth_scenario"]
 
@@ -118,13 +119,13 @@ def zwidth_map(base: Scenario, stiffness: Array, damping: Array, *,
     """
     check_scheduler(scheduler, workers)
     if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
-        raise ValueError(f"zwidth_map: chunk_size = {chunk_size!r}: must be an integer >= 1")
+        raise invalid("zwidth_map chunk_size", chunk_size, "an integer >= 1")
     crit = criterion or StabilityCriterion()
     Ks = np.asarray(stiffness, dtype=float)
     Bs = np.asarray(damping, dtype=float)
     if Ks.size * Bs.size > MAX_POINTS:
-        raise ValueError(f"zwidth_map: {Ks.size} × {Bs.size} = {Ks.size * Bs.size} grid "
-                         f"points, more than the {MAX_POINTS} a map may have")
+        raise invalid("zwidth_map grid points", f"{Ks.size} × {Bs.size} = "
+                      f"{Ks.size * Bs.size}", f"at most {MAX_POINTS}, what a map may have")
     points = [{stiffness_key: float(K), damping_key: float(B)} for K in Ks for B in Bs]
     chunks = [points[i:i + chunk_size] for i in range(0, len(points), chunk_size)]
     tasks = [(c, (base, chunk, crit, False, c * chunk_size))

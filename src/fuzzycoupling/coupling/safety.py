@@ -33,7 +33,7 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzycoupling.validate import check_int, check_real
+from fuzzycoupling.validate import check_int, check_real, invalid
 
 __all__ = [
     "SAFETY_NPARAMS",
@@ -175,7 +175,7 @@ class SafetyLimits:
                                                         nonnegative=True))
         w = self.watchdog_periods
         if check_int("watchdog_periods", w) < 1:
-            raise ValueError(f"watchdog_periods = {w!r}: must be >= 1")
+            raise invalid("watchdog_periods", w, ">= 1")
         object.__setattr__(self, "device_timeout",
                            check_real("device_timeout", self.device_timeout, positive=True))
 
@@ -195,8 +195,8 @@ class SafetyLimits:
         """The kernel's parameter array (``SafetyParam`` slots); needs ``torque_limit``
         resolved (:meth:`resolved`)."""
         if self.torque_limit is None:
-            raise ValueError("SafetyLimits.torque_limit is None: call "
-                             "resolved(device.torque_limit) first")
+            raise invalid("SafetyLimits.torque_limit", None, "a number: call "
+                          "resolved(device.torque_limit) first")
         p = np.empty(SAFETY_NPARAMS)
         p[SafetyParam.TORQUE_LIMIT] = self.torque_limit
         p[SafetyParam.RAMP_TIME] = self.ramp_time
@@ -212,8 +212,8 @@ def read_safety(table: Mapping[str, Any]) -> SafetyLimits:
     unknown = [k for k in table if k not in allowed]
     if unknown:
         k = unknown[0]
-        raise SafetyError(f"[safety] unknown key {k!r} = {table[k]!r}; allowed keys: "
-                          f"{', '.join(allowed)}")
+        raise invalid(f"[safety] unknown key {k!r}", table[k],
+                      f"left out; allowed keys: {', '.join(allowed)}", SafetyError)
     try:
         return SafetyLimits(**dict(table))
     except (TypeError, ValueError) as exc:

@@ -9,7 +9,7 @@ import numpy as np
 
 from fuzzycoupling.coupling import kernels as k
 from fuzzycoupling.coupling.base import KernelCoupling, step_input
-from fuzzycoupling.validate import check_choice, check_real
+from fuzzycoupling.validate import check_choice, check_real, invalid
 
 __all__ = ["AdamsHannafordCoupling", "SpringDamperComponents", "SpringDamperCoupling",
            "VirtualCouplingDesign", "adams_hannaford_design", "colgate_design"]
@@ -49,8 +49,9 @@ class _SpringDamper(KernelCoupling):
         self._causality = check_choice(f"{owner}.causality", causality, _CAUSALITY)
         fs = check_choice(f"{owner}.first_sample", first_sample, ("zero", "bumpless"))
         if self._causality == "admittance" and not gain_b + gain_k * period > 0.0:
-            raise ValueError(f"{owner}.causality = 'admittance' with K = {K!r}, B = {B!r}: "
-                             "needs B + K·T > 0 to solve for the motion")
+            raise invalid(f"{owner}.causality", "admittance", f"'impedance' when B + K·T = "
+                          f"{gain_b + gain_k * period!r} <= 0 (K = {K!r}, B = {B!r}): admittance "
+                          "needs B + K·T > 0 to solve for the motion")
         params = k.SpringDamperParam.pack(
             k=gain_k, b=gain_b, t=period, velocity_ports=1.0 if self._velocity_ports else 0.0,
             bumpless=1.0 if fs == "bumpless" else 0.0)
@@ -185,11 +186,10 @@ def _budget(owner: str, damping: float, T: float, margin: float) -> float:
     check_real(f"{owner}.T", T, positive=True)
     m = check_real(f"{owner}.margin", margin, nonnegative=True)
     if not 0.0 < m <= 1.0:
-        raise ValueError(f"{owner}.margin = {margin!r}: must be in (0, 1]")
+        raise invalid(f"{owner}.margin", margin, "in (0, 1]")
     if b == 0.0:
-        raise ValueError(f"{owner}.damping = {damping!r}: must be > 0 (a device without "
-                         "viscous damping admits no absolutely stable sampled coupling, "
-                         "b >= K·T/2 + B)")
+        raise invalid(f"{owner}.damping", damping, "> 0 (a device without viscous damping "
+                      "admits no absolutely stable sampled coupling, b >= K·T/2 + B)")
     return m * b
 
 

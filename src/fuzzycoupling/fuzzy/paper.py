@@ -38,6 +38,7 @@ import math
 
 from fuzzycoupling.fuzzy.engine import Engine, InputVariable, OutputVariable, rule_table
 from fuzzycoupling.fuzzy.membership import DeadZone, Trapezoid, Triangle
+from fuzzycoupling.validate import invalid
 
 __all__ = [
     "INPUT_TERMS",
@@ -87,16 +88,16 @@ def _input(name: str, dead_zone: float) -> InputVariable:
 def _dead_zones(dead_zone: float | tuple[float, float]) -> tuple[float, float]:
     pair = dead_zone if isinstance(dead_zone, tuple) else (dead_zone, dead_zone)
     if len(pair) != 2:
-        raise ValueError(f"dead_zone must be a number or a pair (error, rate), got {dead_zone!r}")
+        raise invalid("dead_zone", dead_zone, "a number or a pair (error, rate)")
     out = []
     for label, d in zip(("error", "rate"), pair, strict=True):
         try:
             v = float(d)
         except (TypeError, ValueError):
-            raise TypeError(f"dead_zone ({label}) must be a number, got {d!r}") from None
+            raise invalid(f"dead_zone ({label})", d, "a number", TypeError) from None
         if not (math.isfinite(v) and 0.0 <= v < 1.0):
-            raise ValueError(f"dead_zone ({label}) must satisfy 0 <= d < 1 on the normalized "
-                             f"range [-1, 1], got {d!r}")
+            raise invalid(f"dead_zone ({label})", d,
+                          "in [0, 1) (a width on the normalized range [-1, 1])")
         out.append(v)
     return out[0], out[1]
 
@@ -117,7 +118,7 @@ def paper_engine(dead_zone: float | tuple[float, float] = 0.1, *, reference_sign
         Evaluate as MATLAB's ``evalfis`` would (101-point centroid).
     """
     if reference_sign not in (1, -1):
-        raise ValueError(f"reference_sign must be +1 or -1, got {reference_sign!r}")
+        raise invalid("reference_sign", reference_sign, "+1 or -1")
     d_e, d_de = _dead_zones(dead_zone)
     e = _input("displacement_error", d_e)
     de = _input("displacement_error_rate", d_de)

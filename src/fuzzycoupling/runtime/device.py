@@ -28,6 +28,7 @@ from fuzzycoupling.runtime.packet import (
 )
 from fuzzycoupling.runtime.physics import DevicePhysics, RealTimePhysics
 from fuzzycoupling.sim import Scenario
+from fuzzycoupling.validate import invalid
 
 __all__ = ["Device", "LockstepDevice", "SerialDevice", "SimulatedDevice", "UdpDevice",
            "device_opener", "open_device"]
@@ -181,7 +182,7 @@ class UdpDevice(_PacketClient):
     def __init__(self, host: str, port: int, *, receive_buffer: int = 1 << 20) -> None:
         super().__init__()
         if not (isinstance(port, int) and 0 < port < 65536):
-            raise ValueError(f"port = {port!r}: must be an integer in 1..65535")
+            raise invalid("port", port, "an integer in 1..65535")
         self._sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         try:
             # above net.core.rmem_max where permitted (root), so that a host stall of
@@ -286,38 +287,36 @@ def device_opener(url: str, scenario: Scenario | None = None, *,
         except ValueError:
             host = port = None
         if host is None or port is None:
-            raise ValueError(f"device {url!r}: expected udp://HOST:PORT (port 1..65535)")
+            raise invalid("device", url, "udp://HOST:PORT (port 1..65535)")
         return lambda: UdpDevice(host, port)
     if parts.scheme == "serial":
         path = parts.path or parts.netloc
         if not path:
-            raise ValueError(f"device {url!r}: expected serial:///dev/ttyX")
+            raise invalid("device", url, "serial:///dev/ttyX")
         baud_text = query.get("baud", ["115200"])[0]
         if not baud_text.isdigit() or int(baud_text) <= 0:
-            raise ValueError(f"device {url!r}: baud = {baud_text!r}; must be a whole "
-                             "number > 0")
+            raise invalid(f"device {url!r} baud", baud_text, "a whole number > 0")
         return lambda: SerialDevice(path, int(baud_text))
     if parts.scheme == "sim":
         return _sim_opener(url, query, scenario, period)
-    raise ValueError(f"device {url!r}: scheme must be udp, serial or sim")
+    raise invalid("device", url, "a udp://, serial:// or sim:// address")
 
 
 def _sim_opener(url: str, query: dict[str, list[str]], scenario: Scenario | None,
                 period: float | None) -> Callable[[], Device]:
     if scenario is None:
-        raise ValueError("device sim:// needs a scenario")
+        raise invalid("device sim:// scenario", None, "a scenario")
     sc = scenario
     unknown = sorted(set(query) - {"rate", "lockstep"})
     if unknown:
-        raise ValueError(f"device {url!r}: unknown option {unknown[0]!r}; allowed: "
-                         "rate, lockstep")
+        raise invalid(f"device {url!r} option", unknown[0], "one of ['lockstep', 'rate']")
     lock = query.get("lockstep", ["0"])[0]
     if lock not in ("0", "1"):
-        raise ValueError(f"device {url!r}: lockstep = {lock!r}; allowed: 0 or 1")
+        raise invalid(f"device {url!r} lockstep", lock, "0 or 1")
     if lock == "1":
         if "rate" in query:
-            raise ValueError(f"device {url!r}: a lockstep device steps at the servo "
-                             "period; leave out rate")
+            raise invalid(f"device {url!r} rate", query["rate"][0], "left out (a lockstep "
+                          "device steps at the servo period)")
         return lambda: LockstepDevice(sc, period)
     rate_text = query.get("rate", ["10000"])[0]
     try:
@@ -325,8 +324,7 @@ def _sim_opener(url: str, query: dict[str, list[str]], scenario: Scenario | None
     except ValueError:
         rate = math.nan
     if not (math.isfinite(rate) and rate >= 1000.0):
-        raise ValueError(f"device {url!r}: rate = {rate_text!r}; must be a number >= 1000 "
-                         "(Hz)")
+        raise invalid(f"device {url!r} rate", rate_text, "a number >= 1000 (Hz)")
     return lambda: SimulatedDevice(sc, rate)
 
 

@@ -15,6 +15,7 @@ import random
 from dataclasses import dataclass
 
 from fuzzycoupling.runtime.packet import MAGIC, Sample
+from fuzzycoupling.validate import invalid
 
 __all__ = ["ImpairedLink", "Impairments"]
 
@@ -68,18 +69,18 @@ class Impairments:
         for name in ("delay", "jitter", "spike_duration", "garbage_rate"):
             v = getattr(self, name)
             if not (isinstance(v, int | float) and math.isfinite(v) and v >= 0):
-                raise ValueError(f"{name} = {v!r}: must be a finite number >= 0")
+                raise invalid(name, v, "a finite number >= 0")
         if not (isinstance(self.loss, int | float) and 0.0 <= self.loss < 1.0):
-            raise ValueError(f"loss = {self.loss!r}: must be in [0, 1)")
+            raise invalid("loss", self.loss, "in [0, 1)")
         for name in ("spike_at", "nan_at"):
             v = getattr(self, name)
             if v is not None and not (isinstance(v, int | float) and math.isfinite(v)
                                       and v >= 0):
-                raise ValueError(f"{name} = {v!r}: must be None or a number >= 0 (s)")
+                raise invalid(name, v, "None or a number >= 0 (s)")
         for name in ("spike_at_command", "nan_at_command"):
             v = getattr(self, name)
             if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < 1):
-                raise ValueError(f"{name} = {v!r}: must be None or a whole number >= 1")
+                raise invalid(name, v, "None or a whole number >= 1")
 
 
 class ImpairedLink:

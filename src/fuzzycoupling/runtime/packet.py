@@ -38,6 +38,8 @@ import struct
 import zlib
 from dataclasses import dataclass, fields
 
+from fuzzycoupling.validate import invalid
+
 __all__ = [
     "COMMAND_FLAGS",
     "COMMAND_SIZE",
@@ -112,8 +114,9 @@ def _finish(body: bytes) -> bytes:
 
 def _check_flags(what: str, flags: int, allowed: int) -> int:
     if flags & ~allowed:
-        raise ValueError(f"{what}.flags = {flags:#06x}: reserved bits set; allowed bits "
-                         f"{allowed:#06x}")
+        # the value in hex, not repr: the format of validate.invalid otherwise
+        raise ValueError(f"{what}.flags = {flags:#06x}: must be within the allowed bits "
+                         f"{allowed:#06x} (reserved bits set)")
     return flags
 
 
@@ -223,8 +226,8 @@ class PacketDecoder:
 
     def __init__(self, expect: int) -> None:
         if expect not in _SIZES:
-            raise ValueError(f"expect = {expect!r}: must be KIND_SAMPLE ({KIND_SAMPLE}) or "
-                             f"KIND_COMMAND ({KIND_COMMAND})")
+            raise invalid("expect", expect, f"KIND_SAMPLE ({KIND_SAMPLE}) or "
+                          f"KIND_COMMAND ({KIND_COMMAND})")
         self.expect = expect
         self.counts = DropCounts()
         self._seq = _Sequencer()

@@ -24,6 +24,7 @@ from fuzzycoupling.runtime.packet import Sample
 from fuzzycoupling.sim import Scenario
 from fuzzycoupling.sim.loop import SensingParam, device_interval
 from fuzzycoupling.sim.simulate import device_rows
+from fuzzycoupling.validate import invalid
 
 __all__ = ["DevicePhysics", "RealTimePhysics"]
 
@@ -69,11 +70,11 @@ class DevicePhysics:
         if period is not None:
             if not (isinstance(period, int | float) and math.isfinite(period)
                     and period > 0.0):
-                raise ValueError(f"period = {period!r}: must be a finite number > 0 (s)")
+                raise invalid("period", period, "a finite number > 0 (s)")
             self.h = float(period)
         elif not (isinstance(physics_rate, int | float) and math.isfinite(physics_rate)
                   and physics_rate >= 1000.0):
-            raise ValueError(f"physics_rate = {physics_rate!r}: must be a number >= 1000 Hz")
+            raise invalid("physics_rate", physics_rate, "a number >= 1000 (Hz)")
         else:
             self.h = 1.0 / float(physics_rate)
         s = scenario

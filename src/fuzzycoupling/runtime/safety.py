@@ -28,6 +28,7 @@ from fuzzycoupling.coupling.safety import (
     safety_output,
 )
 from fuzzycoupling.runtime.packet import Sample
+from fuzzycoupling.validate import invalid
 
 __all__ = ["Fault", "SafetyError", "SafetyLayer", "SafetyLimits", "read_safety"]
 
@@ -46,8 +47,8 @@ class SafetyLayer:
 
     def __init__(self, coupling: Coupling, limits: SafetyLimits) -> None:
         if limits.torque_limit is None:
-            raise ValueError("SafetyLayer needs limits.torque_limit; use "
-                             "limits.resolved(device.torque_limit)")
+            raise invalid("SafetyLayer limits.torque_limit", None,
+                          "a number (use limits.resolved(device.torque_limit))")
         self.coupling = coupling
         self.limits = limits
         self._params = limits.kernel_params()

@@ -20,6 +20,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from fuzzycoupling.validate import invalid
+
 __all__ = ["FixedRateScheduler", "LockstepScheduler", "RealtimeSettings", "TimingStats",
            "enter_realtime", "leave_realtime"]
 
@@ -74,9 +76,9 @@ class FixedRateScheduler:
 
     def __init__(self, rate: float, *, spin: float = 250e-6) -> None:
         if not (isinstance(rate, int | float) and math.isfinite(rate) and rate > 0):
-            raise ValueError(f"rate = {rate!r}: must be a finite number > 0 (Hz)")
+            raise invalid("rate", rate, "a finite number > 0 (Hz)")
         if not (isinstance(spin, int | float) and spin >= 0):
-            raise ValueError(f"spin = {spin!r}: must be a number >= 0 (s)")
+            raise invalid("spin", spin, "a number >= 0 (s)")
         self.rate = float(rate)
         self.period_ns = round(1e9 / rate)
         self._spin_ns = round(spin * 1e9)

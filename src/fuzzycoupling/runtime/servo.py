@@ -67,6 +67,7 @@ from fuzzycoupling.runtime.scheduler import (
     leave_realtime,
 )
 from fuzzycoupling.sim import build_coupling
+from fuzzycoupling.validate import invalid
 
 __all__ = ["ServoResult", "ServoStatus", "run_servo"]
 
@@ -172,9 +173,9 @@ def _prepare(config: ServoScenario, rate: float | None, duration: float | None,
     rate = 1.0 / sc.sim.period if rate is None else float(rate)
     duration = sc.sim.duration if duration is None else float(duration)
     if not (math.isfinite(duration) and duration > 0):
-        raise ValueError(f"duration = {duration!r}: must be a finite number > 0 (s)")
+        raise invalid("duration", duration, "a finite number > 0 (s)")
     if not (math.isfinite(rate) and rate > 0):
-        raise ValueError(f"rate = {rate!r}: must be a finite number > 0 (Hz)")
+        raise invalid("rate", rate, "a finite number > 0 (Hz)")
     T = 1.0 / rate
     coupling = build_coupling(sc, T)
     # the first call of a compiled kernel loads it (tens of ms): not inside the loop

@@ -66,7 +66,7 @@ from fuzzycoupling.models import (
     Wall,
     delay_samples,
 )
-from fuzzycoupling.validate import check_choice, check_int, check_real
+from fuzzycoupling.validate import check_choice, check_int, check_real, invalid
 
 __all__ = [
     "COUPLING_TYPES",
@@ -121,8 +121,8 @@ class SimSettings:
                            check_real("duration", self.duration, positive=True))
         check_int("seed", self.seed, nonnegative=True)
         if delay_samples("duration", self.duration, self.period) < 1:
-            raise ValueError(f"duration = {self.duration!r}: a run needs at least one "
-                             f"step (duration >= period = {self.period!r} s)")
+            raise invalid("duration", self.duration, f">= period = {self.period!r} s (a run "
+                          "needs at least one step)")
 
     @property
     def n_steps(self) -> int:
@@ -183,7 +183,7 @@ class CouplingSpec:
                                                       positive=True))
         d = check_real("dead_zone", self.dead_zone, nonnegative=True)
         if not d < 1.0:
-            raise ValueError(f"dead_zone = {self.dead_zone!r}: must satisfy 0 <= d < 1")
+            raise invalid("dead_zone", self.dead_zone, "in [0, 1)")
         object.__setattr__(self, "dead_zone", d)
 
 
@@ -256,8 +256,8 @@ def _build(section: str, cls: type[Any], table: Mapping[str, Any],
     unknown = [k for k in table if k not in allowed and k not in skip]
     if unknown:
         k = unknown[0]
-        raise ScenarioError(f"[{section}] unknown key {k!r} = {table[k]!r}; allowed keys: "
-                            f"{', '.join(allowed)}")
+        raise invalid(f"[{section}] unknown key {k!r}", table[k],
+                      f"left out; allowed keys: {', '.join(allowed)}", ScenarioError)
     kwargs = {k: v for k, v in table.items() if k in allowed}
     try:
         return cls(**kwargs)
@@ -268,7 +268,7 @@ def _build(section: str, cls: type[Any], table: Mapping[str, Any],
 def _table(data: Mapping[str, Any], key: str) -> Mapping[str, Any]:
     t = data.get(key, {})
     if not isinstance(t, Mapping):
-        raise ScenarioError(f"{key} = {t!r}: must be a table [{key}]")
+        raise invalid(key, t, f"a table [{key}]", ScenarioError)
     return t
 
 
@@ -276,8 +276,7 @@ def _typed(section: str, table: Mapping[str, Any], registry: Mapping[str, type[A
            default: str) -> tuple[str, type[Any]]:
     kind = table.get("type", default)
     if not isinstance(kind, str) or kind not in registry:
-        raise ScenarioError(f"[{section}] type = {kind!r}: must be one of "
-                            f"{sorted(registry)}")
+        raise invalid(f"[{section}] type", kind, f"one of {sorted(registry)}", ScenarioError)
     return kind, registry[kind]
 
 
@@ -287,10 +286,11 @@ def parse_scenario(data: Mapping[str, Any], *, name: str = "scenario") -> Scenar
            "coupling", "delay", "safety")
     for k in data:
         if k not in top:
-            raise ScenarioError(f"unknown top-level key {k!r}; allowed: {', '.join(top)}")
+            raise invalid(f"unknown top-level key {k!r}", data[k],
+                          f"left out; allowed: {', '.join(top)}", ScenarioError)
     for k in ("name", "description"):
         if k in data and not isinstance(data[k], str):
-            raise ScenarioError(f"{k} = {data[k]!r}: must be a string")
+            raise invalid(k, data[k], "a string", ScenarioError)
     sim = _build("sim", SimSettings, _table(data, "sim"), _fields(SimSettings))
     device = _build("device", Device, _table(data, "device"), _fields(Device))
     sens_fields = tuple(f for f in _fields(Sensors) if f != "gear_ratio")
@@ -300,8 +300,8 @@ def parse_scenario(data: Mapping[str, Any], *, name: str = "scenario") -> Scenar
     op_fields = _fields(cls)
     if "force" in op_t:
         if kind != "hand":
-            raise ScenarioError(f"[operator.force] is only allowed for type = 'hand', "
-                                f"not {kind!r}")
+            raise invalid("[operator] type", kind, "'hand' when [operator.force] is given",
+                          ScenarioError)
         force = _build("operator.force", ForceProfile, _table(op_t, "force"),
                        _fields(ForceProfile))
         op_t = {**op_t, "force": force}
@@ -337,13 +337,13 @@ def _coupling(c_t: Mapping[str, Any], device: Device, operator: Operator,
     wrapped type's too), and the Adams-Hannaford rule where K and B are absent."""
     ckind = c_t.get("type", "pid")
     if not isinstance(ckind, str) or ckind not in COUPLING_TYPES:
-        raise ScenarioError(f"[coupling] type = {ckind!r}: must be one of "
-                            f"{sorted(COUPLING_TYPES)}")
+        raise invalid("[coupling] type", ckind, f"one of {sorted(COUPLING_TYPES)}",
+                      ScenarioError)
     if ckind == "passivity":
         inner = c_t.get("wraps", "fuzzy")
         if not isinstance(inner, str) or inner not in PASSIVITY_WRAPS:
-            raise ScenarioError(f"[coupling] wraps = {inner!r}: must be one of "
-                                f"{list(PASSIVITY_WRAPS)}")
+            raise invalid("[coupling] wraps", inner, f"one of {list(PASSIVITY_WRAPS)}",
+                          ScenarioError)
         allowed = _COUPLING_KEYS[inner] + _PASSIVITY_KEYS
     else:
         allowed = _COUPLING_KEYS[ckind]
@@ -351,8 +351,10 @@ def _coupling(c_t: Mapping[str, Any], device: Device, operator: Operator,
     spec = dataclasses.replace(spec, type=ckind)
     if ckind == "adams_hannaford" and not ("K" in c_t and "B" in c_t):
         if "K" in c_t or "B" in c_t:
-            raise ScenarioError("[coupling] adams_hannaford: give both K and B, or neither "
-                                "(then the Adams-Hannaford rule chooses them)")
+            given = "K" if "K" in c_t else "B"
+            raise invalid(f"[coupling] adams_hannaford {given}", c_t[given],
+                          "given with the other of K and B, or neither (then the "
+                          "Adams-Hannaford rule chooses them)", ScenarioError)
         K, B = designed_gains("adams_hannaford", device, operator, sim.period)
         spec = dataclasses.replace(spec, K=K, B=B, design="adams_hannaford")
     return spec
@@ -409,8 +411,8 @@ def scenario_text(name: str) -> str:
     """The TOML text of a shipped scenario."""
     files = _packaged()
     if name not in files:
-        raise ScenarioError(f"no shipped scenario {name!r}; available: "
-                            f"{', '.join(sorted(files))}")
+        raise invalid("scenario", name, f"a file or a shipped scenario, one of "
+                      f"{', '.join(sorted(files))}", ScenarioError)
     text: str = files[name].read_text(encoding="utf-8")
     return text
 

@@ -31,6 +31,7 @@ from fuzzycoupling.sim.loop import (
 )
 from fuzzycoupling.sim.scenario import Scenario
 from fuzzycoupling.sim.trace import Trace
+from fuzzycoupling.validate import invalid
 
 __all__ = ["SignalBatch", "device_rows", "simulate", "simulate_batch", "simulate_signals"]
 
@@ -51,7 +52,8 @@ _KERNEL_CODES = {"fuzzy": KernelCode.FUZZY, "pid": KernelCode.PID,
 def _kernel_code(coupling: Coupling) -> int:
     code = _KERNEL_CODES.get(getattr(coupling, "kernel_name", ""))
     if code is None:
-        raise TypeError(f"coupling: the simulator's loop has no kernel for {coupling!r}")
+        raise invalid("coupling", coupling, "one the simulator's loop has a kernel for",
+                      TypeError)
     return code
 
 
@@ -89,9 +91,9 @@ def _selection(signals: Sequence[str]) -> NDArray[np.int64]:
     sel = np.full(N_SIGNALS, -1, dtype=np.int64)
     for row, name in enumerate(signals):
         if name not in names:
-            raise ValueError(f"signals: unknown signal {name!r}; allowed: {list(names)}")
+            raise invalid("signals entry", name, f"one of {list(names)}")
         if sel[names.index(name)] >= 0:
-            raise ValueError(f"signals: {name!r} is listed twice")
+            raise invalid("signals entry", name, "listed once")
         sel[names.index(name)] = row
     return sel
 
@@ -134,9 +136,9 @@ def _pack(scenarios: Sequence[Scenario], signals: Sequence[str]
     n_steps = scenarios[0].sim.n_steps
     for s in scenarios:
         if s.sim.n_steps != n_steps:
-            raise ValueError("simulate_batch: every scenario needs the same number of steps "
-                             f"({scenarios[0].name!r}: {n_steps}, {s.name!r}: "
-                             f"{s.sim.n_steps}); simulate them in separate batches")
+            raise invalid(f"simulate_batch: scenario {s.name!r} steps", s.sim.n_steps,
+                          f"{n_steps}, those of {scenarios[0].name!r} (simulate them in "
+                          "separate batches)")
     T = np.empty(N)
     DEV = np.empty((N, DeviceParam.size()))
     SEN = np.zeros((N, SensingParam.size()))
@@ -222,7 +224,7 @@ class SignalBatch:
 
     def __getitem__(self, name: str) -> NDArray[np.float64]:
         if name not in self.signals:
-            raise KeyError(f"signal {name!r} was not recorded; recorded: {list(self.signals)}")
+            raise KeyError(f"signal = {name!r}: must be one recorded, {list(self.signals)}")
         return self.data[:, self.signals.index(name)]
 
     def __len__(self) -> int:
@@ -238,9 +240,9 @@ def simulate_signals(scenarios: Sequence[Scenario], signals: Sequence[str]) -> S
     """
     signals = tuple(signals)
     if not signals:
-        raise ValueError("signals: name at least one signal to record, e.g. ('x_r', 'x_i')")
+        raise invalid("signals", signals, "at least one signal to record, e.g. ('x_r', 'x_i')")
     if len(scenarios) == 0:
-        raise ValueError("scenarios: the batch is empty")
+        raise invalid("scenarios", scenarios, "a non-empty batch")
     args, out = _pack(scenarios, signals)
     run_batch(*args)
     out.flags.writeable = False
