@@ -101,8 +101,8 @@ def test_overflow_latches_fault(name: str) -> None:
      r"^SpringDamperCoupling\.causality = 'hybrid': must be one of \['admittance', "
      r"'impedance'\]$"),
     (lambda: SpringDamperCoupling(0.0, 0.0, T, causality="admittance"), ValueError,
-     r"^SpringDamperCoupling\.causality = 'admittance' with K = 0\.0, B = 0\.0: needs "
-     r"B \+ K·T > 0"),
+     r"^SpringDamperCoupling\.causality = 'admittance': must be 'impedance' when "
+     r"B \+ K·T = 0\.0 <= 0 \(K = 0\.0, B = 0\.0\): admittance needs B \+ K·T > 0"),
     (lambda: AdamsHannafordCoupling(1.0, -0.1, T), ValueError,
      r"^AdamsHannafordCoupling\.B = -0\.1: must be >= 0$"),
     (lambda: PassivityController(PIDCoupling(1.0, 0.1, 0.0, T), alpha_max=0.0), ValueError,

@@ -41,23 +41,26 @@ def _run_cli(*args: str | Path) -> tuple[int, str]:
 
 
 @pytest.mark.parametrize(("toml", "match"), [
-    ("[sim]\nduration = 1e9", r"\[sim\] duration = 1000000000\.0 s .* GiB, more than the "
-                              r"memory budget"),
+    ("[sim]\nduration = 1e9", r"^\[sim\] duration = 1000000000\.0: must be shorter: at "
+                              r"period = 0\.001 s it is 1000000000000 steps, .* GiB, more than "
+                              r"the memory budget"),
     ("[sim]\nduration = 1e7", r"\[sim\] duration .* memory budget"),
-    ("[delay]\nfeedback = 1e6", r"\[delay\] feedback = 1000000\.0 s is 1000000000 samples"
-                                r".*22\.4 GiB"),
-    ("[delay]\ncomputation = 1e6", r"\[delay\] computation = 1000000\.0 s"),
+    ("[delay]\nfeedback = 1e6", r"^\[delay\] feedback = 1000000\.0: must be shorter: it is "
+                                r"1000000000 samples, .*22\.4 GiB"),
+    ("[delay]\ncomputation = 1e6", r"^\[delay\] computation = 1000000\.0: must be shorter: "),
     ("[environment]\ntype = 'delayed_wall'\ndelay = 1e6", r"\[environment\] delay = "),
     ("[sim]\nperiod = 5e-324", r"\[sim\] duration = 5\.0: .*5e-324"),
-    ("[sim]\nperiod = 1e-300", r"\[sim\] duration = 5\.0 s at period = 1e-300 s"),
+    ("[sim]\nperiod = 1e-300", r"^\[sim\] duration = 5\.0: must be shorter: at period = 1e-300 s"),
     ("[device]\ngear_ratio = 1e300", r"\[device\] gear_ratio = 1e\+300: .*overflows"),
     ("[device]\ngear_ratio = 1e160", r"\[device\] gear_ratio = 1e\+160"),
     ("[device]\nrotor_inertia = 1e308\ngear_ratio = 100.0", r"\[device\] gear_ratio = 100\.0"),
-    ("[operator]\nmass = 1e300\nradius = 1e10", r"\[operator\] mass = 1e\+300"),
+    ("[operator]\nmass = 1e300\nradius = 1e10", r"^\[operator\] \(mass, radius\) = \(1e\+300, 10000000000\.0\): "
+                                            r"must be smaller: mass · radius² overflows"),
     ("[device]\ninertia = 1e-320\nrotor_inertia = 0.0\nviscous_friction = 1e10\n"
      "[operator]\ntype = 'none'", r"\[device\] the plant"),
-    ("[environment]\namplitude = 1e200", r"\[environment\] amplitude = 1e\+200 with "
-                                         r"\[sim\] duration = 5\.0 s: the error integrals"),
+    ("[environment]\namplitude = 1e200", r"^\[environment\] amplitude = 1e\+200: must be "
+                                         r"smaller with \[sim\] duration = 5\.0 s: the error "
+                                         r"integrals"),
     ("[environment]\namplitude = -1e160", r"\[environment\] amplitude = -1e\+160"),
     ("[environment]\ntype = 'wall'\nposition = 1e300", r"\[environment\] position = 1e\+300"),
     ("[environment]\ntype = 'free_mass'\ninitial_velocity = 1e300",
@@ -65,11 +68,14 @@ def _run_cli(*args: str | Path) -> tuple[int, str]:
     ("[operator]\ntype = 'hand'\n[operator.force]\nshape = 'step'\namplitude = 1e300\n"
      "duration = 1.0", r"\[operator\.force\] amplitude = 1e\+300"),
     ("[coupling]\nK = 1e300\n[device]\nactuator_gain = 1e300",
-     r"\[coupling\] K = 1e\+300 with \[device\] actuator_gain = 1e\+300"),
-    ("[sim]\nduration = 1e-12", r"\[sim\] duration = 1e-12: a run needs at least one step"),
+     r"^\[coupling\] K = 1e\+300: must be smaller with \[device\] actuator_gain = "
+     r"1e\+300: K·actuator_gain overflows"),
+    ("[sim]\nduration = 1e-12", r"^\[sim\] duration = 1e-12: must be >= period = 0\.001 s "
+                                r"\(a run needs at least one step\)$"),
     ("[sim]\nduration = 0.0005", r"\[sim\] duration = 0\.0005"),
-    ("[sim]\nperiod = 1e308\nduration = 1.0", r"\[sim\] duration = 1\.0: a run needs at "
-                                              r"least one step"),
+    ("[sim]\nperiod = 1e308\nduration = 1.0", r"^\[sim\] duration = 1\.0: must be >= "
+                                              r"period = 1e\+308 s \(a run needs at least "
+                                              r"one step\)$"),
 ])
 def test_unrunnable_scenarios_are_refused_at_load(toml: str, match: str) -> None:
     with pytest.raises(ScenarioError, match=match):

@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzycoupling.models.kernels import ring_push
-from fuzzycoupling.validate import check_int, check_real
+from fuzzycoupling.validate import check_int, check_real, invalid
 
 __all__ = ["DelayLine", "Delays", "delay_samples"]
 
@@ -27,14 +27,13 @@ def delay_samples(name: str, delay: float, period: float) -> int:
     p = check_real("period", period, positive=True)
     ratio = d / p
     if not math.isfinite(ratio):
-        raise ValueError(f"{name} = {delay!r}: is more sampling periods of {period!r} s "
-                         "than a float can count; use a longer period or a shorter "
-                         f"{name}")
+        raise invalid(name, delay, f"fewer sampling periods of {period!r} s than a float "
+                      f"can count (use a longer period or a shorter {name})")
     n = round(ratio)
     if abs(d / p - n) > 1e-9 * max(1.0, abs(d / p)):
         lo = int(d // p)
-        raise ValueError(f"{name} = {delay!r}: must be a whole number of sampling periods "
-                         f"(period {period!r} s); nearest: {lo * p!r} or {(lo + 1) * p!r}")
+        raise invalid(name, delay, f"a whole number of sampling periods (period "
+                      f"{period!r} s); nearest: {lo * p!r} or {(lo + 1) * p!r}")
     return int(n)
 
 

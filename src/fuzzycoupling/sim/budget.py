@@ -26,6 +26,8 @@ import math
 import os
 from typing import TYPE_CHECKING
 
+from fuzzycoupling.validate import must_be
+
 if TYPE_CHECKING:
     from fuzzycoupling.sim.scenario import Scenario
 
@@ -49,7 +51,7 @@ def memory_budget() -> int:
         except ValueError:
             value = math.nan
         if not (math.isfinite(value) and value >= 1.0):
-            raise ValueError(f"{_BUDGET_ENV} = {text!r}: must be a number of bytes >= 1")
+            raise ValueError(must_be(_BUDGET_ENV, text, "a number of bytes >= 1"))
         return int(value)
     try:
         return int(os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")) // 4
@@ -83,14 +85,16 @@ def _check_size(s: Scenario) -> str | None:
         return None
     trace = run_bytes(n, 1)
     if trace > budget:
-        return (f"[sim] duration = {s.sim.duration!r} s at period = {T!r} s is {n} steps: "
-                f"the run needs {_gib(need)}, more than the memory budget of "
-                f"{_gib(budget)} (set {_BUDGET_ENV} in bytes to change it)")
+        return must_be("[sim] duration", s.sim.duration,
+                       f"shorter: at period = {T!r} s it is {n} steps, and the run needs "
+                       f"{_gib(need)}, more than the memory budget of {_gib(budget)} (set "
+                       f"{_BUDGET_ENV} in bytes to change it)")
     section, _, key = ring_key.partition(".")
     value = getattr(getattr(s, section), key)
-    return (f"[{section}] {key} = {value!r} s is {rings[ring_key]} samples: its delay "
-            f"rings and the trace need {_gib(need)}, more than the memory budget of "
-            f"{_gib(budget)} (set {_BUDGET_ENV} in bytes to change it)")
+    return must_be(f"[{section}] {key}", value,
+                   f"shorter: it is {rings[ring_key]} samples, and its delay rings and the "
+                   f"trace need {_gib(need)}, more than the memory budget of {_gib(budget)} "
+                   f"(set {_BUDGET_ENV} in bytes to change it)")
 
 
 def _check_plant(s: Scenario) -> str | None:
@@ -98,12 +102,12 @@ def _check_plant(s: Scenario) -> str | None:
     op = s.operator
     reflected = d.gear_ratio**2 * d.rotor_inertia if d.gear_ratio < 1e154 else math.inf
     if not math.isfinite(reflected):
-        return (f"[device] gear_ratio = {d.gear_ratio!r}: the reflected rotor inertia "
-                f"gear_ratio² · rotor_inertia overflows; need a finite product")
+        return must_be("[device] gear_ratio", d.gear_ratio, "smaller: the reflected rotor "
+                       "inertia gear_ratio² · rotor_inertia overflows; need a finite product")
     extra = op.mass * op.radius * op.radius
     if not math.isfinite(extra):
-        return (f"[operator] mass = {op.mass!r}, radius = {op.radius!r}: mass · radius² "
-                "overflows; need a finite inertia")
+        return must_be("[operator] (mass, radius)", (op.mass, op.radius), "smaller: "
+                       "mass · radius² overflows; need a finite inertia")
     r2 = op.radius * op.radius
     plant = d.plant(extra_inertia=extra, extra_damping=op.damping * r2,
                     stiffness=op.stiffness * r2)
@@ -111,9 +115,9 @@ def _check_plant(s: Scenario) -> str | None:
     rates = (M, plant.damping, plant.stiffness, 1.0 / M, plant.damping / M,
              plant.stiffness / M, plant.damping / M * s.sim.period)
     if not all(math.isfinite(v) for v in rates):
-        return (f"[device] the plant M = {M!r} kg·m², b = {plant.damping!r} N·m·s/rad, "
-                f"k = {plant.stiffness!r} N·m/rad (device plus operator) overflows: "
-                "b/M, k/M and 1/M must be finite")
+        return must_be("[device] the plant (M, b, k)", (M, plant.damping, plant.stiffness),
+                       "such that b/M, k/M and 1/M are finite (M kg·m², b N·m·s/rad, "
+                       "k N·m/rad, device plus operator)")
     return None
 
 
@@ -144,15 +148,16 @@ def _check_integrals(s: Scenario) -> str | None:
         ise = span * span * dur if span < 1e154 else math.inf
         itae = span * dur * dur
         if not (ise < INTEGRAL_LIMIT and itae < INTEGRAL_LIMIT):
-            return (f"[{section}] {key} = {value!r} with [sim] duration = {dur!r} s: the "
-                    f"error integrals would overflow (displacement up to {x:.3g} rad); "
-                    f"need (2·x)²·duration and 2·x·duration² below {INTEGRAL_LIMIT:g}")
+            return must_be(f"[{section}] {key}", value,
+                           f"smaller with [sim] duration = {dur!r} s: the error integrals "
+                           f"would overflow (displacement up to {x:.3g} rad); need "
+                           f"(2·x)²·duration and 2·x·duration² below {INTEGRAL_LIMIT:g}")
     g = s.device.actuator_gain
     for key in ("K", "B", "Ki"):
         v = getattr(s.coupling, key)
         if not math.isfinite(v * g):
-            return (f"[coupling] {key} = {v!r} with [device] actuator_gain = {g!r}: "
-                    f"{key}·actuator_gain overflows; need a finite product")
+            return must_be(f"[coupling] {key}", v, f"smaller with [device] actuator_gain = "
+                           f"{g!r}: {key}·actuator_gain overflows; need a finite product")
     return None
 
 

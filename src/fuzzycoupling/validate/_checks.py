@@ -16,7 +16,13 @@ from __future__ import annotations
 import math
 from collections.abc import Collection
 
-__all__ = ["check_choice", "check_int", "check_limits", "check_real", "invalid"]
+__all__ = ["check_choice", "check_int", "check_limits", "check_real", "invalid", "must_be"]
+
+
+def must_be(name: str, value: object, rule: str) -> str:
+    """The message ``{name} = {value!r}: must be {rule}`` (for code that returns the
+    reason a value is refused rather than raising it)."""
+    return f"{name} = {value!r}: must be {rule}"
 
 
 def invalid(name: str, value: object, rule: str,
@@ -26,7 +32,7 @@ def invalid(name: str, value: object, rule: str,
     For the checks the ``check_*`` functions do not cover (an order between two
     parameters, a shape, a set of names): ``raise invalid("Rule.weight", w, "in [0, 1]")``.
     """
-    return error(f"{name} = {value!r}: must be {rule}")
+    return error(must_be(name, value, rule))
 
 
 def _sign_rule(positive: bool, nonnegative: bool) -> str:
