@@ -57,7 +57,7 @@ def test_eval_nan_cell_in_matlab_mode(fis_dir: Path, tmp_path: Path) -> None:
     assert code == 0
     assert list(csv.reader(out.open()))[1] == ["nan", "3.0", "15.0"]
     code, text = run("fis", "eval", fis_dir / TIPPER, "--points", points, "--out", out)
-    assert code != 0 and "'service' must be finite" in text
+    assert code != 0 and "input 'service' = nan: must be finite" in text
 
 
 def test_eval_names_missing_and_unknown_columns(fis_dir: Path, tmp_path: Path) -> None:

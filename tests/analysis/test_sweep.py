@@ -100,9 +100,10 @@ def test_monte_carlo_is_seeded() -> None:
     a, b = parse_sweep(data), parse_sweep(data)
     assert a.points == b.points
     assert all(0.1 <= p[0] <= 10.0 for p in a.points)
-    with pytest.raises(SweepError, match=r"coupling\.K"):
+    with pytest.raises(SweepError, match=r"^\[parameters\] 'coupling\.K' = \[1\.0\]: must be a "
+                       r"monte_carlo parameter: \{low, high\[, log\]\}$"):
         parse_sweep({**data, "parameters": {"coupling.K": [1.0]}})
-    with pytest.raises(ValueError, match="not a scenario value"):
+    with pytest.raises(ValueError, match=r"^sweep key = 'coupling\.nope': must be a scenario value "):
         parse_sweep({**SWEEP, "parameters": {"coupling.nope": [1.0]}})
 
 

@@ -130,23 +130,25 @@ def test_read_results_names_the_line(tmp_path: Path, reference: Path) -> None:
 @pytest.mark.parametrize(("changes", "match"), [
     ({"parameters": {"coupling.K": {"start": 0.1, "stop": 1.0, "num": 100_000},
                      "coupling.B": {"start": 0.0, "stop": 1.0, "num": 100_000}}},
-     r"10000000000 points, more than the 1000000"),
+     r"^number of sweep points = 10000000000: must be <= 1000000 "),
     ({"parameters": {"coupling.K": {"start": 0.1, "stop": 1.0, "num": 10**12}}},
-     r"num = 1000000000000 is more than the 1000000 points"),
+     r"^\[parameters\] 'coupling\.K' num = 1000000000000: must be <= 1000000, "),
     ({"method": "monte_carlo", "samples": 10**9,
-      "parameters": {"coupling.K": {"low": 0.1, "high": 1.0}}}, r"1000000000 points"),
+      "parameters": {"coupling.K": {"low": 0.1, "high": 1.0}}}, r"^number of sweep points = 1000000000: must be <= 1000000 "),
     ({"parameters": {"coupling.K": {"start": "a", "stop": 1.0, "num": 3}}},
-     r"'coupling\.K': start = 'a' must be a number"),
+     r"^\[parameters\] 'coupling\.K' start = 'a': must be a number$"),
     ({"parameters": {"coupling.K": {"start": -1.7e308, "stop": 1.7e308, "num": 3}}},
-     r"spacing overflows"),
-    ({"parameters": {"coupling.K": [0.1, float("inf")]}}, r"value 1 = inf must be finite"),
-    ({"parameters": {"coupling.K": [0.1, True]}}, r"value 1 = True must be a number"),
+     r"^\[parameters\] 'coupling\.K' \(start, stop\) = \(-1\.7e\+308, 1\.7e\+308\): "
+     r"must be a finite stop - start \(the spacing overflows\)$"),
+    ({"parameters": {"coupling.K": [0.1, float("inf")]}}, r"^\[parameters\] 'coupling\.K' value 1 = inf: must be finite$"),
+    ({"parameters": {"coupling.K": [0.1, True]}}, r"^\[parameters\] 'coupling\.K' value 1 = True: must be a number$"),
     ({"method": "monte_carlo", "samples": 4,
       "parameters": {"coupling.K": {"low": -1.7e308, "high": 1.7e308}}},
-     r"high - low overflows"),
+     r"^\[parameters\] 'coupling\.K' \(low, high\) = \(-1\.7e\+308, 1\.7e\+308\): "
+     r"must be a finite range \(high - low overflows\)$"),
     ({"method": "monte_carlo", "samples": 4, "seed": True,
-      "parameters": {"coupling.K": {"low": 0.1, "high": 1.0}}}, r"seed = True"),
-    ({"criterion": 3}, r"criterion = 3: must be a table"),
+      "parameters": {"coupling.K": {"low": 0.1, "high": 1.0}}}, r"^seed = True: must be an integer >= 0$"),
+    ({"criterion": 3}, r"^criterion = 3: must be a table \[criterion\]$"),
 ])
 def test_bad_or_huge_sweeps_refused_up_front(changes: dict[str, object], match: str) -> None:
     t0 = time.perf_counter()
@@ -162,8 +164,9 @@ def test_every_grid_value_is_checked_at_load() -> None:
 
 def test_chunk_memory_budget(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("FUZZYCOUPLING_MEMORY_BUDGET", str(20 * 1024**2))
-    with pytest.raises(SweepError, match=r"chunk_size = 64: a batch of 18 runs .* smaller "
-                                         r"chunk_size"):
+    with pytest.raises(SweepError, match=r"^chunk_size = 64: must be smaller: a batch of 18 "
+                                         r"runs of \d+ steps needs .* GiB, more than the memory "
+                                         r"budget of .* GiB$"):
         parse_sweep({**SWEEP, "chunk_size": 64})
     assert parse_sweep({**SWEEP, "chunk_size": 1}).n_chunks == 18
 

@@ -51,7 +51,7 @@ def test_every_parameter_is_a_scenario_value() -> None:
     ("K", "inf", "[coupling] K = inf: must be finite"),
     ("K", "nan", "[coupling] K = nan: must be finite"),
     ("B", "-0.5", "[coupling] B = -0.5: must be >= 0"),
-    ("dead_zone", "1.5", "dead_zone = 1.5: must satisfy 0 <= d < 1"),
+    ("dead_zone", "1.5", "[coupling] dead_zone = 1.5: must be in [0, 1)"),
     ("error_scale", "0", "[coupling] error_scale = 0.0: must be > 0"),
     ("torque_limit", "abc", "[device] torque_limit = 'abc': must be a number"),
     ("feedback", "0.0005", "[delay] feedback = 0.0005: must be a whole number"),
