@@ -15,6 +15,8 @@ from typing import Annotated
 
 import typer
 
+from fuzzycoupling.validate import invalid
+
 __all__ = ["PointsError", "register"]
 
 fis_app = typer.Typer(help="Fuzzy systems: MATLAB .fis, fuzzylite .fll, IEC 61131-7 .fcl.",
@@ -125,7 +127,8 @@ def fis_eval(
 
     try:
         if matlab and compat not in ("exact", "matlab"):
-            raise ValueError(f"--matlab contradicts --compat {compat}; give one of them")
+            raise invalid("--compat", compat, "'exact' or 'matlab' with --matlab (give one "
+                          "of them)")
         mode = "matlab" if matlab else compat
         engine = read_system(fis_file).with_options(compat=mode)
         names = [v.name for v in engine.inputs]

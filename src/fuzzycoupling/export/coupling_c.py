@@ -21,6 +21,7 @@ from fuzzycoupling.coupling.base import KernelCoupling
 from fuzzycoupling.coupling.safety import SafetyParam
 from fuzzycoupling.export.ctext import c_double
 from fuzzycoupling.export.fis_c import ExportError
+from fuzzycoupling.validate import invalid
 
 __all__ = ["coupling_kind", "coupling_params_c", "coupling_step_c", "header_defines_c",
            "safety_c", "state_fields_c"]
@@ -32,8 +33,8 @@ def coupling_kind(coupling: Coupling) -> str:
     kind = getattr(coupling, "kernel_name", None)
     if kind in ("fuzzy", "pid", "spring_damper", "none"):
         return str(kind)
-    raise ExportError(f"coupling {coupling!r}: not exported; allowed types: pid, fuzzy, "
-                      "spring_damper, adams_hannaford, none (passivity: not yet)")
+    raise invalid("coupling", coupling, "of a type exported; allowed types: pid, fuzzy, "
+                  "spring_damper, adams_hannaford, none (passivity: not yet)", ExportError)
 
 
 def _limit(x: float) -> str:

@@ -6,6 +6,8 @@ import math
 import re
 from collections.abc import Iterable, Sequence
 
+from fuzzycoupling.validate import invalid
+
 __all__ = ["c_comment", "c_double", "c_doubles", "c_ident", "c_ints", "c_string"]
 
 
@@ -15,7 +17,7 @@ def c_double(x: float) -> str:
     literals are refused: callers keep infinities out of the tables."""
     v = float(x)
     if not math.isfinite(v):
-        raise ValueError(f"c_double({x!r}): C tables hold finite doubles only")
+        raise invalid("c_double value", x, "finite (C tables hold finite doubles only)")
     text = repr(v)
     if "e" not in text and "." not in text:
         text += ".0"

@@ -28,6 +28,7 @@ import numpy as np
 from fuzzycoupling.export.ctext import c_comment, c_doubles, c_ints
 from fuzzycoupling.fuzzy import Engine
 from fuzzycoupling.fuzzy import kernel as k
+from fuzzycoupling.validate import invalid
 
 __all__ = ["ExportError", "SpecTables", "fis_common_c", "fis_system_c", "spec_tables"]
 
@@ -115,16 +116,16 @@ def check_exportable(engine: Engine, tables: SpecTables) -> None:
     """Raise :class:`ExportError` for what the C evaluator does not reproduce."""
     where = f"fuzzy system {engine.name!r}"
     if tables.matlab:
-        raise ExportError(f"{where}: matlab = True: only the exact mode is exported "
-                          "(use engine.with_options(matlab=False))")
+        raise invalid(f"{where}: matlab", True, "False: only the exact mode is exported "
+                      "(use engine.with_options(matlab=False))", ExportError)
     if tables.sugeno:
         return
     if tables.agg == k.AGG_PROBOR and tables.defuzz not in (k.DEF_CENTROID,
                                                             k.DEF_BISECTOR):
-        raise ExportError(f"{where}: aggregation = 'probor' with defuzzifier = "
-                          f"{engine.defuzzifier!r} is not exported (the maxima of its "
-                          "polynomial pieces are searched numerically); allowed with "
-                          "probor: 'centroid', 'bisector'")
+        raise invalid(f"{where}: defuzzifier", engine.defuzzifier, "'centroid' or "
+                      "'bisector' with aggregation = 'probor' (with any other the maxima of "
+                      "its polynomial pieces are searched numerically: not exported)",
+                      ExportError)
     for o, var in enumerate(engine.outputs):
         for t, term in enumerate(var.terms):
             if int(tables.kind[tables.n_in + o, t]) not in (k.TRI, k.TRAP):

@@ -38,6 +38,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzycoupling import __version__
+from fuzzycoupling.validate import invalid
 
 __all__ = ["COLUMNS", "RECORDING_MAX_BYTES", "Recorder", "Recording", "RecordingError",
            "read_recording"]
@@ -86,7 +87,7 @@ class Recorder:
             raise ValueError(f"max_queue = {max_queue!r}: must be >= 1")
         if sink is None:
             if path is None:
-                raise ValueError("Recorder needs a path or a sink")
+                raise invalid("Recorder path", path, "a path when no sink is given")
             sink = Path(path).open("w", newline="", encoding="utf-8")
             self._owns = True
         else:

@@ -51,6 +51,7 @@ from fuzzycoupling.runtime.packet import (
 from fuzzycoupling.runtime.physics import DevicePhysics, RealTimePhysics
 from fuzzycoupling.runtime.scheduler import enter_realtime, leave_realtime
 from fuzzycoupling.sim import Scenario
+from fuzzycoupling.validate import invalid
 
 __all__ = ["DeviceServer", "Impairments", "ServerStats", "check_bind_address"]
 
@@ -121,11 +122,10 @@ def check_bind_address(host: str, allow_remote: bool) -> str:
     try:
         ip = ipaddress.ip_address(host)
     except ValueError:
-        raise ValueError(f"bind address {host!r}: must be an IP address such as "
-                         "127.0.0.1") from None
+        raise invalid("bind address", host, "an IP address such as 127.0.0.1") from None
     if not ip.is_loopback and not allow_remote:
-        raise ValueError(f"bind address {host!r} is not loopback; the simulated device "
-                         "only listens on 127.0.0.1 unless --allow-remote is given")
+        raise invalid("bind address", host, "a loopback address: the simulated device "
+                      "only listens on 127.0.0.1 unless --allow-remote is given")
     return host
 
 

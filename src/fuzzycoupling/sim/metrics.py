@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzycoupling.sim.trace import Trace
+from fuzzycoupling.validate import invalid
 
 __all__ = ["SUMMARY_METRICS", "Metrics", "compute_metrics", "iae", "ise", "itae"]
 
@@ -34,7 +35,7 @@ def _window(trace: Trace, window: tuple[float, float] | None) -> tuple[Array, Ar
         return t, e
     t0, t1 = window
     if not t0 < t1:
-        raise ValueError(f"window = {window!r}: need t0 < t1")
+        raise invalid("window", window, "a pair (t0, t1) with t0 < t1 (s)")
     m = (t >= t0 - 1e-9 * trace.period) & (t < t1 - 1e-9 * trace.period)
     return t[m], e[m]
 
