@@ -85,6 +85,7 @@ def test_zwidth_map_refuses_a_huge_grid_up_front() -> None:
 
     from fuzzycoupling.analysis import zwidth_map, zwidth_scenario
 
-    with pytest.raises(ValueError, match=r"^zwidth_map grid points = '100000 × 100000 = 10000000000': "
+    with pytest.raises(ValueError, match=r"^zwidth_map grid points = '100000 × 100000 = "
+                                         r"10000000000': "
                        r"must be at most 1000000, "):
         zwidth_map(zwidth_scenario(), np.ones(100_000), np.ones(100_000))

@@ -103,7 +103,8 @@ def test_monte_carlo_is_seeded() -> None:
     with pytest.raises(SweepError, match=r"^\[parameters\] 'coupling\.K' = \[1\.0\]: must be a "
                        r"monte_carlo parameter: \{low, high\[, log\]\}$"):
         parse_sweep({**data, "parameters": {"coupling.K": [1.0]}})
-    with pytest.raises(ValueError, match=r"^sweep key = 'coupling\.nope': must be a scenario value "):
+    with pytest.raises(ValueError, match=r"^sweep key = 'coupling\.nope': must be a scenario "
+                       r"value "):
         parse_sweep({**SWEEP, "parameters": {"coupling.nope": [1.0]}})
 
 

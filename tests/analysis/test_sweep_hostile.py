@@ -134,20 +134,24 @@ def test_read_results_names_the_line(tmp_path: Path, reference: Path) -> None:
     ({"parameters": {"coupling.K": {"start": 0.1, "stop": 1.0, "num": 10**12}}},
      r"^\[parameters\] 'coupling\.K' num = 1000000000000: must be <= 1000000, "),
     ({"method": "monte_carlo", "samples": 10**9,
-      "parameters": {"coupling.K": {"low": 0.1, "high": 1.0}}}, r"^number of sweep points = 1000000000: must be <= 1000000 "),
+      "parameters": {"coupling.K": {"low": 0.1, "high": 1.0}}}, r"^number of sweep points = "
+                                                                r"1000000000: must be <= 1000000 "),
     ({"parameters": {"coupling.K": {"start": "a", "stop": 1.0, "num": 3}}},
      r"^\[parameters\] 'coupling\.K' start = 'a': must be a number$"),
     ({"parameters": {"coupling.K": {"start": -1.7e308, "stop": 1.7e308, "num": 3}}},
      r"^\[parameters\] 'coupling\.K' \(start, stop\) = \(-1\.7e\+308, 1\.7e\+308\): "
      r"must be a finite stop - start \(the spacing overflows\)$"),
-    ({"parameters": {"coupling.K": [0.1, float("inf")]}}, r"^\[parameters\] 'coupling\.K' value 1 = inf: must be finite$"),
-    ({"parameters": {"coupling.K": [0.1, True]}}, r"^\[parameters\] 'coupling\.K' value 1 = True: must be a number$"),
+    ({"parameters": {"coupling.K": [0.1, float("inf")]}}, r"^\[parameters\] 'coupling\.K' value "
+                                                          r"1 = inf: must be finite$"),
+    ({"parameters": {"coupling.K": [0.1, True]}}, r"^\[parameters\] 'coupling\.K' value 1 = "
+                                                  r"True: must be a number$"),
     ({"method": "monte_carlo", "samples": 4,
       "parameters": {"coupling.K": {"low": -1.7e308, "high": 1.7e308}}},
      r"^\[parameters\] 'coupling\.K' \(low, high\) = \(-1\.7e\+308, 1\.7e\+308\): "
      r"must be a finite range \(high - low overflows\)$"),
     ({"method": "monte_carlo", "samples": 4, "seed": True,
-      "parameters": {"coupling.K": {"low": 0.1, "high": 1.0}}}, r"^seed = True: must be an integer >= 0$"),
+      "parameters": {"coupling.K": {"low": 0.1, "high": 1.0}}}, r"^seed = True: must be an "
+                                                                r"integer >= 0$"),
     ({"criterion": 3}, r"^criterion = 3: must be a table \[criterion\]$"),
 ])
 def test_bad_or_huge_sweeps_refused_up_front(changes: dict[str, object], match: str) -> None:

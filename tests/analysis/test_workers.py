@@ -161,7 +161,8 @@ def test_workers_beside_a_scheduler_is_refused(spec: fa.SweepSpec, tmp_path: Pat
     with pytest.raises(ValueError, match=r"^workers = 2: must be None with scheduler = 'sync': "):
         run_sweep(spec, tmp_path / "x", scheduler="sync", workers=2, progress=False)
     assert not (tmp_path / "x").exists()
-    with pytest.raises(ValueError, match="^" + re.escape("workers = 2: must be None with scheduler = 'tcp://127.0.0.1:1': ")):
+    with pytest.raises(ValueError, match="^" + re.escape("workers = 2: must be None with "
+                                                         "scheduler = 'tcp://127.0.0.1:1': ")):
         zwidth_map(zwidth_scenario(duration=0.1), np.ones(2), np.ones(2),
                    scheduler="tcp://127.0.0.1:1", workers=2)
     assert check_workers(None) == fa.default_workers() >= 1

@@ -100,7 +100,8 @@ def test_adams_hannaford_without_gains_uses_the_rule() -> None:
     assert (s.coupling.K * g, s.coupling.B * g) == pytest.approx((d.K, d.B), rel=1e-15)
     c = build_coupling(s)
     assert isinstance(c, AdamsHannafordCoupling) and c.ports == "position"
-    with pytest.raises(ScenarioError, match=r"^\[coupling\] adams_hannaford K = 1\.0: must be given with "
+    with pytest.raises(ScenarioError, match=r"^\[coupling\] adams_hannaford K = 1\.0: must be "
+                                            r"given with "
                        r"the other of K and B, or neither"):
         parse_scenario(tomllib.loads('[coupling]\ntype = "adams_hannaford"\nK = 1.0\n'))
 

@@ -39,7 +39,8 @@ SHIPPED = [n for n in scenario_names() if load_scenario(n).coupling.type != "pas
 
 
 def test_passivity_is_refused_clearly() -> None:
-    with pytest.raises(ExportError, match=r"^coupling = <.*PassivityController object at .*>: must be of a type exported; "
+    with pytest.raises(ExportError, match=r"^coupling = <.*PassivityController object at .*>: "
+                                          r"must be of a type exported; "
                        r"allowed types: .*passivity: not yet\)$"):
         export_scenario(load_scenario("reproduce_exp1_passivity"), prefix="p")
 

@@ -190,7 +190,8 @@ def test_nan_inf_and_error_policy(tmp_path: Path) -> None:
     hi = e.inputs[0].range[1]
     out, status = ev([hi + 1.0] + [e.inputs[j].range[0] for j in range(1, n_in)])
     assert status == 2 and out == defaults
-    with pytest.raises(ValueError, match=r"^input '\w+' = [-+.e\d]+: must be in its range \[[-+.e\d]+, [-+.e\d]+\]$"):
+    with pytest.raises(ValueError, match=r"^input '\w+' = [-+.e\d]+: must be in its range "
+                                         r"\[[-+.e\d]+, [-+.e\d]+\]$"):
         strict.evaluate(*([hi + 1.0] + [v.range[0] for v in e.inputs[1:]]))
 
 

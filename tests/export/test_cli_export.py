@@ -37,4 +37,5 @@ def test_bad_prefix_and_unknown_scenario(tmp_path: Path) -> None:
                               "--prefix", "9x"])
     assert res.exit_code == 2 and "prefix = '9x'" in res.output
     res = runner.invoke(app, ["export", "c", "no_such_scenario", "--out", str(tmp_path)])
-    assert res.exit_code == 2 and "scenario = 'no_such_scenario': must be a file or a shipped scenario" in res.output
+    assert res.exit_code == 2
+    assert "scenario = 'no_such_scenario': must be a file or a shipped scenario" in res.output

@@ -34,7 +34,8 @@ def small_engine(**options: object) -> Engine:
 @pytest.mark.parametrize("field", ["and_method", "or_method", "implication", "aggregation",
                                    "defuzzifier", "type", "on_out_of_range"])
 def test_bad_method_names(field: str) -> None:
-    with pytest.raises(ValueError, match=rf"^Engine\.{field} = 'median': must be (one of \[|'clamp' or 'error'$)"):
+    with pytest.raises(ValueError, match=rf"^Engine\.{field} = 'median': must be (one of "
+                                         rf"\[|'clamp' or 'error'$)"):
         small_engine(**{field: "median"})
 
 

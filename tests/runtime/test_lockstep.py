@@ -107,12 +107,15 @@ def test_lockstep_through_the_cli(tmp_path: Path) -> None:
 
 def test_lockstep_option_is_checked() -> None:
     sc = load_scenario("paper_exp1_pid")
-    with pytest.raises(ValueError, match=r"^device 'sim://\?lockstep=yes' lockstep = 'yes': must be 0 or 1$"):
+    with pytest.raises(ValueError, match=r"^device 'sim://\?lockstep=yes' lockstep = 'yes': must "
+                                         r"be 0 or 1$"):
         open_device("sim://?lockstep=yes", sc)
-    with pytest.raises(ValueError, match=r"^device 'sim://\?speed=2' option = 'speed': must be one of "
+    with pytest.raises(ValueError, match=r"^device 'sim://\?speed=2' option = 'speed': must be "
+                                         r"one of "
                        r"\['lockstep', 'rate'\]$"):
         open_device("sim://?speed=2", sc)
-    with pytest.raises(ValueError, match=r"^device 'sim://\?rate=fast' rate = 'fast': must be a number >= 1000 \(Hz\)$"):
+    with pytest.raises(ValueError, match=r"^device 'sim://\?rate=fast' rate = 'fast': must be a "
+                                         r"number >= 1000 \(Hz\)$"):
         open_device("sim://?rate=fast", sc)
     assert isinstance(open_device("sim://?lockstep=1", sc), LockstepDevice)
 

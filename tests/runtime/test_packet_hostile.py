@@ -65,7 +65,8 @@ def test_defined_flags_accepted_and_encoders_refuse_reserved() -> None:
     with pytest.raises(ValueError, match=r"^Command\.flags = 0x0002: must be within the "
                                          r"allowed bits 0x0001 \(reserved bits set\)$"):
         encode_command(Command(1, 0, 0.0, 0x0002))
-    with pytest.raises(ValueError, match=r"^Sample\.flags = 0x0001: must be within the allowed bits "
+    with pytest.raises(ValueError, match=r"^Sample\.flags = 0x0001: must be within the allowed "
+                                         r"bits "
                                          r"0x0000 \(reserved bits set\)$"):
         encode_sample(Sample(1, 0, 0.0, 0.0, 1))
 

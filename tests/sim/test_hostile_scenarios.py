@@ -54,7 +54,8 @@ def _run_cli(*args: str | Path) -> tuple[int, str]:
     ("[device]\ngear_ratio = 1e300", r"\[device\] gear_ratio = 1e\+300: .*overflows"),
     ("[device]\ngear_ratio = 1e160", r"\[device\] gear_ratio = 1e\+160"),
     ("[device]\nrotor_inertia = 1e308\ngear_ratio = 100.0", r"\[device\] gear_ratio = 100\.0"),
-    ("[operator]\nmass = 1e300\nradius = 1e10", r"^\[operator\] \(mass, radius\) = \(1e\+300, 10000000000\.0\): "
+    ("[operator]\nmass = 1e300\nradius = 1e10", r"^\[operator\] \(mass, radius\) = \(1e\+300, "
+                                                r"10000000000\.0\): "
                                             r"must be smaller: mass · radius² overflows"),
     ("[device]\ninertia = 1e-320\nrotor_inertia = 0.0\nviscous_friction = 1e10\n"
      "[operator]\ntype = 'none'", r"\[device\] the plant"),

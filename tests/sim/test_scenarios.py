@@ -64,7 +64,8 @@ def test_bad_scenarios_name_key_value_and_allowed(text: str, pattern: str) -> No
 def test_missing_file_and_unknown_name() -> None:
     with pytest.raises(ScenarioError, match="not found"):
         load_scenario("nowhere/none.toml")
-    with pytest.raises(ScenarioError, match=r"^scenario = 'paper_exp9': must be a file or a shipped scenario, "
+    with pytest.raises(ScenarioError, match=r"^scenario = 'paper_exp9': must be a file or a "
+                                            r"shipped scenario, "
                        r"one of paper_exp1_fuzzy, "):
         load_scenario("paper_exp9")
 
