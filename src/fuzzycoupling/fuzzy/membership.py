@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzycoupling.fuzzy import kernel as k
-from fuzzycoupling.validate import invalid
+from fuzzycoupling.validate import check_real, invalid
 
 __all__ = [
     "Bell",
@@ -57,9 +57,9 @@ def _finite(owner: str, field_name: str, value: float) -> float:
         v = float(value)
     except (TypeError, ValueError):
         raise invalid(f"{owner}.{field_name}", value, "a real number", TypeError) from None
-    except OverflowError:  # an int beyond ±1.8e308
-        raise invalid(f"{owner}.{field_name}", value, "finite (a float holds up to "
-                      "±1.8e308)") from None
+    except OverflowError:  # an int beyond ±1.8e308: check_real names its digits
+        check_real(f"{owner}.{field_name}", value)
+        raise invalid(f"{owner}.{field_name}", value, "finite") from None
     if not math.isfinite(v):
         raise invalid(f"{owner}.{field_name}", value, "finite")
     return v
