@@ -15,8 +15,6 @@ from typing import Annotated
 
 import typer
 
-from fuzzycoupling.validate import invalid
-
 __all__ = ["PointsError", "register"]
 
 fis_app = typer.Typer(help="Fuzzy systems: MATLAB .fis, fuzzylite .fll, IEC 61131-7 .fcl.",
@@ -124,6 +122,7 @@ def fis_eval(
     import numpy as np
 
     from fuzzycoupling.fuzzy import dumps_fld, read_system
+    from fuzzycoupling.validate import invalid
 
     try:
         if matlab and compat not in ("exact", "matlab"):
