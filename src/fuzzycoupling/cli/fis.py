@@ -122,10 +122,12 @@ def fis_eval(
     import numpy as np
 
     from fuzzycoupling.fuzzy import dumps_fld, read_system
+    from fuzzycoupling.validate import invalid
 
     try:
         if matlab and compat not in ("exact", "matlab"):
-            raise ValueError(f"--matlab contradicts --compat {compat}; give one of them")
+            raise invalid("--compat", compat, "'exact' or 'matlab' with --matlab (give one "
+                          "of them)")
         mode = "matlab" if matlab else compat
         engine = read_system(fis_file).with_options(compat=mode)
         names = [v.name for v in engine.inputs]
