@@ -168,3 +168,18 @@ def test_the_format_refuses_the_old_styles() -> None:
                 "Sample.flags = 0x0001: reserved bits set"):
         assert not FORMAT.fullmatch(old), old
     assert FORMAT.fullmatch(must_be("[sim] period", "fast", "a number > 0"))
+
+
+@pytest.mark.parametrize("weight, start", [
+    (10**400, "Rule.weight = an integer of 401 digits: must be finite"),
+    (2.0, "Rule.weight = 2.0: must be in [0, 1]"),
+    (math.nan, "Rule.weight = nan: must be finite"),
+])
+def test_a_rule_weight_too_large_for_a_float_is_refused_not_overflowed(
+        weight: object, start: str) -> None:
+    from fuzzycoupling.fuzzy import Rule
+
+    with pytest.raises(ValueError) as info:
+        Rule((1,), (1,), weight)  # type: ignore[arg-type]
+    assert str(info.value).startswith(start)
+    assert FORMAT.fullmatch(str(info.value))

@@ -32,7 +32,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from fuzzycoupling.fuzzy import kernel as k
 from fuzzycoupling.fuzzy.membership import Constant, Linear, Term
-from fuzzycoupling.validate import invalid
+from fuzzycoupling.validate import check_real, invalid
 
 __all__ = [
     "Engine",
@@ -231,8 +231,8 @@ class Rule:
     def __post_init__(self) -> None:
         object.__setattr__(self, "antecedent", tuple(int(i) for i in self.antecedent))
         object.__setattr__(self, "consequent", tuple(int(i) for i in self.consequent))
-        w = float(self.weight)
-        if not (math.isfinite(w) and 0.0 <= w <= 1.0):
+        w = check_real("Rule.weight", self.weight, nonnegative=True)  # 10**400 too
+        if not w <= 1.0:
             raise invalid("Rule.weight", self.weight, "in [0, 1]")
         object.__setattr__(self, "weight", w)
         if self.connective not in ("and", "or"):
