@@ -98,7 +98,15 @@ H_IFIRED, H_FWORK, H_IWORK = 36, 37, 38
 # pieces of one interval; iwork: each set's breakpoint count, merge cursor, linear
 # piece on the last interval, and the list of sets active on an interval
 H_WPTS, H_WSC, H_WBUF, H_INPTS, H_ICUR, H_ISEG, H_IACT = range(39, 46)
-HEADER = 46
+# Ruspini path (:func:`ruspini_centroid`): 1 where it applies and is switched on; the
+# ispec table of each output's flag and each term's position in its partition, the
+# fspec table of each output's sorted peaks, and the fwork levels of one output
+H_RUSPINI, H_RUSP, H_RUSPP, H_WRUSP = range(46, 50)
+HEADER = 50
+
+#: Whether :func:`pack` switches the Ruspini path on where it applies (the header slot
+#: ``H_RUSPINI``).  Off, every system takes the one-pass or the general path.
+RUSPINI_DEFAULT = False
 
 # Piece kinds.
 PIECE_LINEAR, PIECE_POLY, PIECE_SMOOTH = 0, 1, 2
@@ -1170,6 +1178,114 @@ def one_pass_centroid(lo: float, hi: float, nset: int, imp: int, fw: np.ndarray,
     return al + ar, ml + mr
 
 
+# --------------------------------------------------------------------------- Ruspini path
+# Output sets forming a Ruspini partition of triangles (term k = (p[k-1], p[k], p[k+1])
+# over sorted peaks p[0] = lo .. p[n-1] = hi), ``max`` aggregation, the centroid.  On
+# each interval [p[k], p[k+1]] only its two end sets are nonzero; in the local
+# coordinate s in [0, 1] measured from the interval's INNER end (the end nearer 0),
+# with ``a`` the inner set's level and ``b`` the outer set's, they are
+# A(s) = min(a, 1 - s) and B(s) = min(b, s) (``min`` implication) or a (1 - s) and b s
+# (``prod``).  A is nonincreasing and B nondecreasing, so their max is A up to one
+# crossing c and B after it: at most four linear pieces, integrated in closed form.
+# An interval and its mirror image therefore run the same operations on the same
+# numbers, and the two halves are summed separately outward from 0: a mirrored
+# system gives the same area and the negated moment, bit for bit.
+@jit
+def _lin_am(s0: float, s1: float, g0: float, g1: float) -> tuple[float, float]:
+    """Integrals of g and s*g over the linear piece from (s0, g0) to (s1, g1)."""
+    h = s1 - s0
+    return 0.5 * h * (g0 + g1), h / 6.0 * (g0 * (2.0 * s0 + s1) + g1 * (s0 + 2.0 * s1))
+
+
+@jit
+def ruspini_interval(a: float, b: float, imp: int) -> tuple[float, float]:
+    """(area, first moment in s) over s in [0, 1] of max(A, B), A the inner set with
+    level ``a``, B the outer set with level ``b`` (see above)."""
+    if imp == IMP_PROD:
+        if not a + b > 0.0:
+            return 0.0, 0.0
+        c = a / (a + b)
+        gc = a * (1.0 - c)
+        a0, m0 = _lin_am(0.0, c, a, gc)
+        a1, m1 = _lin_am(c, 1.0, gc, b)
+        return a0 + a1, m0 + m1
+    if a > 1.0:
+        a = 1.0
+    if b > 1.0:
+        b = 1.0
+    if a <= b and a <= 0.5:
+        c = a
+        gc = a
+    elif b < a and b <= 0.5:
+        c = 1.0 - b
+        gc = b
+    else:
+        c = 0.5
+        gc = 0.5
+    # A: level a on [0, 1 - a], then 1 - s down to c
+    k = 1.0 - a
+    if k < c:
+        area, mom = _lin_am(0.0, k, a, a)
+        a1, m1 = _lin_am(k, c, a, gc)
+        area += a1
+        mom += m1
+    else:
+        area, mom = _lin_am(0.0, c, a, gc)
+    # B: s up to b, then level b on [b, 1]
+    if b > c:
+        a1, m1 = _lin_am(c, b, gc, b)
+        a2, m2 = _lin_am(b, 1.0, b, b)
+        return area + a1 + a2, mom + m1 + m2
+    a1, m1 = _lin_am(c, 1.0, gc, b)
+    return area + a1, mom + m1
+
+
+@jit
+def ruspini_centroid(o: int, nset: int, fspec: np.ndarray, ispec: np.ndarray,
+                     fw: np.ndarray, iw: np.ndarray) -> tuple[float, float]:
+    """(area, moment) of output ``o``'s max-aggregate of its ``nset`` implied sets when
+    its terms form a Ruspini partition of triangles (header ``H_RUSPINI``)."""
+    tmax = ispec[H_TMAX]
+    K = ispec[H_KMAX]
+    imp = ispec[H_IMP]
+    n = ispec[ispec[H_NTERM] + ispec[H_NIN] + o]
+    row = ispec[H_RUSP] + o * (tmax + 1) + 1
+    pk = ispec[H_RUSPP] + o * tmax
+    lv = ispec[H_WRUSP]
+    for k in range(n):
+        fw[lv + k] = 0.0
+    for j in range(nset):
+        fw[lv + ispec[row + iw[2 * K + j]]] = fw[j]
+    iz = n - 1
+    for k in range(n):
+        if fspec[pk + k] >= 0.0:
+            iz = k
+            break
+    ar = 0.0
+    mr = 0.0
+    for k in range(iz, n - 1):
+        a = fw[lv + k]
+        b = fw[lv + k + 1]
+        if a > 0.0 or b > 0.0:
+            u = fspec[pk + k]
+            w = fspec[pk + k + 1] - u
+            a0, m0 = ruspini_interval(a, b, imp)
+            ar += w * a0
+            mr += w * (u * a0 + w * m0)
+    al = 0.0
+    ml = 0.0
+    for k in range(iz, 0, -1):
+        a = fw[lv + k]
+        b = fw[lv + k - 1]
+        if a > 0.0 or b > 0.0:
+            u = fspec[pk + k]
+            w = u - fspec[pk + k - 1]
+            a0, m0 = ruspini_interval(a, b, imp)
+            al += w * a0
+            ml -= w * (-u * a0 + w * m0)
+    return al + ar, ml + mr
+
+
 # --------------------------------------------------------------------------- MATLAB mode
 @jit
 def _matlab_x(q: int, n1: int, lo: float, hi: float) -> float:
@@ -1490,6 +1606,12 @@ def _mamdani_output(o: int, nset: int, fspec: np.ndarray, ispec: np.ndarray, fw:
         c = float(fspec[ispec[H_TCENT] + o * ispec[H_TMAX] + iw[2 * K]])
         if c == c:
             return c
+    if ispec[H_RUSPINI] != 0 and ispec[ispec[H_RUSP] + o * (ispec[H_TMAX] + 1)] != 0:
+        area, moment = ruspini_centroid(o, nset, fspec, ispec, fw, iw)
+        if not area > 0.0:
+            return default
+        c = moment / area
+        return min(max(c, lo), hi)
     one_pass = ispec[H_ONEPASS] != 0 and agg == AGG_MAX and method == DEF_CENTROID
     for j in range(nset):
         if iw[j] != TRI and iw[j] != TRAP:
@@ -1629,7 +1751,7 @@ def _work_layout(head: np.ndarray, n_in: int, tmax: int, n_rules: int, kmax: int
     sizes_f = ((H_WSPAR, 4 * kmax), (H_WFU, kmax), (H_WFV, kmax), (H_WBP, nbp),
                (H_WPC, 5 * piece_capacity(nbp, kmax, agg)), (H_WMU, n_in * (2 * tmax + 1)),
                (H_WXIN, n_in), (H_WFIRED, max(n_rules, 1)), (H_WPTS, 6 * kmax),
-               (H_WSC, kmax), (H_WBUF, 4 * kmax))
+               (H_WSC, kmax), (H_WBUF, 4 * kmax), (H_WRUSP, tmax))
     w = kmax  # fwork[:kmax]: the implied sets' firing levels
     for slot, size in sizes_f:
         head[slot] = w
@@ -1641,6 +1763,54 @@ def _work_layout(head: np.ndarray, n_in: int, tmax: int, n_rules: int, kmax: int
         head[slot] = w
         w += size
     head[H_IWORK] = w
+
+
+def ruspini_table(var_f: np.ndarray, var_nterm: np.ndarray, kinds: np.ndarray,
+                  pars: np.ndarray, rule_idx: np.ndarray, n_in: int, n_out: int,
+                  methods: tuple[int, int, int, int, int, int], matlab: bool
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """Which outputs take the Ruspini path (:func:`ruspini_centroid`).
+
+    Returns the int table (per output: a flag, then each term's position in its
+    partition) and the float table (per output: the sorted peaks).  An output
+    qualifies when the system is Mamdani with ``max`` aggregation, the centroid, and
+    ``min`` or ``prod`` implication (exact mode); every one of its n >= 2 terms is a
+    triangle; sorted by peak p[0] < ... < p[n-1], term k runs from p[k-1] to p[k+1]
+    exactly (the outer terms' outer feet anywhere outside the range); p[0] and
+    p[n-1] are the range ends; no rule uses a NOT consequent for it; and 0 is a peak
+    or outside the open range (an interval straddling 0 would need a split there).
+    """
+    tmax = pars.shape[1]
+    flags = np.zeros((n_out, tmax + 1), dtype=np.int64)
+    peaks = np.zeros((n_out, tmax))
+    if (methods[5] != TYPE_MAMDANI or methods[3] != AGG_MAX or methods[4] != DEF_CENTROID
+            or methods[2] not in (IMP_MIN, IMP_PROD) or matlab):
+        return flags, peaks
+    for o in range(n_out):
+        v = n_in + o
+        n = int(var_nterm[v])
+        lo, hi = float(var_f[v, 0]), float(var_f[v, 1])
+        if n < 2 or any(int(kinds[v, t]) != TRI for t in range(n)):
+            continue
+        if rule_idx.shape[0] and bool(np.any(rule_idx[:, v] < 0)):
+            continue
+        order = sorted(range(n), key=lambda t: float(pars[v, t, 1]))
+        p = [float(pars[v, t, 1]) for t in order]
+        ok = p[0] == lo and p[-1] == hi and all(p[k] < p[k + 1] for k in range(n - 1))
+        for k, t in enumerate(order):
+            a, c = float(pars[v, t, 0]), float(pars[v, t, 2])
+            if (k > 0 and a != p[k - 1]) or (k == 0 and not a <= lo) \
+                    or (k < n - 1 and c != p[k + 1]) or (k == n - 1 and not c >= hi):
+                ok = False
+        if ok and lo < 0.0 < hi and 0.0 not in p:
+            ok = False
+        if not ok:
+            continue
+        flags[o, 0] = 1
+        for k, t in enumerate(order):
+            flags[o, 1 + t] = k
+            peaks[o, k] = p[k]
+    return flags, peaks
 
 
 def pack(var_f: np.ndarray, var_nterm: np.ndarray, kinds: np.ndarray, pars: np.ndarray,
@@ -1686,6 +1856,12 @@ def pack(var_f: np.ndarray, var_nterm: np.ndarray, kinds: np.ndarray, pars: np.n
     head[H_RCOL] = add_int(_rule_columns(rule_idx, n_in, tmax))
     head[H_TCENT] = var_f.size + pars.size + rule_w.size
     floats.append(_term_centroids(var_f, kinds, pars, n_in, n_out, methods))
+    rflags, rpeaks = ruspini_table(var_f, var_nterm, kinds, pars, rule_idx, n_in, n_out,
+                                   methods, matlab)
+    head[H_RUSP] = add_int(rflags)
+    head[H_RUSPP] = sum(a.size for a in floats)
+    floats.append(rpeaks.ravel())
+    head[H_RUSPINI] = 1 if RUSPINI_DEFAULT and bool(np.any(rflags[:, 0])) else 0
     head[H_NIN], head[H_NOUT], head[H_NVAR] = n_in, n_out, nvar
     head[H_TMAX], head[H_PMAX], head[H_KMAX] = tmax, pmax, kmax
     (head[H_AND], head[H_OR], head[H_IMP], head[H_AGG], head[H_DEFUZZ],
@@ -1698,10 +1874,23 @@ def pack(var_f: np.ndarray, var_nterm: np.ndarray, kinds: np.ndarray, pars: np.n
     return np.concatenate(floats), np.concatenate(ints)
 
 
+def path_spec(fspec: np.ndarray, ispec: np.ndarray, *, one_pass: bool,
+              ruspini: bool) -> tuple[np.ndarray, np.ndarray]:
+    """A copy of a compiled spec with the one-pass and the Ruspini paths switched on or
+    off (the Ruspini path only where :func:`ruspini_table` found it applies)."""
+    ispec2 = np.array(ispec, dtype=np.int64)
+    ispec2[H_ONEPASS] = 1 if one_pass else 0
+    flags = ispec2[ispec2[H_RUSP]: ispec2[H_RUSP] + ispec2[H_NOUT] * (ispec2[H_TMAX] + 1)]
+    ispec2[H_RUSPINI] = 1 if ruspini and bool(np.any(flags[:: ispec2[H_TMAX] + 1])) else 0
+    ispec2.setflags(write=False)
+    return fspec, ispec2
+
+
 def general_path_spec(fspec: np.ndarray, ispec: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """A copy of a compiled spec that always takes the general path (stored pieces),
     never the one-pass centroid: for the benchmark and the test comparing the two."""
     ispec2 = np.array(ispec, dtype=np.int64)
     ispec2[H_ONEPASS] = 0
+    ispec2[H_RUSPINI] = 0
     ispec2.setflags(write=False)
     return fspec, ispec2
