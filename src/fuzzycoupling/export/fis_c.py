@@ -73,6 +73,9 @@ class SpecTables:
     groups: np.ndarray   # (nterm[0] + 2,)
     rlist: np.ndarray    # (n_rule,)
     tcent: np.ndarray    # (n_out, tmax), NaN where none
+    ruspini: bool        # the kernel's Ruspini path is on (header H_RUSPINI)
+    rusp: np.ndarray     # (n_out, tmax + 1): flag, then each term's partition position
+    ruspp: np.ndarray    # (n_out, tmax): each output's sorted peaks
 
     @property
     def n_var(self) -> int:
@@ -108,7 +111,10 @@ def spec_tables(fspec: np.ndarray, ispec: np.ndarray) -> SpecTables:
         rule=ints(h[k.H_RULE], n_rule * nvar).reshape(n_rule, nvar),
         rule_w=floats(h[k.H_RULEW], n_rule), rule_or=ints(h[k.H_RULEOR], n_rule),
         groups=ints(h[k.H_RGRP], t0 + 2), rlist=ints(h[k.H_RLIST], n_rule),
-        tcent=floats(h[k.H_TCENT], n_out * tmax).reshape(n_out, tmax))
+        tcent=floats(h[k.H_TCENT], n_out * tmax).reshape(n_out, tmax),
+        ruspini=h[k.H_RUSPINI] != 0,
+        rusp=ints(h[k.H_RUSP], n_out * (tmax + 1)).reshape(n_out, tmax + 1),
+        ruspp=floats(h[k.H_RUSPP], n_out * tmax).reshape(n_out, tmax))
 
 
 def check_exportable(engine: Engine, tables: SpecTables) -> None:
@@ -957,8 +963,112 @@ static double @S@output(@S@work *w, int nfired, int o)
         return @S@TCENT[o][w->term[0]];
     }
     w->nset = nset;
-@DEFUZZ_CALL@
+@RUSPINI_CALL@@DEFUZZ_CALL@
 }
+"""
+
+_RUSPINI = r"""
+/* Ruspini path (kernel.ruspini_interval / ruspini_centroid): output sets forming a
+ * Ruspini partition of triangles over the sorted peaks RUSPP; on each interval between
+ * two peaks only its two end sets are nonzero, and their max is integrated in closed
+ * form in the coordinate s in [0, 1] from the interval's inner end (nearer 0) */
+static const int @S@RUSP[@S@N_OUT][@S@TMAX + 1] = {
+@RUSP@
+};
+static const double @S@RUSPP[@S@N_OUT][@S@TMAX] = {
+@RUSPP@
+};
+
+static void @S@lin_am(double s0, double s1, double g0, double g1, double *a, double *m)
+{
+    double h = s1 - s0;
+    *a = 0.5 * h * (g0 + g1);
+    *m = h / 6.0 * (g0 * (2.0 * s0 + s1) + g1 * (s0 + 2.0 * s1));
+}
+
+/* area and first moment in s of max(A, B): A the inner set (level a), B the outer (b) */
+static void @S@rusp_interval(double a, double b, double *area, double *mom)
+{
+    double c, gc, kk, a1, m1, a2, m2;
+    if (@S@IMP == @P@IMP_PROD) {
+        if (!(a + b > 0.0)) { *area = 0.0; *mom = 0.0; return; }
+        c = a / (a + b);
+        gc = a * (1.0 - c);
+        @S@lin_am(0.0, c, a, gc, area, mom);
+        @S@lin_am(c, 1.0, gc, b, &a1, &m1);
+        *area = *area + a1;
+        *mom = *mom + m1;
+        return;
+    }
+    if (a > 1.0) a = 1.0;
+    if (b > 1.0) b = 1.0;
+    if (a <= b && a <= 0.5) { c = a; gc = a; }
+    else if (b < a && b <= 0.5) { c = 1.0 - b; gc = b; }
+    else { c = 0.5; gc = 0.5; }
+    kk = 1.0 - a;   /* A: level a on [0, 1 - a], then 1 - s down to c */
+    if (kk < c) {
+        @S@lin_am(0.0, kk, a, a, area, mom);
+        @S@lin_am(kk, c, a, gc, &a1, &m1);
+        *area = *area + a1;
+        *mom = *mom + m1;
+    } else {
+        @S@lin_am(0.0, c, a, gc, area, mom);
+    }
+    if (b > c) {     /* B: s up to b, then level b on [b, 1] */
+        @S@lin_am(c, b, gc, b, &a1, &m1);
+        @S@lin_am(b, 1.0, b, b, &a2, &m2);
+        *area = *area + a1 + a2;
+        *mom = *mom + m1 + m2;
+    } else {
+        @S@lin_am(c, 1.0, gc, b, &a1, &m1);
+        *area = *area + a1;
+        *mom = *mom + m1;
+    }
+}
+
+/* area and moment summed outward from 0, right half and left half apart */
+static void @S@rusp_centroid(const @S@work *w, int nset, int o, double *area, double *moment)
+{
+    const int n = @S@NTERM[@S@N_IN + o];
+    const double *pk = @S@RUSPP[o];
+    double lv[@S@TMAX], ar = 0.0, mr = 0.0, al = 0.0, ml = 0.0, a0, m0;
+    int j, kk, iz = n - 1;
+    for (kk = 0; kk < n; ++kk) lv[kk] = 0.0;
+    for (j = 0; j < nset; ++j) lv[@S@RUSP[o][1 + w->term[j]]] = w->alpha[j];
+    for (kk = 0; kk < n; ++kk) {
+        if (pk[kk] >= 0.0) { iz = kk; break; }
+    }
+    for (kk = iz; kk < n - 1; ++kk) {
+        double a = lv[kk], b = lv[kk + 1];
+        if (a > 0.0 || b > 0.0) {
+            double u = pk[kk], wd = pk[kk + 1] - u;
+            @S@rusp_interval(a, b, &a0, &m0);
+            ar += wd * a0;
+            mr += wd * (u * a0 + wd * m0);
+        }
+    }
+    for (kk = iz; kk > 0; --kk) {
+        double a = lv[kk], b = lv[kk - 1];
+        if (a > 0.0 || b > 0.0) {
+            double u = pk[kk], wd = u - pk[kk - 1];
+            @S@rusp_interval(a, b, &a0, &m0);
+            al += wd * a0;
+            ml -= wd * (-u * a0 + wd * m0);
+        }
+    }
+    *area = al + ar;
+    *moment = ml + mr;
+}
+"""
+
+_CALL_RUSPINI = """    if (@S@RUSP[o][0]) {
+        double area, moment, c;
+        @S@rusp_centroid(w, nset, o, &area, &moment);
+        if (!(area > 0.0)) return dflt;
+        c = moment / area;
+        c = c > lo ? c : lo;   /* min(max(c, lo), hi) */
+        return c < hi ? c : hi;
+    }
 """
 
 _CALL_CENTROID = """    {
@@ -1079,7 +1189,10 @@ def fis_system_c(engine: Engine, fspec: np.ndarray, ispec: np.ndarray, prefix: s
             parts.append(_MAXIMA)
         call = {k.DEF_CENTROID: _CALL_CENTROID_STORED if stored else _CALL_CENTROID,
                 k.DEF_BISECTOR: _CALL_BISECTOR}.get(t.defuzz, _CALL_MAXIMA)
-        parts.append(_OUTPUT_MAMDANI.replace("@DEFUZZ_CALL@", call))
+        if t.ruspini:
+            parts.append(_RUSPINI)
+        parts.append(_OUTPUT_MAMDANI.replace("@DEFUZZ_CALL@", call).replace(
+            "@RUSPINI_CALL@", _CALL_RUSPINI if t.ruspini else ""))
     else:
         parts += ["#define @S@STORE_PIECES 0\n", _SYS_WORK, _OUTPUT_SUGENO]
     parts.append(_INFER)
@@ -1105,6 +1218,7 @@ def fis_system_c(engine: Engine, fspec: np.ndarray, ispec: np.ndarray, prefix: s
         "@RULEOR@": c_ints(t.rule_or if t.n_rule else [0]),
         "@GROUP@": c_ints(t.groups), "@RLIST@": c_ints(t.rlist if t.n_rule else [0]),
         "@TCENT@": _table(tcent, "d"), "@TCENT_HAS@": _table(tc_has, "i"),
+        "@RUSP@": _table(t.rusp, "i"), "@RUSPP@": _table(t.ruspp, "d"),
         "@ANDNAME@": _OP_NAMES["and"][t.and_op], "@ORNAME@": _OP_NAMES["or"][t.or_op],
         "@P3@": "3",
         "@IMPNAME@": engine.implication, "@AGGNAME@": engine.aggregation,

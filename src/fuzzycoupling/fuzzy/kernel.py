@@ -106,7 +106,7 @@ HEADER = 50
 
 #: Whether :func:`pack` switches the Ruspini path on where it applies (the header slot
 #: ``H_RUSPINI``).  Off, every system takes the one-pass or the general path.
-RUSPINI_DEFAULT = False
+RUSPINI_DEFAULT = True
 
 # Piece kinds.
 PIECE_LINEAR, PIECE_POLY, PIECE_SMOOTH = 0, 1, 2
