@@ -33,7 +33,9 @@ def _run(spec: tuple[np.ndarray, np.ndarray], X: np.ndarray) -> np.ndarray:
 
 
 def _paths(engine: Engine) -> tuple[tuple[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]:
-    one = (engine.spec.fspec, engine.spec.ispec)
+    # the one-pass path itself: the Ruspini path (test_ruspini.py), which the paper's
+    # output takes by default, is switched off here
+    one = k.path_spec(engine.spec.fspec, engine.spec.ispec, one_pass=True, ruspini=False)
     general = k.general_path_spec(*one)
     assert one[1][k.H_ONEPASS] == 1 and general[1][k.H_ONEPASS] == 0
     return one, general
