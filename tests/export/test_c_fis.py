@@ -20,7 +20,8 @@ import pytest
 from c_build import CEvaluator, compile_lib
 
 from fuzzycoupling.export import ExportError, export_fis
-from fuzzycoupling.fuzzy import Engine, InputVariable, OutputVariable, Rule, read_fis
+from fuzzycoupling.fuzzy import Engine, InputVariable, OutputVariable, Rule, paper_engine, read_fis
+from fuzzycoupling.fuzzy import kernel as kern
 from fuzzycoupling.fuzzy.membership import Constant, Gaussian, Linear, Trapezoid, Triangle
 
 
@@ -202,3 +203,41 @@ def test_smooth_output_set_is_refused_by_name() -> None:
         export_fis(e)
     with pytest.raises(ExportError, match="matlab = True"):
         export_fis(e.with_options(matlab=True))
+
+
+def _ruspini_engine(rng: np.random.Generator, i: int) -> Engine:
+    """The paper's inputs and rules (random dead zones, either table) with a random
+    Ruspini output (nine triangles, random peak spacings, peak 0), or a random rule
+    base over a Ruspini output on a range that does not contain 0."""
+    base = paper_engine((float(rng.uniform(0, 0.9)), float(rng.uniform(0, 0.9))),
+                        reference_sign=int(rng.choice([1, -1])))
+    imp = str(rng.choice(["min", "prod"]))
+    if i % 2 == 0:
+        p = [-1.0, *np.sort(rng.uniform(-1, 0, 3)).tolist(), 0.0,
+             *np.sort(rng.uniform(0, 1, 3)).tolist(), 1.0]
+        rules = base.rules
+    else:
+        lo = float(rng.uniform(0.0, 2.0))
+        p = [lo, *np.sort(rng.uniform(lo, lo + 2.0, 4)).tolist(), lo + 2.0]
+        rules = tuple(Rule((int(rng.integers(1, 6)), int(rng.integers(1, 6))),
+                           (int(rng.integers(1, len(p) + 1)),), float(rng.uniform(0.1, 1)))
+                      for _ in range(12))
+    n = len(p)
+    terms = tuple(Triangle(f"o{j}", p[j - 1] if j else p[0] - 0.3, p[j],
+                           p[j + 1] if j < n - 1 else p[-1] + 0.3) for j in range(n))
+    out = OutputVariable("f", (p[0], p[-1]), terms)
+    return Engine(base.inputs, (out,), rules, name=f"ruspini{i}", implication=imp)
+
+
+def test_ruspini_systems_match_the_python_engine_bit_for_bit(tmp_path: Path) -> None:
+    """Systems on the kernel's Ruspini path (closed-form centroid per interval between
+    two peaks): the C mirror computes the same doubles."""
+    rng = np.random.default_rng(15)
+    engines = [_ruspini_engine(rng, i) for i in range(12)]
+    assert all(e.spec.ispec[kern.H_RUSPINI] == 1 for e in engines)
+    exports = [export_fis(e, prefix=f"q{i}", source="ruspini") for i, e in enumerate(engines)]
+    lib = compile_lib(exports, tmp_path)
+    for e, x in zip(engines, exports, strict=True):
+        ev = CEvaluator(lib, x.prefix, len(e.inputs), len(e.outputs))
+        worst, same = _compare(e, ev, _points(e, rng, 400))
+        assert worst == 0.0 and same == 400, (e.name, e.implication, worst, same)
