@@ -4,9 +4,10 @@
 ``perf_counter_ns`` after a warm-up (the first call compiles the numba kernel);
 the batch is 100,000 points in one call, best of 5 (wall clock and this thread's
 CPU time, which a loaded machine inflates less).  Three columns from the same
-run: our kernel (the one-pass centroid), the previous kernel (the same kernel
-forced onto its general path, stored pieces: ``Engine._with_general_kernel``;
-same doubles) and scikit-fuzzy on the same 5x5 system (2,001-point universes),
+run: our kernel (the Ruspini path: closed-form centroid per interval between two
+output peaks), the previous kernel (the same kernel forced onto its general path,
+stored pieces: ``Engine._with_general_kernel``; the same doubles as the one-pass
+path, within a few ulps of ours) and scikit-fuzzy on the same 5x5 system (2,001-point universes),
 with fewer calls since each takes ~ms.
 """
 

@@ -635,9 +635,10 @@ class Engine:
         return self._spec
 
     def _with_general_kernel(self) -> Engine:
-        """Internal, for the benchmark and the tests that compare the kernel's two paths:
-        a copy whose compiled spec never takes the one-pass centroid (see
-        :func:`~fuzzycoupling.fuzzy.kernel.general_path_spec`).  Same results."""
+        """Internal, for the benchmark and the tests that compare the kernel's paths: a
+        copy whose compiled spec never takes the one-pass or the Ruspini centroid (see
+        :func:`~fuzzycoupling.fuzzy.kernel.general_path_spec`).  The same results as the
+        one-pass path; within a few ulps of the Ruspini path."""
         new = replace(self)
         if self._spec is not None:
             object.__setattr__(new, "_spec", CompiledSpec(*k.general_path_spec(

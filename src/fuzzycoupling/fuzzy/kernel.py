@@ -29,8 +29,20 @@ exactly mirrored under ``y -> -y``.  A system that is symmetric about 0
 therefore gives exactly 0, and a mirrored system gives exactly the negated
 output, bit for bit.
 
-Two paths
----------
+Three paths
+-----------
+Output sets that form a Ruspini partition of triangles (term k = (p[k-1], p[k],
+p[k+1]) over sorted peaks from one range end to the other; the paper's nine), with
+``max`` aggregation, the centroid and ``min`` or ``prod`` implication, take the
+*Ruspini* path (:func:`ruspini_centroid`): between two adjacent peaks only those two
+sets are nonzero, and their max is at most four linear pieces in closed form
+(:func:`ruspini_interval`), computed in the interval's own coordinate from its end
+nearer 0, so that mirrored intervals run the same operations.  It is exact up to
+rounding like the others but not the same doubles (a few ulps of the output range;
+tests/fuzzy/test_ruspini.py).  :func:`ruspini_table` decides at :func:`pack` time,
+per output, and the header slot ``H_RUSPINI`` switches it (:data:`RUSPINI_DEFAULT`;
+:func:`path_spec`).  The C export mirrors it.
+
 The common case -- piecewise-linear output sets, ``max`` aggregation, the
 centroid (the paper's system) -- takes the *one-pass* path
 (:func:`one_pass_centroid`): each implied set lists its own breakpoints, already
@@ -42,8 +54,8 @@ same operations in the same order as the general path, so the two give the same
 doubles.  Every other case takes the *general* path: :func:`build_pieces` stores
 the pieces of the whole range, then :func:`_centroid`, :func:`_bisector` or
 :func:`_maxima` reads them.  The header slot ``H_ONEPASS`` selects the path;
-:func:`general_path_spec` clears it (for the benchmark and the test that compares
-the two).
+:func:`general_path_spec` clears it and ``H_RUSPINI`` (for the benchmark and the
+test that compares the paths).
 """
 
 from __future__ import annotations
