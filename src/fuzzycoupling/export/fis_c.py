@@ -979,82 +979,69 @@ static const double @S@RUSPP[@S@N_OUT][@S@TMAX] = {
 @RUSPP@
 };
 
-static void @S@lin_am(double s0, double s1, double g0, double g1, double *a, double *m)
-{
-    double h = s1 - s0;
-    *a = 0.5 * h * (g0 + g1);
-    *m = h / 6.0 * (g0 * (2.0 * s0 + s1) + g1 * (s0 + 2.0 * s1));
-}
-
-/* area and first moment in s of max(A, B): A the inner set (level a), B the outer (b) */
+/* area and first moment in s of max(A, B): A the inner set (level a), B the outer (b);
+ * four pieces (0, k), (k, c), (c, e), (e, 1), some of zero width, no branch on data */
 static void @S@rusp_interval(double a, double b, double *area, double *mom)
 {
-    double c, gc, kk, a1, m1, a2, m2;
+    double c, gc, k, e, h1, h2, h3;
+    int case1, case2;
     if (@S@IMP == @P@IMP_PROD) {
         if (!(a + b > 0.0)) { *area = 0.0; *mom = 0.0; return; }
         c = a / (a + b);
         gc = a * (1.0 - c);
-        @S@lin_am(0.0, c, a, gc, area, mom);
-        @S@lin_am(c, 1.0, gc, b, &a1, &m1);
-        *area = *area + a1;
-        *mom = *mom + m1;
+        *area = 0.5 * (c * (a + gc) + (1.0 - c) * (gc + b));
+        *mom = (c * (a * c + gc * (2.0 * c)) + (1.0 - c) * (gc * (2.0 * c + 1.0)
+                                                            + b * (c + 2.0))) / 6.0;
         return;
     }
-    if (a > 1.0) a = 1.0;
-    if (b > 1.0) b = 1.0;
-    if (a <= b && a <= 0.5) { c = a; gc = a; }
-    else if (b < a && b <= 0.5) { c = 1.0 - b; gc = b; }
-    else { c = 0.5; gc = 0.5; }
-    kk = 1.0 - a;   /* A: level a on [0, 1 - a], then 1 - s down to c */
-    if (kk < c) {
-        @S@lin_am(0.0, kk, a, a, area, mom);
-        @S@lin_am(kk, c, a, gc, &a1, &m1);
-        *area = *area + a1;
-        *mom = *mom + m1;
-    } else {
-        @S@lin_am(0.0, c, a, gc, area, mom);
-    }
-    if (b > c) {     /* B: s up to b, then level b on [b, 1] */
-        @S@lin_am(c, b, gc, b, &a1, &m1);
-        @S@lin_am(b, 1.0, b, b, &a2, &m2);
-        *area = *area + a1 + a2;
-        *mom = *mom + m1 + m2;
-    } else {
-        @S@lin_am(c, 1.0, gc, b, &a1, &m1);
-        *area = *area + a1;
-        *mom = *mom + m1;
-    }
+    a = a < 1.0 ? a : 1.0;
+    b = b < 1.0 ? b : 1.0;
+    case1 = a <= b && a <= 0.5;
+    case2 = b < a && b <= 0.5;
+    c = case1 ? a : (case2 ? 1.0 - b : 0.5);
+    gc = case1 ? a : (case2 ? b : 0.5);
+    k = 1.0 - a;
+    k = k < c ? k : c;
+    e = b > c ? b : c;
+    h1 = c - k;
+    h2 = e - c;
+    h3 = 1.0 - e;
+    *area = 0.5 * (k * (a + a) + h1 * (a + gc) + h2 * (gc + b) + h3 * (b + b));
+    *mom = (k * (a * k + a * (2.0 * k)) + h1 * (a * (2.0 * k + c) + gc * (k + 2.0 * c))
+            + h2 * (gc * (2.0 * c + e) + b * (c + 2.0 * e)) + h3 * (b * (2.0 * e + 1.0)
+                                                                    + b * (e + 2.0))) / 6.0;
 }
 
-/* area and moment summed outward from 0, right half and left half apart */
+/* area and moment summed outward from 0, right half and left half apart, over the
+ * intervals touching a nonzero level */
 static void @S@rusp_centroid(const @S@work *w, int nset, int o, double *area, double *moment)
 {
-    const int n = @S@NTERM[@S@N_IN + o];
+    const int n = @S@NTERM[@S@N_IN + o], iz = @S@RUSP[o][0] - 1;
     const double *pk = @S@RUSPP[o];
     double lv[@S@TMAX], ar = 0.0, mr = 0.0, al = 0.0, ml = 0.0, a0, m0;
-    int j, kk, iz = n - 1;
+    int j, kk, k0, k1, kmin = n, kmax = -1;
     for (kk = 0; kk < n; ++kk) lv[kk] = 0.0;
-    for (j = 0; j < nset; ++j) lv[@S@RUSP[o][1 + w->term[j]]] = w->alpha[j];
-    for (kk = 0; kk < n; ++kk) {
-        if (pk[kk] >= 0.0) { iz = kk; break; }
+    for (j = 0; j < nset; ++j) {
+        kk = @S@RUSP[o][1 + w->term[j]];
+        lv[kk] = w->alpha[j];
+        kmin = kk < kmin ? kk : kmin;
+        kmax = kk > kmax ? kk : kmax;
     }
-    for (kk = iz; kk < n - 1; ++kk) {
-        double a = lv[kk], b = lv[kk + 1];
-        if (a > 0.0 || b > 0.0) {
-            double u = pk[kk], wd = pk[kk + 1] - u;
-            @S@rusp_interval(a, b, &a0, &m0);
-            ar += wd * a0;
-            mr += wd * (u * a0 + wd * m0);
-        }
+    k0 = kmin - 1 > iz ? kmin - 1 : iz;
+    k1 = kmax + 1 < n - 1 ? kmax + 1 : n - 1;
+    for (kk = k0; kk < k1; ++kk) {
+        double u = pk[kk], wd = pk[kk + 1] - u;
+        @S@rusp_interval(lv[kk], lv[kk + 1], &a0, &m0);
+        ar += wd * a0;
+        mr += wd * (u * a0 + wd * m0);
     }
-    for (kk = iz; kk > 0; --kk) {
-        double a = lv[kk], b = lv[kk - 1];
-        if (a > 0.0 || b > 0.0) {
-            double u = pk[kk], wd = u - pk[kk - 1];
-            @S@rusp_interval(a, b, &a0, &m0);
-            al += wd * a0;
-            ml -= wd * (-u * a0 + wd * m0);
-        }
+    k0 = kmax + 1 < iz ? kmax + 1 : iz;
+    k1 = kmin - 1 > 0 ? kmin - 1 : 0;
+    for (kk = k0; kk > k1; --kk) {
+        double u = pk[kk], wd = u - pk[kk - 1];
+        @S@rusp_interval(lv[kk], lv[kk - 1], &a0, &m0);
+        al += wd * a0;
+        ml -= wd * (-u * a0 + wd * m0);
     }
     *area = al + ar;
     *moment = ml + mr;

@@ -1203,53 +1203,42 @@ def one_pass_centroid(lo: float, hi: float, nset: int, imp: int, fw: np.ndarray,
 # numbers, and the two halves are summed separately outward from 0: a mirrored
 # system gives the same area and the negated moment, bit for bit.
 @jit
-def _lin_am(s0: float, s1: float, g0: float, g1: float) -> tuple[float, float]:
-    """Integrals of g and s*g over the linear piece from (s0, g0) to (s1, g1)."""
-    h = s1 - s0
-    return 0.5 * h * (g0 + g1), h / 6.0 * (g0 * (2.0 * s0 + s1) + g1 * (s0 + 2.0 * s1))
-
-
-@jit
 def ruspini_interval(a: float, b: float, imp: int) -> tuple[float, float]:
     """(area, first moment in s) over s in [0, 1] of max(A, B), A the inner set with
-    level ``a``, B the outer set with level ``b`` (see above)."""
+    level ``a``, B the outer set with level ``b`` (see above).
+
+    With ``min``: the crossing is c = a if a <= min(b, 1/2), c = 1 - b if b < a and
+    b <= 1/2, else 1/2; A's kink 1 - a counts where it is < c, B's kink b where it is
+    > c.  The four pieces (0, k), (k, c), (c, e), (e, 1) with k = min(1 - a, c) and
+    e = max(b, c) have the levels a, a, gc (the value at c), b, b at their ends (where
+    k = c, gc = a; where e = c, gc = b), a piece of zero width adding an exact 0: no
+    data-dependent branch.  The moment's 1/6 is applied once to the interval's sum.
+    """
     if imp == IMP_PROD:
         if not a + b > 0.0:
             return 0.0, 0.0
         c = a / (a + b)
         gc = a * (1.0 - c)
-        a0, m0 = _lin_am(0.0, c, a, gc)
-        a1, m1 = _lin_am(c, 1.0, gc, b)
-        return a0 + a1, m0 + m1
-    if a > 1.0:
-        a = 1.0
-    if b > 1.0:
-        b = 1.0
-    if a <= b and a <= 0.5:
-        c = a
-        gc = a
-    elif b < a and b <= 0.5:
-        c = 1.0 - b
-        gc = b
-    else:
-        c = 0.5
-        gc = 0.5
-    # A: level a on [0, 1 - a], then 1 - s down to c
+        return 0.5 * (c * (a + gc) + (1.0 - c) * (gc + b)), \
+            (c * (a * c + gc * (2.0 * c)) + (1.0 - c) * (gc * (2.0 * c + 1.0)
+                                                          + b * (c + 2.0))) / 6.0
+    a = a if a < 1.0 else 1.0
+    b = b if b < 1.0 else 1.0
+    case1 = a <= b and a <= 0.5
+    case2 = b < a and b <= 0.5
+    c = a if case1 else (1.0 - b if case2 else 0.5)
+    gc = a if case1 else (b if case2 else 0.5)
     k = 1.0 - a
-    if k < c:
-        area, mom = _lin_am(0.0, k, a, a)
-        a1, m1 = _lin_am(k, c, a, gc)
-        area += a1
-        mom += m1
-    else:
-        area, mom = _lin_am(0.0, c, a, gc)
-    # B: s up to b, then level b on [b, 1]
-    if b > c:
-        a1, m1 = _lin_am(c, b, gc, b)
-        a2, m2 = _lin_am(b, 1.0, b, b)
-        return area + a1 + a2, mom + m1 + m2
-    a1, m1 = _lin_am(c, 1.0, gc, b)
-    return area + a1, mom + m1
+    k = k if k < c else c
+    e = b if b > c else c
+    h1 = c - k
+    h2 = e - c
+    h3 = 1.0 - e
+    area = 0.5 * (k * (a + a) + h1 * (a + gc) + h2 * (gc + b) + h3 * (b + b))
+    mom = (k * (a * k + a * (2.0 * k)) + h1 * (a * (2.0 * k + c) + gc * (k + 2.0 * c))
+           + h2 * (gc * (2.0 * c + e) + b * (c + 2.0 * e)) + h3 * (b * (2.0 * e + 1.0)
+                                                                   + b * (e + 2.0))) / 6.0
+    return area, mom
 
 
 @jit
@@ -1264,37 +1253,36 @@ def ruspini_centroid(o: int, nset: int, fspec: np.ndarray, ispec: np.ndarray,
     row = ispec[H_RUSP] + o * (tmax + 1) + 1
     pk = ispec[H_RUSPP] + o * tmax
     lv = ispec[H_WRUSP]
+    iz = ispec[row - 1] - 1  # the first peak >= 0 (or the last peak)
     for k in range(n):
         fw[lv + k] = 0.0
+    # the nonzero levels lie in positions [kmin, kmax]: only intervals touching them
+    # can add anything (the others add exact zeros)
+    kmin = n
+    kmax = -1
     for j in range(nset):
-        fw[lv + ispec[row + iw[2 * K + j]]] = fw[j]
-    iz = n - 1
-    for k in range(n):
-        if fspec[pk + k] >= 0.0:
-            iz = k
-            break
+        k = ispec[row + iw[2 * K + j]]
+        fw[lv + k] = fw[j]
+        kmin = k if k < kmin else kmin
+        kmax = k if k > kmax else kmax
     ar = 0.0
     mr = 0.0
-    for k in range(iz, n - 1):
-        a = fw[lv + k]
-        b = fw[lv + k + 1]
-        if a > 0.0 or b > 0.0:
-            u = fspec[pk + k]
-            w = fspec[pk + k + 1] - u
-            a0, m0 = ruspini_interval(a, b, imp)
-            ar += w * a0
-            mr += w * (u * a0 + w * m0)
+    k0 = kmin - 1 if kmin - 1 > iz else iz
+    for k in range(k0, min(kmax + 1, n - 1)):
+        u = fspec[pk + k]
+        w = fspec[pk + k + 1] - u
+        a0, m0 = ruspini_interval(fw[lv + k], fw[lv + k + 1], imp)
+        ar += w * a0
+        mr += w * (u * a0 + w * m0)
     al = 0.0
     ml = 0.0
-    for k in range(iz, 0, -1):
-        a = fw[lv + k]
-        b = fw[lv + k - 1]
-        if a > 0.0 or b > 0.0:
-            u = fspec[pk + k]
-            w = u - fspec[pk + k - 1]
-            a0, m0 = ruspini_interval(a, b, imp)
-            al += w * a0
-            ml -= w * (-u * a0 + w * m0)
+    k0 = kmax + 1 if kmax + 1 < iz else iz
+    for k in range(k0, max(kmin - 1, 0), -1):
+        u = fspec[pk + k]
+        w = u - fspec[pk + k - 1]
+        a0, m0 = ruspini_interval(fw[lv + k], fw[lv + k - 1], imp)
+        al += w * a0
+        ml -= w * (-u * a0 + w * m0)
     return al + ar, ml + mr
 
 
@@ -1818,7 +1806,7 @@ def ruspini_table(var_f: np.ndarray, var_nterm: np.ndarray, kinds: np.ndarray,
             ok = False
         if not ok:
             continue
-        flags[o, 0] = 1
+        flags[o, 0] = 1 + next((k for k in range(n) if p[k] >= 0.0), n - 1)
         for k, t in enumerate(order):
             flags[o, 1 + t] = k
             peaks[o, k] = p[k]
