@@ -111,7 +111,8 @@ H_IFIRED, H_FWORK, H_IWORK = 36, 37, 38
 # piece on the last interval, and the list of sets active on an interval
 H_WPTS, H_WSC, H_WBUF, H_INPTS, H_ICUR, H_ISEG, H_IACT = range(39, 46)
 # Ruspini path (:func:`ruspini_centroid`): 1 where it applies and is switched on; the
-# ispec table of each output's flag and each term's position in its partition, the
+# ispec table of each output's flag (0: not on the path; else 1 + the index of its
+# first peak >= 0) and each term's position in its partition, the
 # fspec table of each output's sorted peaks, and the fwork levels of one output
 H_RUSPINI, H_RUSP, H_RUSPP, H_WRUSP = range(46, 50)
 HEADER = 50
@@ -1771,7 +1772,8 @@ def ruspini_table(var_f: np.ndarray, var_nterm: np.ndarray, kinds: np.ndarray,
                   ) -> tuple[np.ndarray, np.ndarray]:
     """Which outputs take the Ruspini path (:func:`ruspini_centroid`).
 
-    Returns the int table (per output: a flag, then each term's position in its
+    Returns the int table (per output: 0 if it does not qualify, else 1 + the index of
+    its first peak >= 0 (the last if none); then each term's position in its
     partition) and the float table (per output: the sorted peaks).  An output
     qualifies when the system is Mamdani with ``max`` aggregation, the centroid, and
     ``min`` or ``prod`` implication (exact mode); every one of its n >= 2 terms is a
