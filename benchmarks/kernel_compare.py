@@ -15,7 +15,9 @@ vertices.  Reports the points compared, how many differ and by how many ulps, an
 for the symmetric systems how many points obey f(-x) == -f(x) exactly in the new
 kernel and in the old (the random ones by construction only: ties between equal
 implied sets are broken by set order, which mirroring does not keep), and how
-many dead-zone points give exactly 0.
+many dead-zone points give exactly 0.  Systems on the Ruspini path (the paper's) are
+compared bit for bit through the one-pass path (``kernel.path_spec``); the Ruspini
+path's own distance to the old kernel is reported in ulps of the output range.
 """
 
 from __future__ import annotations
@@ -176,6 +178,8 @@ def main(argv: list[str] | None = None) -> int:
         worst = 0
         mirror = {"paper": [0, 0, 0], "random": [0, 0, 0]}  # points, new, old
         zero_n = zero_ok = 0
+        r_n = 0
+        r_worst = 0.0
         cases: list[tuple[Engine, bool]] = []
         for i in range(args.paper):
             d = (float(rng.uniform(0, 0.9)), float(rng.uniform(0, 0.9)))
@@ -195,6 +199,16 @@ def main(argv: list[str] | None = None) -> int:
                 zero_ok += int(np.sum(zf.view(np.uint64) == 0))
             new_y = _eval(k, (engine.spec.fspec, engine.spec.ispec), X)
             old_y = _eval(old, old_spec(engine, old), X)
+            ours = new_y  # the engine's own path, for the mirror tally
+            if engine.spec.ispec[k.H_RUSPINI] != 0:
+                # the Ruspini path: exact up to rounding, not the old doubles; the
+                # one-pass path must still give them
+                lo, hi = engine.outputs[0].range
+                r_n += X.shape[0]
+                r_worst = max(r_worst, float(np.abs(new_y - old_y).max())
+                              / (np.finfo(float).eps * max(abs(lo), abs(hi))))
+                new_y = _eval(k, k.path_spec(engine.spec.fspec, engine.spec.ispec,
+                                             one_pass=True, ruspini=False), X)
             du = ulps(new_y, old_y)
             n_sys += 1
             n_pts += X.shape[0]
@@ -205,7 +219,7 @@ def main(argv: list[str] | None = None) -> int:
                 om = _eval(old, old_spec(engine, old), -X)
                 tally = mirror["paper" if engine.name.startswith("fuzzy") else "random"]
                 tally[0] += X.shape[0]
-                tally[1] += int(np.sum(nm == -new_y))  # == : an exact 0 mirrors to -0.0
+                tally[1] += int(np.sum(nm == -ours))  # == : an exact 0 mirrors to -0.0
                 tally[2] += int(np.sum(om == -old_y))
     print(f"kernel vs {args.commit}: {n_sys} systems, {n_pts:,} points; "
           f"{n_diff:,} differ; max difference {worst} ulp")
@@ -213,6 +227,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"mirror f(-x) == -f(x) exactly, {name} symmetric systems: {n:,} points; "
               f"holds for {a:,} (new kernel), {b:,} (old kernel)")
     print(f"dead zone: {zero_ok:,} of {zero_n:,} points give exactly +0.0")
+    print(f"Ruspini path (compared with the one-pass path above): {r_n:,} points, max "
+          f"|new - old| = {r_worst:.2f} eps x max(|lo|, |hi|) of the output range")
     same_mirror = all(a == b for _, a, b in mirror.values())
     return 0 if n_diff == 0 and same_mirror else 1
 
