@@ -74,6 +74,9 @@ class SpecTables:
     groups: np.ndarray   # (nterm[0] + 2,)
     rlist: np.ndarray    # (n_rule,)
     tcent: np.ndarray    # (n_out, tmax), NaN where none
+    ruspini: bool        # the kernel's Ruspini path is on (header H_RUSPINI)
+    rusp: np.ndarray     # (n_out, tmax + 1): flag, then each term's partition position
+    ruspp: np.ndarray    # (n_out, tmax): each output's sorted peaks
 
     @property
     def n_var(self) -> int:
@@ -109,7 +112,10 @@ def spec_tables(fspec: np.ndarray, ispec: np.ndarray) -> SpecTables:
         rule=ints(h[k.H_RULE], n_rule * nvar).reshape(n_rule, nvar),
         rule_w=floats(h[k.H_RULEW], n_rule), rule_or=ints(h[k.H_RULEOR], n_rule),
         groups=ints(h[k.H_RGRP], t0 + 2), rlist=ints(h[k.H_RLIST], n_rule),
-        tcent=floats(h[k.H_TCENT], n_out * tmax).reshape(n_out, tmax))
+        tcent=floats(h[k.H_TCENT], n_out * tmax).reshape(n_out, tmax),
+        ruspini=h[k.H_RUSPINI] != 0,
+        rusp=ints(h[k.H_RUSP], n_out * (tmax + 1)).reshape(n_out, tmax + 1),
+        ruspp=floats(h[k.H_RUSPP], n_out * tmax).reshape(n_out, tmax))
 
 
 def check_exportable(engine: Engine, tables: SpecTables) -> None:
@@ -958,8 +964,99 @@ static double @S@output(@S@work *w, int nfired, int o)
         return @S@TCENT[o][w->term[0]];
     }
     w->nset = nset;
-@DEFUZZ_CALL@
+@RUSPINI_CALL@@DEFUZZ_CALL@
 }
+"""
+
+_RUSPINI = r"""
+/* Ruspini path (kernel.ruspini_interval / ruspini_centroid): output sets forming a
+ * Ruspini partition of triangles over the sorted peaks RUSPP; on each interval between
+ * two peaks only its two end sets are nonzero, and their max is integrated in closed
+ * form in the coordinate s in [0, 1] from the interval's inner end (nearer 0) */
+static const int @S@RUSP[@S@N_OUT][@S@TMAX + 1] = {
+@RUSP@
+};
+static const double @S@RUSPP[@S@N_OUT][@S@TMAX] = {
+@RUSPP@
+};
+
+/* area and first moment in s of max(A, B): A the inner set (level a), B the outer (b);
+ * four pieces (0, k), (k, c), (c, e), (e, 1), some of zero width, no branch on data */
+static void @S@rusp_interval(double a, double b, double *area, double *mom)
+{
+    double c, gc, k, e, h1, h2, h3;
+    int case1, case2;
+    if (@S@IMP == @P@IMP_PROD) {
+        if (!(a + b > 0.0)) { *area = 0.0; *mom = 0.0; return; }
+        c = a / (a + b);
+        gc = a * (1.0 - c);
+        *area = 0.5 * (c * (a + gc) + (1.0 - c) * (gc + b));
+        *mom = (c * (a * c + gc * (2.0 * c)) + (1.0 - c) * (gc * (2.0 * c + 1.0)
+                                                            + b * (c + 2.0))) / 6.0;
+        return;
+    }
+    a = a < 1.0 ? a : 1.0;
+    b = b < 1.0 ? b : 1.0;
+    case1 = a <= b && a <= 0.5;
+    case2 = b < a && b <= 0.5;
+    c = case1 ? a : (case2 ? 1.0 - b : 0.5);
+    gc = case1 ? a : (case2 ? b : 0.5);
+    k = 1.0 - a;
+    k = k < c ? k : c;
+    e = b > c ? b : c;
+    h1 = c - k;
+    h2 = e - c;
+    h3 = 1.0 - e;
+    *area = 0.5 * (k * (a + a) + h1 * (a + gc) + h2 * (gc + b) + h3 * (b + b));
+    *mom = (k * (a * k + a * (2.0 * k)) + h1 * (a * (2.0 * k + c) + gc * (k + 2.0 * c))
+            + h2 * (gc * (2.0 * c + e) + b * (c + 2.0 * e)) + h3 * (b * (2.0 * e + 1.0)
+                                                                    + b * (e + 2.0))) / 6.0;
+}
+
+/* area and moment summed outward from 0, right half and left half apart, over the
+ * intervals touching a nonzero level */
+static void @S@rusp_centroid(const @S@work *w, int nset, int o, double *area, double *moment)
+{
+    const int n = @S@NTERM[@S@N_IN + o], iz = @S@RUSP[o][0] - 1;
+    const double *pk = @S@RUSPP[o];
+    double lv[@S@TMAX], ar = 0.0, mr = 0.0, al = 0.0, ml = 0.0, a0, m0;
+    int j, kk, k0, k1, kmin = n, kmax = -1;
+    for (kk = 0; kk < n; ++kk) lv[kk] = 0.0;
+    for (j = 0; j < nset; ++j) {
+        kk = @S@RUSP[o][1 + w->term[j]];
+        lv[kk] = w->alpha[j];
+        kmin = kk < kmin ? kk : kmin;
+        kmax = kk > kmax ? kk : kmax;
+    }
+    k0 = kmin - 1 > iz ? kmin - 1 : iz;
+    k1 = kmax + 1 < n - 1 ? kmax + 1 : n - 1;
+    for (kk = k0; kk < k1; ++kk) {
+        double u = pk[kk], wd = pk[kk + 1] - u;
+        @S@rusp_interval(lv[kk], lv[kk + 1], &a0, &m0);
+        ar += wd * a0;
+        mr += wd * (u * a0 + wd * m0);
+    }
+    k0 = kmax + 1 < iz ? kmax + 1 : iz;
+    k1 = kmin - 1 > 0 ? kmin - 1 : 0;
+    for (kk = k0; kk > k1; --kk) {
+        double u = pk[kk], wd = u - pk[kk - 1];
+        @S@rusp_interval(lv[kk], lv[kk - 1], &a0, &m0);
+        al += wd * a0;
+        ml -= wd * (-u * a0 + wd * m0);
+    }
+    *area = al + ar;
+    *moment = ml + mr;
+}
+"""
+
+_CALL_RUSPINI = """    if (@S@RUSP[o][0]) {
+        double area, moment, c;
+        @S@rusp_centroid(w, nset, o, &area, &moment);
+        if (!(area > 0.0)) return dflt;
+        c = moment / area;
+        c = c > lo ? c : lo;   /* min(max(c, lo), hi) */
+        return c < hi ? c : hi;
+    }
 """
 
 _CALL_CENTROID = """    {
@@ -1080,7 +1177,10 @@ def fis_system_c(engine: Engine, fspec: np.ndarray, ispec: np.ndarray, prefix: s
             parts.append(_MAXIMA)
         call = {k.DEF_CENTROID: _CALL_CENTROID_STORED if stored else _CALL_CENTROID,
                 k.DEF_BISECTOR: _CALL_BISECTOR}.get(t.defuzz, _CALL_MAXIMA)
-        parts.append(_OUTPUT_MAMDANI.replace("@DEFUZZ_CALL@", call))
+        if t.ruspini:
+            parts.append(_RUSPINI)
+        parts.append(_OUTPUT_MAMDANI.replace("@DEFUZZ_CALL@", call).replace(
+            "@RUSPINI_CALL@", _CALL_RUSPINI if t.ruspini else ""))
     else:
         parts += ["#define @S@STORE_PIECES 0\n", _SYS_WORK, _OUTPUT_SUGENO]
     parts.append(_INFER)
@@ -1106,6 +1206,7 @@ def fis_system_c(engine: Engine, fspec: np.ndarray, ispec: np.ndarray, prefix: s
         "@RULEOR@": c_ints(t.rule_or if t.n_rule else [0]),
         "@GROUP@": c_ints(t.groups), "@RLIST@": c_ints(t.rlist if t.n_rule else [0]),
         "@TCENT@": _table(tcent, "d"), "@TCENT_HAS@": _table(tc_has, "i"),
+        "@RUSP@": _table(t.rusp, "i"), "@RUSPP@": _table(t.ruspp, "d"),
         "@ANDNAME@": _OP_NAMES["and"][t.and_op], "@ORNAME@": _OP_NAMES["or"][t.or_op],
         "@P3@": "3",
         "@IMPNAME@": engine.implication, "@AGGNAME@": engine.aggregation,
