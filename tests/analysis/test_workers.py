@@ -46,12 +46,16 @@ def _files(out: Path) -> dict[str, bytes]:
             if p.is_file() and p.suffix in {".csv", ".json"}}
 
 
-def test_pool_runs_in_other_processes_and_keeps_order() -> None:
-    with WorkerPool(2) as pool:
+def test_pool_shares_the_work_with_this_process_and_keeps_order() -> None:
+    with WorkerPool(3) as pool:
         pids = pool.map(os.getpid, [()] * 6)
         got = pool.map(divmod, [(i, 3) for i in range(7)])
         unordered = dict(pool.unordered(pow, [(i, (i, 2)) for i in range(5)]))
-    assert os.getpid() not in pids
+        upids = [p for _, p in pool.unordered(os.getpid, [(i, ()) for i in range(6)])]
+    # this process runs its 1/workers share (the first tasks), two processes the rest
+    assert pids[:2] == [os.getpid()] * 2 and os.getpid() not in pids[2:]
+    assert len(set(pids[2:])) <= 2
+    assert upids.count(os.getpid()) == 2
     assert got == [divmod(i, 3) for i in range(7)]
     assert unordered == {i: i * i for i in range(5)}
     with WorkerPool(1) as pool:
@@ -66,8 +70,11 @@ def _nested_pids() -> tuple[int, list[int]]:
 
 def test_a_pool_inside_a_worker_runs_in_that_worker() -> None:
     with WorkerPool(2) as pool:
-        for pid, inner in pool.map(_nested_pids, [()] * 2):
-            assert inner == [pid, pid] and pid != os.getpid()
+        runs = pool.map(_nested_pids, [()] * 4)
+    in_workers = [(pid, inner) for pid, inner in runs if pid != os.getpid()]
+    assert len(in_workers) == 2  # this process ran the first two itself
+    for pid, inner in in_workers:
+        assert inner == [pid, pid]
 
 
 def test_split_covers_every_item_once() -> None:
@@ -198,10 +205,10 @@ def test_spawned_workers_give_the_same_map(monkeypatch: pytest.MonkeyPatch) -> N
 
 
 
-def _sigterm_is_default() -> bool:
+def _sigterm_is_default() -> tuple[int, bool]:
     import signal
 
-    return signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
+    return os.getpid(), signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
 
 
 def test_workers_die_on_sigterm_whatever_the_caller_installed() -> None:
@@ -213,6 +220,8 @@ def test_workers_die_on_sigterm_whatever_the_caller_installed() -> None:
     old = signal.signal(signal.SIGTERM, lambda *a: None)
     try:
         with WorkerPool(2) as pool:
-            assert pool.map(_sigterm_is_default, [(), (), ()]) == [True, True, True]
+            runs = pool.map(_sigterm_is_default, [()] * 4)
+        in_workers = [ok for pid, ok in runs if pid != os.getpid()]
+        assert in_workers == [True, True]  # this process ran (and keeps) its own share
     finally:
         signal.signal(signal.SIGTERM, old)

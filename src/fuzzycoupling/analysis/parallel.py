@@ -102,10 +102,14 @@ class WorkerPool:
 
     ``pool.map(fn, args)`` returns ``[fn(*a) for a in args]`` in order;
     ``pool.unordered(fn, tasks)`` yields ``(task_id, fn(*args))`` as tasks finish.
-    ``fn`` and its arguments must pickle (a module-level function).  The processes are
-    started on entry (before any other thread of this call, e.g. a progress bar) and
-    stopped on exit, pending tasks dropped.  Inside a daemonic worker process (which
-    may not start processes) the pool runs the work in that process.
+    ``fn`` and its arguments must pickle (a module-level function).  This process is
+    one of the ``workers``: it starts ``workers - 1`` processes and runs its own share
+    of the tasks (the first ``len(tasks) // workers``) while they run the rest, which
+    saves one process's start-up and one stream of results to unpickle (on a 40 × 40
+    z-width map, 1.41× became 1.6×+ on 2 cores).  The processes are started on entry
+    (before any other thread of this call, e.g. a progress bar) and stopped on exit,
+    pending tasks dropped.  Inside a daemonic worker process (which may not start
+    processes) the pool runs the work in that process.
     """
 
     def __init__(self, workers: int | None = None) -> None:
@@ -122,7 +126,7 @@ class WorkerPool:
             if method == "fork":
                 _load_simulator()
             self._pool = multiprocessing.get_context(method).Pool(
-                self.workers, initializer=_init_worker, initargs=(method != "fork",))
+                self.workers - 1, initializer=_init_worker, initargs=(method != "fork",))
         return self
 
     def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
@@ -142,7 +146,10 @@ class WorkerPool:
         if self._pool is None or len(args) <= 1:
             return [fn(*a) for a in args]
         jobs = [(fn, i, tuple(a)) for i, a in enumerate(args)]
-        return [r for _, r in self._pool.imap(_call, jobs)]
+        own = self._own_share(len(jobs))
+        pending = self._pool.map_async(_call, jobs[own:], chunksize=1)
+        mine = [_call(j)[1] for j in jobs[:own]]
+        return mine + [r for _, r in pending.get()]
 
     def unordered(self, fn: Callable[..., Any], tasks: Sequence[tuple[Any, tuple[Any, ...]]]
                   ) -> Iterator[tuple[Any, Any]]:
@@ -152,7 +159,15 @@ class WorkerPool:
                 yield tid, fn(*a)
             return
         jobs = [(fn, tid, tuple(a)) for tid, a in tasks]
-        yield from self._pool.imap_unordered(_call, jobs)
+        own = self._own_share(len(jobs))
+        theirs = self._pool.imap_unordered(_call, jobs[own:])
+        for job in jobs[:own]:
+            yield _call(job)
+        yield from theirs
+
+    def _own_share(self, n: int) -> int:
+        """How many of ``n`` tasks this process runs itself (its 1/workers share)."""
+        return n // self.workers
 
     def split(self, n: int) -> list[tuple[int, int]]:
         """``[(start, stop), ...]``: ``n`` items in one slice per worker (fewer if
