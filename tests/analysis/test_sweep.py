@@ -298,3 +298,22 @@ def test_sweep_killed_and_restarted_matches_uninterrupted(tmp_path: Path) -> Non
     assert (out / "results.csv").read_bytes() == ref.results.read_bytes()
     assert {n: (chunks / n).stat().st_mtime_ns for n in done} == done
     assert len(list(chunks.glob("chunk_*.csv"))) == n_chunks
+
+
+@pytest.mark.parametrize("kw, start", [
+    ({"starts": -1}, "tune starts = -1: must be >= 0"),
+    ({"screen": 0}, "tune screen = 0: must be >= 1"),
+    ({"max_evaluations": 0}, "tune max_evaluations = 0: must be >= 1"),
+])
+def test_tune_refuses_bad_search_sizes(kw: dict[str, int], start: str) -> None:
+    # a negative starts once sliced the screen's ranking from the end (ranked[:-1])
+    from fuzzycoupling.analysis import tune
+
+    with pytest.raises(ValueError) as info:
+        tune(load_scenario("paper_exp1_pid"), **kw)  # type: ignore[arg-type]
+    assert str(info.value).startswith(start)
+
+
+def test_cli_tune_negative_starts_exits_2() -> None:
+    res = CliRunner().invoke(app, ["tune", "paper_exp1_pid", "--starts", "-1"])
+    assert res.exit_code == 2 and "tune starts = -1: must be >= 0" in res.output

@@ -41,7 +41,7 @@ from fuzzycoupling.analysis.parallel import WorkerPool, check_workers
 from fuzzycoupling.coupling import PIDGains, ziegler_nichols
 from fuzzycoupling.models import discretize
 from fuzzycoupling.sim import CouplingSpec, Scenario, coupling_keys, iae, simulate
-from fuzzycoupling.validate import invalid
+from fuzzycoupling.validate import check_int, invalid
 
 __all__ = ["BOUNDS", "UNSTABLE_PENALTY", "TuningResult", "UltimateCycle", "loop_response",
            "tune", "ultimate_cycle"]
@@ -225,6 +225,11 @@ def tune(scenario: Scenario, *, criterion: StabilityCriterion | None = None,
         raise invalid("coupling.type", ctype, "a coupling with gains to tune (pid, fuzzy, "
                       "spring_damper, adams_hannaford, passivity)")
     check_workers(workers)
+    # starts = 0: local searches from the scenario's own gains and Ziegler-Nichols only
+    starts = check_int("tune starts", starts, nonnegative=True)
+    for name, v in (("screen", screen), ("max_evaluations", max_evaluations)):
+        if check_int(f"tune {name}", v) < 1:
+            raise invalid(f"tune {name}", v, ">= 1")
     problem = _Problem(scenario, keys, crit)
     with WorkerPool(workers) as pool:
         return _tune(problem, pool, starts, screen, seed, max_evaluations)
