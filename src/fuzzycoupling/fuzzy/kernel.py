@@ -120,11 +120,19 @@ H_WPTS, H_WSC, H_WBUF, H_INPTS, H_ICUR, H_ISEG, H_IACT = range(39, 46)
 # first peak >= 0) and each term's position in its partition, the
 # fspec table of each output's sorted peaks, and the fwork levels of one output
 H_RUSPINI, H_RUSP, H_RUSPP, H_WRUSP = range(46, 50)
-HEADER = 50
+# fused grid front end (:func:`_fire_grid`): 1 where it applies and is switched on; the
+# ispec table (per input its term count and its terms in support order, then the rule
+# of each pair of terms) and the fspec table (per input its terms' support starts)
+H_GRID, H_GRIDI, H_GRIDF = range(50, 53)
+HEADER = 53
 
 #: Whether :func:`pack` switches the Ruspini path on where it applies (the header slot
 #: ``H_RUSPINI``).  Off, every system takes the one-pass or the general path.
 RUSPINI_DEFAULT = True
+
+#: Whether :func:`pack` switches the fused grid front end on where it applies (the
+#: header slot ``H_GRID``; :func:`grid_table`).  Its results are the same doubles.
+GRID_DEFAULT = True
 
 # Piece kinds.
 PIECE_LINEAR, PIECE_POLY, PIECE_SMOOTH = 0, 1, 2
@@ -1573,6 +1581,93 @@ def _fire_rules(fspec: np.ndarray, ispec: np.ndarray, fw: np.ndarray, iw: np.nda
 
 
 @jit
+def _grid_input(i: int, xi: float, fspec: np.ndarray, ispec: np.ndarray
+                ) -> tuple[int, int, float, int, float]:
+    """Input ``i``'s terms that can be nonzero at ``xi`` (:func:`grid_table`): their
+    number (0-2) and (term, degree) of each, in term order.
+
+    Sorted by support start, a term's support ends before the start of the term two
+    places on, so only the last term starting at or before ``xi`` and the one before
+    it can be nonzero; the degrees come from :func:`mf_value`, as in
+    :func:`_read_inputs`.
+    """
+    tmax = ispec[H_TMAX]
+    pmax = ispec[H_PMAX]
+    nt = ispec[ispec[H_GRIDI] + i]
+    srt = ispec[H_GRIDI] + 2 + i * tmax
+    starts = ispec[H_GRIDF] + i * tmax
+    j = -1
+    for s in range(nt):
+        if not fspec[starts + s] <= xi:
+            break
+        j = s
+    if j < 0:
+        return 0, 0, 0.0, 0, 0.0
+    ta = ispec[srt + (j - 1 if j > 0 else 0)]
+    tb = ispec[srt + j]
+    if tb < ta:
+        ta, tb = tb, ta
+    q = ispec[H_PAR] + (i * tmax + ta) * pmax
+    ma = mf_value(ispec[ispec[H_KIND] + i * tmax + ta], fspec[q], fspec[q + 1],
+                  fspec[q + 2], fspec[q + 3], xi)
+    if j == 0:
+        return 1, ta, ma, ta, ma
+    q = ispec[H_PAR] + (i * tmax + tb) * pmax
+    mb = mf_value(ispec[ispec[H_KIND] + i * tmax + tb], fspec[q], fspec[q + 1],
+                  fspec[q + 2], fspec[q + 3], xi)
+    return 2, ta, ma, tb, mb
+
+
+@jit
+def _fire_grid(X: np.ndarray, n: int, fspec: np.ndarray, ispec: np.ndarray, fw: np.ndarray,
+               iw: np.ndarray) -> int:
+    """The fused front end of a two-input grid system (header ``H_GRID``): row ``n``'s
+    inputs, then only the <= 4 rules whose terms can be nonzero, listed as
+    :func:`_fire_rules` lists them (by the first input's term, then by rule); -1 when
+    an input is NaN.  Every other rule would have strength exactly 0 (not listed).
+    """
+    tmax = ispec[H_TMAX]
+    o_var = ispec[H_VAR]
+    clamp = ispec[H_CLAMP] != 0
+    for i in range(2):
+        xi = X[n, i]
+        if xi != xi:
+            return -1
+        if clamp:
+            if xi < fspec[o_var + 3 * i]:
+                xi = fspec[o_var + 3 * i]
+            elif xi > fspec[o_var + 3 * i + 1]:
+                xi = fspec[o_var + 3 * i + 1]
+        fw[ispec[H_WXIN] + i] = xi
+    c0, s0, m0, s1, m1 = _grid_input(0, fw[ispec[H_WXIN]], fspec, ispec)
+    c1, u0, v0, u1, v1 = _grid_input(1, fw[ispec[H_WXIN] + 1], fspec, ispec)
+    rt = ispec[H_GRIDI] + 2 + 2 * tmax
+    o_rulew = ispec[H_RULEW]
+    wfired = ispec[H_WFIRED]
+    ifired = ispec[H_IFIRED]
+    nfired = 0
+    for qa in range(c0):
+        ta = s0 if qa == 0 else s1
+        ma = m0 if qa == 0 else m1
+        ra = ispec[rt + ta * tmax + u0]
+        rb = ispec[rt + ta * tmax + u1]
+        swap = c1 == 2 and rb < ra
+        for qb in range(c1):
+            first = (qb == 0) != swap
+            r = ra if first else rb
+            mb = v0 if first else v1
+            acc = 1.0
+            acc = acc if acc < ma else ma
+            acc = acc if acc < mb else mb
+            a = acc * fspec[o_rulew + r]
+            iw[ifired + nfired] = r
+            fw[wfired + nfired] = a
+            if a > 0.0:
+                nfired += 1
+    return nfired
+
+
+@jit
 def _sugeno_output(vo: int, nfired: int, fspec: np.ndarray, ispec: np.ndarray,
                    fw: np.ndarray, iw: np.ndarray) -> float:
     """Weighted average (or sum) of the fired rules' constant or linear consequents."""
@@ -1755,14 +1850,16 @@ def infer_row(X: np.ndarray, Y: np.ndarray, n: int, fspec: np.ndarray, ispec: np
     n_in = ispec[H_NIN]
     n_out = ispec[H_NOUT]
     o_var = ispec[H_VAR]
-    if not _read_inputs(X, n, fspec, ispec, fw):
+    nfired = _fire_grid(X, n, fspec, ispec, fw, iw) if ispec[H_GRID] != 0 else 0
+    if nfired < 0 or (ispec[H_GRID] == 0 and not _read_inputs(X, n, fspec, ispec, fw)):
         # a NaN input (MATLAB mode; exact mode refuses it before): every output mid-range
         for o in range(n_out):
             vf = o_var + 3 * (n_in + o)
             Y[n, o] = 0.5 * (fspec[vf] + fspec[vf + 1]) if ispec[H_MATLAB] != 0 \
                 else fspec[vf + 2]
         return
-    nfired = _fire_rules(fspec, ispec, fw, iw)
+    if ispec[H_GRID] == 0:
+        nfired = _fire_rules(fspec, ispec, fw, iw)
     sugeno = ispec[H_TYPE] == TYPE_SUGENO
     for o in range(n_out):
         if sugeno:
@@ -1935,6 +2032,55 @@ def ruspini_table(var_f: np.ndarray, var_nterm: np.ndarray, kinds: np.ndarray,
     return flags, peaks
 
 
+def grid_table(var_nterm: np.ndarray, kinds: np.ndarray, pars: np.ndarray,
+               rule_idx: np.ndarray, rule_or: np.ndarray, n_in: int, and_op: int
+               ) -> tuple[np.ndarray, np.ndarray] | None:
+    """The tables of the fused front end (:func:`_fire_grid`), or None if it does not
+    apply.  It applies to two inputs with ``min`` AND and a complete grid rule base
+    (every pair of terms exactly once, AND, no NOT or "don't care" antecedent) whose
+    input terms are triangles and trapezoids (MATLAB parameters in order) that,
+    sorted by support start, each end before the start of the term two places on (or
+    at it, if the term is 0 at its end): then at most two adjacent terms are nonzero
+    at any input.
+    Returns the int table (per input: its term count; per input: its terms in
+    support order; per pair of terms: the rule) and the float table (per input: the
+    sorted support starts)."""
+    tmax = pars.shape[1]
+    if n_in != 2 or and_op != AND_MIN or rule_idx.shape[0] == 0 or bool(np.any(rule_or)):
+        return None
+    ints = np.zeros(2 + 2 * tmax + tmax * tmax, dtype=np.int64)
+    starts = np.zeros(2 * tmax)
+    for i in range(2):
+        n = int(var_nterm[i])
+        ints[i] = n
+        lo_hi = []
+        for t in range(n):
+            kd = int(kinds[i, t])
+            p = [float(v) for v in pars[i, t, : (3 if kd == TRI else 4)]]
+            if kd not in (TRI, TRAP) or not all(math.isfinite(v) for v in p) \
+                    or any(p[q] > p[q + 1] for q in range(len(p) - 1)):
+                return None
+            # zero at its support's end (mf_value) unless it ends on its top
+            lo_hi.append((p[0], p[-1], p[-2] < p[-1], t))
+        lo_hi.sort()
+        for s, (a, b, open_end, t) in enumerate(lo_hi):
+            ints[2 + i * tmax + s] = t
+            starts[i * tmax + s] = a
+            nxt = lo_hi[s + 2][0] if s + 2 < n else math.inf
+            if not (b < nxt or (b == nxt and open_end)):
+                return None
+    seen = np.full((tmax, tmax), -1, dtype=np.int64)
+    for r in range(rule_idx.shape[0]):
+        t0, t1 = int(rule_idx[r, 0]) - 1, int(rule_idx[r, 1]) - 1
+        if t0 < 0 or t1 < 0 or seen[t0, t1] >= 0:
+            return None
+        seen[t0, t1] = r
+    if rule_idx.shape[0] != ints[0] * ints[1]:
+        return None
+    ints[2 + 2 * tmax:] = seen.ravel()
+    return ints, starts
+
+
 def pack(var_f: np.ndarray, var_nterm: np.ndarray, kinds: np.ndarray, pars: np.ndarray,
          rule_idx: np.ndarray, rule_w: np.ndarray, rule_or: np.ndarray, n_in: int, n_out: int,
          methods: tuple[int, int, int, int, int, int], matlab: bool, num_samples: int,
@@ -1984,6 +2130,11 @@ def pack(var_f: np.ndarray, var_nterm: np.ndarray, kinds: np.ndarray, pars: np.n
     head[H_RUSPP] = sum(a.size for a in floats)
     floats.append(rpeaks.ravel())
     head[H_RUSPINI] = 1 if RUSPINI_DEFAULT and bool(np.any(rflags[:, 0])) else 0
+    grid = grid_table(var_nterm, kinds, pars, rule_idx, rule_or, n_in, methods[0])
+    head[H_GRIDI] = add_int(grid[0] if grid is not None else np.zeros(1))
+    head[H_GRIDF] = sum(a.size for a in floats)
+    floats.append(grid[1] if grid is not None else np.zeros(1))
+    head[H_GRID] = 1 if GRID_DEFAULT and grid is not None else 0
     head[H_NIN], head[H_NOUT], head[H_NVAR] = n_in, n_out, nvar
     head[H_TMAX], head[H_PMAX], head[H_KMAX] = tmax, pmax, kmax
     (head[H_AND], head[H_OR], head[H_IMP], head[H_AGG], head[H_DEFUZZ],
@@ -1997,10 +2148,14 @@ def pack(var_f: np.ndarray, var_nterm: np.ndarray, kinds: np.ndarray, pars: np.n
 
 
 def path_spec(fspec: np.ndarray, ispec: np.ndarray, *, one_pass: bool,
-              ruspini: bool) -> tuple[np.ndarray, np.ndarray]:
+              ruspini: bool, grid: bool | None = None) -> tuple[np.ndarray, np.ndarray]:
     """A copy of a compiled spec with the one-pass and the Ruspini paths switched on or
-    off (the Ruspini path only where :func:`ruspini_table` found it applies)."""
+    off (the Ruspini path only where :func:`ruspini_table` found it applies), and the
+    fused grid front end off (``grid=False``) or on where :func:`grid_table` found it
+    applies (``True``; ``None`` leaves it as it is)."""
     ispec2 = np.array(ispec, dtype=np.int64)
+    if grid is not None:
+        ispec2[H_GRID] = 1 if grid and ispec2[ispec2[H_GRIDI]] > 0 else 0
     ispec2[H_ONEPASS] = 1 if one_pass else 0
     flags = ispec2[ispec2[H_RUSP]: ispec2[H_RUSP] + ispec2[H_NOUT] * (ispec2[H_TMAX] + 1)]
     ispec2[H_RUSPINI] = 1 if ruspini and bool(np.any(flags[:: ispec2[H_TMAX] + 1])) else 0
