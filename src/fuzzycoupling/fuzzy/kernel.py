@@ -6,7 +6,12 @@ input rows.  :func:`infer_row` evaluates one row and can be called from other
 compiled code (the batch simulator).  It runs in named stages: the input
 memberships (:func:`_read_inputs`), the firing strengths (:func:`_fire_rules`),
 then per output the Sugeno average (:func:`_sugeno_output`) or the implied sets
-(:func:`_implied_sets`) and their defuzzification (:func:`_mamdani_output`).
+(:func:`_implied_sets`) and their defuzzification (:func:`_mamdani_output`).  A
+two-input system whose input terms overlap only their neighbours, with a complete
+``min`` AND grid of rules (the paper's), replaces the first two stages by a fused
+front end (:func:`_fire_grid`; header ``H_GRID``, :data:`GRID_DEFAULT`,
+:func:`grid_table`): it evaluates only the <= 2 terms per input that can be nonzero
+and the <= 4 rules they fire, by the same code, so it gives the same doubles.
 
 Exact defuzzification
 ---------------------
