@@ -43,6 +43,7 @@ from fuzzycoupling.fuzzy.fll import (
     TNORM_NAMES,
     Block,
     FllReader,
+    _n,
     check_rule_terms,
     term_to_fuzzylite,
 )
@@ -257,10 +258,6 @@ def read_fcl(path: str | PathLike[str]) -> Engine:
 
 
 # --------------------------------------------------------------------------- writing
-def _n(x: float) -> str:
-    return repr(float(x))
-
-
 def _name(what: str, name: str) -> str:
     if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name):
         raise ValueError(f"{what} {name!r} cannot be written to .fcl: FCL names are "

@@ -339,6 +339,16 @@ def _set_value(kind: int, p0: float, p1: float, p2: float, p3: float, neg: bool,
 #   iwork[j] kind, iwork[K + j] negated (0/1), iwork[2K + j] term index,
 #   fwork[j] firing level alpha, fwork[WSPAR + 4j : WSPAR + 4j + 4] shape parameters.
 @jit
+def _aggregate(acc: float, v: float, agg: int) -> float:
+    """One more implied set's value ``v`` into the aggregate ``acc`` (max, sum, probor)."""
+    if agg == AGG_MAX:
+        return v if v > acc else acc
+    if agg == AGG_SUM:
+        return acc + v
+    return acc + v - acc * v
+
+
+@jit
 def _agg_at(x: float, nset: int, imp: int, agg: int, fw: np.ndarray, iw: np.ndarray,
             K: int, sp: int) -> float:
     """Aggregated output membership at one point (pointwise MATLAB semantics)."""
@@ -347,13 +357,7 @@ def _agg_at(x: float, nset: int, imp: int, agg: int, fw: np.ndarray, iw: np.ndar
         q = sp + 4 * j
         v = _set_value(iw[j], fw[q], fw[q + 1], fw[q + 2], fw[q + 3], iw[K + j] != 0, fw[j],
                        imp, x)
-        if agg == AGG_MAX:
-            if v > acc:
-                acc = v
-        elif agg == AGG_SUM:
-            acc += v
-        else:
-            acc = acc + v - acc * v
+        acc = _aggregate(acc, v, agg)
     return acc
 
 
@@ -366,13 +370,7 @@ def _agg_piece(x: float, m: float, nset: int, imp: int, agg: int, fw: np.ndarray
         q = sp + 4 * j
         v = _set_value_pl(iw[j], fw[q], fw[q + 1], fw[q + 2], fw[q + 3], iw[K + j] != 0,
                           fw[j], imp, x, m)
-        if agg == AGG_MAX:
-            if v > acc:
-                acc = v
-        elif agg == AGG_SUM:
-            acc += v
-        else:
-            acc = acc + v - acc * v
+        acc = _aggregate(acc, v, agg)
     return acc
 
 
