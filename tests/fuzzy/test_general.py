@@ -110,3 +110,10 @@ def test_term_membership_matches_the_term(fuzzylite_dir: Path) -> None:
     for t in engine.inputs[0].terms:
         np.testing.assert_array_equal(term_membership(t, x), t(x))
         assert np.all((t(x) >= 0.0) & (t(x) <= 1.0))
+
+
+def test_hamacher_sum_stays_a_degree_next_to_one() -> None:
+    # found by test_norm_axioms: (a + b - 2ab) / (1 - ab) rounds to 2.0 at a = 1,
+    # b = 1 - 2**-53; the Hamacher sum of 1 with anything is exactly 1
+    b = np.array([1.0 - 2.0**-53, 0.5, 0.0])
+    assert (g.snorm("hamacher_sum", np.ones(3), b) == 1.0).all()

@@ -92,9 +92,12 @@ def snorm(name: str, a: Array, b: Array) -> Array:
     if name == "einstein_sum":
         return (a + b) / (1.0 + a * b)
     if name == "hamacher_sum":
+        # (a + b - 2ab) / (1 - ab) written as 1 - (1 - a)(1 - b) / (1 - ab): the same
+        # value, but it stays in [0, 1] near a = b = 1, where the first form rounds to 2
         p = a * b
         with np.errstate(invalid="ignore", divide="ignore"):
-            return np.where(p == 1.0, 1.0, (a + b - 2.0 * p) / np.where(p == 1.0, 2.0, 1.0 - p))
+            return np.where(p == 1.0, 1.0,
+                            1.0 - (1.0 - a) * (1.0 - b) / np.where(p == 1.0, 2.0, 1.0 - p))
     if name == "nilpotent_maximum":
         return np.where(a + b < 1.0, np.maximum(a, b), 1.0)
     raise ValueError(f"unknown S-norm {name!r}")
