@@ -229,8 +229,8 @@ def _spline_inverse(term: SShape | ZShape, w: Array) -> Array:
 
 # --------------------------------------------------------------------------- Mamdani
 def _aggregate(engine: Engine, o: int, sets: list[tuple[int, bool, Array]],
-               rows: Array | slice, y: Array, mus: dict[int, Array] | None = None) -> Array:
-    """Aggregated membership, shape (len(rows), len(y)), at the points ``y``."""
+               rows: slice, y: Array, mus: dict[int, Array] | None = None) -> Array:
+    """Aggregated membership of the rows ``rows``, shape (rows, len(y)), at the points ``y``."""
     terms = engine.outputs[o].terms
     G: Array | None = None
     for t, neg, d in sets:
@@ -356,7 +356,7 @@ def _with_crossings(engine: Engine, o: int, sets: list[tuple[int, bool, Array]],
     live = [s for s in sets if s[2][row] > 0.0]
     if len(live) < 2 or breaks.size < 2:
         return breaks
-    V = np.stack([_aggregate(engine, o, [s], np.array([row]), breaks)[0] for s in live])
+    V = np.stack([_aggregate(engine, o, [s], slice(row, row + 1), breaks)[0] for s in live])
     d = V[:, None, :] - V[None, :, :]  # pairwise differences at the breaks
     d0, d1 = d[..., :-1], d[..., 1:]
     cross = (d0 * d1) < 0.0
@@ -421,7 +421,7 @@ def _exact_row(engine: Engine, o: int, sets: list[tuple[int, bool, Array]], row:
                ) -> float:
     lo, hi = engine.outputs[o].range
     method = engine.defuzzifier
-    rows = np.array([row])
+    rows = slice(row, row + 1)
 
     def g(y: Array) -> Array:
         return np.asarray(_aggregate(engine, o, sets, rows, y)[0], dtype=np.float64)
