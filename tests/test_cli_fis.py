@@ -40,7 +40,7 @@ def test_eval_writes_inputs_then_outputs(fis_dir: Path, tmp_path: Path, matlab: 
     args: list[str | Path] = ["fis", "eval", fis_dir / TIPPER, "--points", points, "--out", out]
     code, text = run(*args, *(["--matlab"] if matlab else []))
     assert code == 0, text
-    rows = list(csv.reader(out.open(newline="")))
+    rows = list(csv.reader(out.read_text(encoding="utf-8").splitlines()))
     assert rows[0] == ["food", "service", "tip"]
     engine = read_fis(fis_dir / TIPPER).with_options(matlab=matlab)
     for row in rows[1:]:
@@ -55,7 +55,8 @@ def test_eval_nan_cell_in_matlab_mode(fis_dir: Path, tmp_path: Path) -> None:
     out = tmp_path / "out.csv"
     code, _ = run("fis", "eval", fis_dir / TIPPER, "--points", points, "--out", out, "--matlab")
     assert code == 0
-    assert list(csv.reader(out.open()))[1] == ["nan", "3.0", "15.0"]
+    rows = list(csv.reader(out.read_text(encoding="utf-8").splitlines()))
+    assert rows[1] == ["nan", "3.0", "15.0"]
     code, text = run("fis", "eval", fis_dir / TIPPER, "--points", points, "--out", out)
     assert code != 0 and "input 'service' = nan: must be finite" in text
 

@@ -643,11 +643,35 @@ def test_matches_skfuzzy_defuzz(system: str, implication: str, aggregation: str)
             assert np.max(np.abs(ours_m - sk_m)) <= h * (1 + 1e-9), method
 
 
-def skfuzzy_paper_simulation(engine: Engine) -> Any:
+class _NumpyOutByKeyword:
+    """numpy as ``skfuzzy.control`` sees it, except that ``maximum``/``minimum`` take
+    ``out`` as a third positional argument and pass it on by keyword.
+
+    scikit-fuzzy 0.5 calls ``np.maximum(a, b, out)``; numpy 2.4 deprecates ``out`` given
+    positionally (a ``DeprecationWarning`` at every aggregation) and a later numpy drops
+    it.  The oracle's arithmetic is unchanged: the same ufunc, the same ``out``.
+    """
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(np, name)
+
+    @staticmethod
+    def maximum(a: Any, b: Any, out: Any = None, **kwargs: Any) -> Any:
+        return np.maximum(a, b, out=out, **kwargs)
+
+    @staticmethod
+    def minimum(a: Any, b: Any, out: Any = None, **kwargs: Any) -> Any:
+        return np.minimum(a, b, out=out, **kwargs)
+
+
+def skfuzzy_paper_simulation(engine: Engine, monkeypatch: pytest.MonkeyPatch) -> Any:
     """The paper's 5x5 system as a ``skfuzzy.control.ControlSystemSimulation`` with
     2,001-point universes (every input breakpoint is a sample, so skfuzzy's input
     interpolation is exact; it inserts the clip points into the output universe)."""
     skctrl = pytest.importorskip("skfuzzy.control")  # needs networkx
+    from skfuzzy.control import controlsystem
+
+    monkeypatch.setattr(controlsystem, "np", _NumpyOutByKeyword())
     (e, de), out = engine.inputs, engine.outputs[0]
 
     def variable(cls: type, var: InputVariable) -> Any:
@@ -667,10 +691,11 @@ def skfuzzy_paper_simulation(engine: Engine) -> Any:
 
 
 @pytest.mark.parametrize("reference_sign", [1, -1])
-def test_paper_matches_skfuzzy_control(reference_sign: int) -> None:
+def test_paper_matches_skfuzzy_control(reference_sign: int,
+                                      monkeypatch: pytest.MonkeyPatch) -> None:
     """ControlSystemSimulation is ~ms a call: an 11 x 11 grid and 150 random points."""
     engine = paper_engine(0.1, reference_sign=reference_sign)
-    sim = skfuzzy_paper_simulation(engine)
+    sim = skfuzzy_paper_simulation(engine, monkeypatch)
     rng = np.random.default_rng(7)
     g = np.linspace(-1.0, 1.0, 11)
     X = np.vstack([np.column_stack([a.ravel() for a in np.meshgrid(g, g)]),

@@ -143,7 +143,8 @@ def test_fuzzylite_mode_reproduces_the_datasets(fuzzylite_dir: Path, system: str
     Y = engine.evaluate_rows(X)
     same = (Y == ref) | (np.isnan(Y) & np.isnan(ref))  # nan: no rule fired; inf: Tsukamoto
     tol = 2 * 5e-10 * (1.0 + _slope(engine, X)) + 1e-12 * np.abs(np.nan_to_num(ref))
-    err = np.where(same, 0.0, np.abs(Y - ref))
+    with np.errstate(invalid="ignore"):  # inf - inf where both are inf: `same` covers it
+        err = np.where(same, 0.0, np.abs(Y - ref))
     assert np.all(err <= tol), (float(err.max()), np.unravel_index(np.argmax(err / tol),
                                                                    err.shape))
 

@@ -194,6 +194,6 @@ def test_input_name_with_trailing_space_through_the_cli(fis_dir: Path, tmp_path:
     out = tmp_path / "o.csv"
     code, text = run("fis", "eval", path, "--points", points, "--out", out)
     assert code == 0, text
-    rows = list(csv.reader(out.open(newline="")))
+    rows = list(csv.reader(out.read_text(encoding="utf-8").splitlines()))
     assert rows[0][:4] == names
     assert [float(v) for v in rows[1][4:]] == list(engine.evaluate(20.0, 50.0, 40.0, 1.0))

@@ -297,7 +297,7 @@ def test_device_killed_mid_run(tmp_path: Path) -> None:
     assert isinstance(proc, subprocess.Popen)
     wait_running(proc)  # the loop runs: pull the device away
     srv.proc.kill()
-    srv.proc.wait(10)
+    srv.stop()  # reaps it and closes its pipes
     _, err = proc.communicate(timeout=120)
     assert "Traceback" not in err, err
     assert proc.returncode == 4, err
