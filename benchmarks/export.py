@@ -30,7 +30,7 @@ from rich.table import Table
 
 from fuzzycoupling.export import export_c, export_scenario
 from fuzzycoupling.export.c import CFLAGS
-from fuzzycoupling.sim import build_coupling, load_scenario, scenario_text
+from fuzzycoupling.sim import build_coupling, load_scenario, shipped_scenario_text
 
 N_CALLS = 200_000
 ROOT = Path(__file__).resolve().parents[1]
@@ -135,7 +135,7 @@ def _python_step_ns(X: np.ndarray) -> np.ndarray:
 def _jitter(tmp: Path, rate: float, seconds: float) -> dict[str, str]:
     """Run the C servo at ``rate`` against device serve; its jitter line."""
     scen = tmp / f"exp1_{int(rate)}.toml"
-    text = scenario_text("reproduce_exp1_adaptive").replace("period = 0.001",
+    text = shipped_scenario_text("reproduce_exp1_adaptive").replace("period = 0.001",
                                                             f"period = {1.0 / rate!r}")
     scen.write_text(text + "\n[safety]\nramp_time = 0.0\nwatchdog_periods = 1000\n"
                     "device_timeout = 2.0\n", encoding="utf-8")

@@ -303,12 +303,12 @@ def fuzz_scenarios(n: int, seed: int, hang: float, tmp: Path) -> dict[str, Any]:
         compute_metrics,
         load_scenario,
         scenario_names,
-        scenario_text,
+        shipped_scenario_text,
         simulate,
     )
 
     rng = random.Random(seed)
-    goods = [scenario_text(s).encode() for s in scenario_names()]
+    goods = [shipped_scenario_text(s).encode() for s in scenario_names()]
     tally: Counter[str] = Counter()
     examples: list[str] = []
     runner = CliRunner()

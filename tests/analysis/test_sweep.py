@@ -25,13 +25,18 @@ from fuzzycoupling.analysis import (
     parse_sweep,
     read_results,
     run_sweep,
-    scenario_to_toml,
     stability_map,
     tune,
     ultimate_cycle,
 )
 from fuzzycoupling.cli import app
-from fuzzycoupling.sim import load_scenario, parse_scenario, scenario_names, simulate
+from fuzzycoupling.sim import (
+    dumps_scenario,
+    load_scenario,
+    parse_scenario,
+    scenario_names,
+    simulate,
+)
 
 SWEEP = {
     "scenario": "paper_exp2_fuzzy", "method": "grid", "chunk_size": 3,
@@ -124,7 +129,7 @@ def test_dead_zone_design_and_map() -> None:
 def test_scenario_toml_round_trip() -> None:
     for name in scenario_names():
         s = load_scenario(name)
-        assert parse_scenario(tomllib.loads(scenario_to_toml(s)), name=name) == s
+        assert parse_scenario(tomllib.loads(dumps_scenario(s)), name=name) == s
 
 
 def _hand_ultimate(s: fa.SweepSpec | object) -> tuple[float, float]:
@@ -233,7 +238,7 @@ def test_sweep_map_overlay() -> None:
 
 def test_cli_tune_and_sweep(tmp_path: Path) -> None:
     sc = tmp_path / "s.toml"
-    sc.write_text(scenario_to_toml(load_scenario("paper_exp1_pid")
+    sc.write_text(dumps_scenario(load_scenario("paper_exp1_pid")
                                    .with_values(sim__duration=0.5)))
     out = tmp_path / "tuned.toml"
     res = CliRunner().invoke(app, ["tune", str(sc), "--out", str(out), "--starts", "1"])
@@ -256,7 +261,7 @@ def test_sweep_killed_and_restarted_matches_uninterrupted(tmp_path: Path) -> Non
     folder: results.csv equals an uninterrupted run byte for byte and the finished
     chunks are reused, not rewritten (mtimes unchanged).  Bounded: every wait has a
     deadline."""
-    (tmp_path / "s.toml").write_text(scenario_to_toml(
+    (tmp_path / "s.toml").write_text(dumps_scenario(
         load_scenario("paper_exp2_fuzzy").with_values(sim__duration=20.0)))
     sw = tmp_path / "sw.toml"
     sw.write_text('scenario = "s.toml"\nchunk_size = 4\n[parameters]\n'

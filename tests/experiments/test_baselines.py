@@ -37,7 +37,7 @@ from fuzzycoupling.sim import (
     load_scenario,
     parse_scenario,
     scenario_names,
-    scenario_text,
+    shipped_scenario_text,
     simulate,
 )
 
@@ -84,7 +84,7 @@ def test_admittance_proxy_is_the_smallest_absolutely_stable_damping() -> None:
 
 
 def _with_coupling(name: str, table: str) -> str:
-    t = scenario_text(name)
+    t = shipped_scenario_text(name)
     i, j = t.index("[coupling]"), t.index("[delay]")
     return t[:i] + table + "\n" + t[j:]
 
@@ -173,7 +173,7 @@ def test_shipped_files_are_what_calibrate_writes() -> None:
     """Every shipped baseline file is the text ``calibrate`` writes (``tune`` re-run:
     deterministic for its seed)."""
     for fname, text in baseline_files(load_calibration()).items():
-        assert scenario_text(fname[:-5]) == text, fname
+        assert shipped_scenario_text(fname[:-5]) == text, fname
 
 
 def test_tuned_baseline_beats_the_paper_gains() -> None:
@@ -213,14 +213,15 @@ def test_robustness_ratio_equals_single_runs() -> None:
 def test_tune_searches_a_baselines_gains() -> None:
     """``tune`` accepts the baseline types: an Adams-Hannaford coupling's K and B (the
     tuned gains are then stated, not the rule's), a passivity coupling's wrapped gains."""
-    from fuzzycoupling.analysis import scenario_to_toml, tune
+    from fuzzycoupling.analysis import tune
+    from fuzzycoupling.sim import dumps_scenario
 
     s = parse_scenario(tomllib.loads(_with_coupling(
         "reproduce_exp1_constant", '[coupling]\ntype = "adams_hannaford"\n')))
     s = s.with_values(sim__duration=0.5)
     res = tune(s, screen=8, starts=1, max_evaluations=12)
     assert set(res.parameters) == {"K", "B"} and res.scenario.coupling.design == ""
-    again = parse_scenario(tomllib.loads(scenario_to_toml(res.scenario)))
+    again = parse_scenario(tomllib.loads(dumps_scenario(res.scenario)))
     assert again.coupling.K == res.scenario.coupling.K
     p = load_scenario("reproduce_exp2_passivity").with_values(sim__duration=0.5)
     res = tune(p, screen=8, starts=1, max_evaluations=12)

@@ -18,10 +18,10 @@ from fuzzycoupling.experiments import (
     EXPERIMENTS,
     PAPER_TABLE2,
     calibrated_scenario,
+    calibrated_scenario_text,
     load_calibration,
     reproduce,
     scenario_name,
-    scenario_toml,
 )
 from fuzzycoupling.sim import (
     SUMMARY_METRICS,
@@ -30,7 +30,7 @@ from fuzzycoupling.sim import (
     compute_metrics,
     load_scenario,
     scenario_names,
-    scenario_text,
+    shipped_scenario_text,
     simulate,
 )
 
@@ -171,7 +171,7 @@ def test_shipped_scenarios_agree_with_calibration(exp: ex.Experiment,
     cal = load_calibration()
     name = scenario_name(exp, coupling)
     assert name in scenario_names()
-    assert scenario_text(name) == scenario_toml(exp, coupling, cal)
+    assert shipped_scenario_text(name) == calibrated_scenario_text(exp, coupling, cal)
     assert load_scenario(name) == calibrated_scenario(exp, coupling, cal).replace(
         name=name)
 

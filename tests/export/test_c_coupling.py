@@ -30,7 +30,7 @@ from fuzzycoupling.sim import (
     load_scenario,
     parse_scenario,
     scenario_names,
-    scenario_text,
+    shipped_scenario_text,
     simulate,
 )
 
@@ -59,7 +59,8 @@ def shipped_lib(tmp_path_factory: pytest.TempPathFactory) -> dict[str, CCoupling
     """Every shipped scenario exported (prefix s0, s1, ...) into one library."""
     tmp = tmp_path_factory.mktemp("shipped")
     exports = [export_scenario(load_scenario(n), prefix=f"s{i}",
-                               scenario_toml=scenario_text(n)) for i, n in enumerate(SHIPPED)]
+                               scenario_toml=shipped_scenario_text(n))
+               for i, n in enumerate(SHIPPED)]
     lib = compile_lib(exports, tmp)
     return {n: CCoupling(lib, f"s{i}") for i, n in enumerate(SHIPPED)}
 
@@ -146,7 +147,7 @@ def test_guarded_step_reproduces_the_simulated_safety_layer(name: str,
     """With a ``[safety]`` table the simulator runs the safety kernel; the C guarded
     step over the same inputs gives the trace's torque (before the computation
     delay), bit for bit."""
-    text = scenario_text(name) + "\n[safety]\nramp_time = 0.3\ntorque_limit = 0.4\n"
+    text = shipped_scenario_text(name) + "\n[safety]\nramp_time = 0.3\ntorque_limit = 0.4\n"
     sc = parse_scenario(tomllib.loads(text), name=name)
     c = CCoupling(compile_lib([export_scenario(sc, prefix="g", scenario_toml=text)],
                               tmp_path), "g")
@@ -233,7 +234,7 @@ def test_header_compiles_as_cpp_and_names_its_provenance(tmp_path: Path) -> None
     cxx = shutil.which("c++")
     if cxx is None:
         pytest.skip("no C++ compiler")
-    text = scenario_text("reproduce_exp1_adaptive")
+    text = shipped_scenario_text("reproduce_exp1_adaptive")
     e = export_scenario(load_scenario("reproduce_exp1_adaptive"), prefix="cpp",
                         scenario_toml=text)
     assert "'reproduce_exp1_adaptive'" in e.header
@@ -262,7 +263,7 @@ def test_header_compiles_as_cpp_and_names_its_provenance(tmp_path: Path) -> None
 
 
 def test_scenario_table_is_named_as_the_safety_source() -> None:
-    text = scenario_text("paper_exp1_pid") + "\n[safety]\ntorque_limit = 0.7\n"
+    text = shipped_scenario_text("paper_exp1_pid") + "\n[safety]\ntorque_limit = 0.7\n"
     e = export_scenario(parse_scenario(tomllib.loads(text), name="t"), prefix="t",
                         scenario_toml=text)
     assert "the scenario's [safety] table" in e.header

@@ -16,7 +16,7 @@ from test_closed_loop import _closed_loop_vs_simulation
 
 from fuzzycoupling.export import export_c
 from fuzzycoupling.export.c import CFLAGS
-from fuzzycoupling.sim import scenario_text
+from fuzzycoupling.sim import shipped_scenario_text
 
 ROOT = Path(__file__).resolve().parents[2]
 SERVO_C = ROOT / "examples" / "c" / "servo_udp.c"
@@ -38,7 +38,7 @@ def build_servo(scen: Path, tmp: Path) -> Path:
 
 def test_c_servo_closes_the_loop_like_the_simulation(tmp_path: Path) -> None:
     scen = tmp_path / "exp1.toml"
-    scen.write_text(scenario_text("reproduce_exp1_adaptive")
+    scen.write_text(shipped_scenario_text("reproduce_exp1_adaptive")
                     + "\n[safety]\nramp_time = 0.0\nwatchdog_periods = 1000\n"
                     "device_timeout = 2.0\n", encoding="utf-8")
     exe = build_servo(scen, tmp_path)

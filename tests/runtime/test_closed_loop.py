@@ -19,7 +19,7 @@ from runtime_helpers import CLI, Server, servo, wait_handler, wait_running, writ
 
 from fuzzycoupling.runtime import COLUMNS, Recording, read_recording
 from fuzzycoupling.runtime.config import load_servo_scenario
-from fuzzycoupling.sim import Scenario, scenario_text, simulate
+from fuzzycoupling.sim import Scenario, shipped_scenario_text, simulate
 
 
 def _check_safe(rec_path: Path, torque_limit: float, watchdog: int) -> dict[str, object]:
@@ -211,7 +211,7 @@ def test_udp_closed_loop_with_feedback_delay_matches_simulation(tmp_path: Path) 
     (``--delay 0.1``) against ``simulate`` of the scenario with ``[delay] feedback =
     0.1``; 3 s at 1 kHz (the delayed loop overshoots to 2.35 rad and swings back)."""
     scen = tmp_path / "exp2.toml"
-    scen.write_text(scenario_text("paper_exp2_fuzzy") + "\n[safety]\ntorque_limit = 2.8\n"
+    scen.write_text(shipped_scenario_text("paper_exp2_fuzzy") + "\n[safety]\ntorque_limit = 2.8\n"
                     "ramp_time = 0.0\nwatchdog_periods = 1000\ndevice_timeout = 2.0\n",
                     encoding="utf-8")
     assert load_servo_scenario(scen).scenario.delay.feedback == 0.1
@@ -223,7 +223,7 @@ def test_udp_closed_loop_calibrated_scenario_matches_simulation(tmp_path: Path) 
     servo must apply the gain exactly as ``run`` does.  The server simulates the same
     file's device (``--scenario``)."""
     scen = tmp_path / "calibrated.toml"
-    scen.write_text(scenario_text("reproduce_exp1_adaptive")
+    scen.write_text(shipped_scenario_text("reproduce_exp1_adaptive")
                     + "\n[safety]\nramp_time = 0.0\nwatchdog_periods = 1000\n"
                     "device_timeout = 2.0\n", encoding="utf-8")
     assert load_servo_scenario(scen).scenario.device.actuator_gain != 1.0

@@ -25,7 +25,7 @@ from fuzzycoupling.sim import (
     compute_metrics,
     load_scenario,
     scenario_names,
-    scenario_text,
+    shipped_scenario_text,
     simulate,
 )
 
@@ -34,7 +34,7 @@ SAFETY = "\n[safety]\nramp_time = 0.25\n"
 
 def _file(tmp_path: Path, name: str, safety: str = SAFETY) -> Path:
     p = tmp_path / f"{name}.toml"
-    p.write_text(scenario_text(name) + safety, encoding="utf-8")
+    p.write_text(shipped_scenario_text(name) + safety, encoding="utf-8")
     return p
 
 

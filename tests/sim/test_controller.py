@@ -28,7 +28,7 @@ from fuzzycoupling.sim import (
     load_scenario,
     parse_scenario,
     scenario_names,
-    scenario_text,
+    shipped_scenario_text,
     simulate,
 )
 
@@ -64,7 +64,7 @@ def test_runtime_controller_reproduces_the_trace_bit_for_bit(name: str) -> None:
 def test_controller_with_safety_table_reproduces_the_trace(name: str) -> None:
     """With a ``[safety]`` table the simulator runs the servo's safety layer: the
     runtime's SafetyLayer over the same samples gives the trace's commands."""
-    text = scenario_text(name) + "\n[safety]\nramp_time = 0.3\ntorque_limit = 0.4\n"
+    text = shipped_scenario_text(name) + "\n[safety]\nramp_time = 0.3\ntorque_limit = 0.4\n"
     sc = parse_scenario(tomllib.loads(text), name=name)
     tr = simulate(sc)
     x_r, x_fb = _coupling_inputs(tr)
@@ -84,7 +84,7 @@ def test_safety_table_ramps_and_clamps_the_simulated_torque() -> None:
     """Independent of the kernel: τ = clip(f_i · min(1, t / ramp), ±limit) while no
     fault latches (no computation delay here)."""
     ramp, lim = 0.5, 0.3
-    text = scenario_text("paper_exp1_pid") + \
+    text = shipped_scenario_text("paper_exp1_pid") + \
         f"\n[safety]\nramp_time = {ramp}\ntorque_limit = {lim}\nvelocity_limit = inf\n"
     tr = simulate(parse_scenario(tomllib.loads(text)))
     expected = np.clip(tr.f_i * np.minimum(1.0, tr.t / ramp), -lim, lim)
@@ -95,7 +95,8 @@ def test_safety_table_ramps_and_clamps_the_simulated_torque() -> None:
 def test_overspeed_in_simulation_latches_zero_torque() -> None:
     """A velocity limit below the step's peak speed latches: the command is zero from
     the first tick the measured speed exceeds it, to the end of the run."""
-    text = scenario_text("paper_exp1_pid") + "\n[safety]\nramp_time = 0.0\nvelocity_limit = 1.0\n"
+    text = (shipped_scenario_text("paper_exp1_pid")
+            + "\n[safety]\nramp_time = 0.0\nvelocity_limit = 1.0\n")
     tr = simulate(parse_scenario(tomllib.loads(text)))
     v = np.diff(tr.x_i_measured) / tr.scenario.sim.period
     k = int(np.argmax(np.abs(v) > 1.0)) + 1  # the tick whose measured speed is over
@@ -183,7 +184,8 @@ def test_run_cli_simulates_the_safety_table(tmp_path: Path) -> None:
     from fuzzycoupling.cli import app
 
     scen = tmp_path / "s.toml"
-    scen.write_text(scenario_text("paper_exp1_pid").replace("duration = 5.0", "duration = 0.5")
+    scen.write_text(shipped_scenario_text("paper_exp1_pid")
+                    .replace("duration = 5.0", "duration = 0.5")
                     + "\n[safety]\ntorque_limit = 0.25\nramp_time = 0.0\n", encoding="utf-8")
     res = CliRunner().invoke(app, ["run", str(scen), "--out", str(tmp_path / "out")])
     assert res.exit_code == 0, res.output

@@ -24,7 +24,7 @@ from fuzzycoupling.sim import (
     Trace,
     load_scenario,
     parse_scenario,
-    scenario_text,
+    shipped_scenario_text,
 )
 from fuzzycoupling.sim.budget import TRACE_SIGNALS, memory_budget, run_bytes
 from strategies import damaged_bytes, huge_numbers
@@ -141,7 +141,7 @@ def test_missing_file_and_directory(tmp_path: Path) -> None:
         load_scenario(tmp_path / "d.toml")
 
 
-@given(data=damaged_bytes(scenario_text("paper_exp2_fuzzy").encode()))
+@given(data=damaged_bytes(shipped_scenario_text("paper_exp2_fuzzy").encode()))
 @settings(max_examples=60, deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture])
 def test_damaged_shipped_scenario_loads_or_refuses(tmp_path: Path, data: bytes) -> None:

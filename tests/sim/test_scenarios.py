@@ -97,15 +97,15 @@ def test_cli_scenarios_list_show_and_bad_file(tmp_path: Path) -> None:
 def test_one_rule_tells_a_file_from_a_shipped_name(tmp_path: Path,
                                                    monkeypatch: pytest.MonkeyPatch) -> None:
     from fuzzycoupling.analysis import parse_sweep
-    from fuzzycoupling.sim import scenario_source, scenario_text
+    from fuzzycoupling.sim import scenario_source, shipped_scenario_text
 
     monkeypatch.chdir(tmp_path)
     assert scenario_source("paper_exp1_pid") == "paper_exp1_pid"
     assert scenario_source("missing.toml") == Path("missing.toml")
     sub = tmp_path / "sub"
     sub.mkdir()
-    (sub / "mine").write_text(scenario_text("paper_exp2_pid"), encoding="utf-8")
-    (sub / "paper_exp1_pid").write_text(scenario_text("paper_exp2_pid"), encoding="utf-8")
+    (sub / "mine").write_text(shipped_scenario_text("paper_exp2_pid"), encoding="utf-8")
+    (sub / "paper_exp1_pid").write_text(shipped_scenario_text("paper_exp2_pid"), encoding="utf-8")
     # an existing file without the suffix is a file, relative to base_dir when given
     assert scenario_source("mine", base_dir=sub) == sub / "mine"
     assert scenario_source("sub/mine") == Path("sub/mine")

@@ -19,9 +19,8 @@ import pytest
 from studio_helpers import Studio, artifacts_dir, stop_studio
 from typer.testing import CliRunner
 
-from fuzzycoupling.analysis import scenario_to_toml
 from fuzzycoupling.cli import app
-from fuzzycoupling.sim import load_scenario
+from fuzzycoupling.sim import dumps_scenario, load_scenario
 
 BASE = "reproduce_exp1_adaptive"
 WAIT = 120_000  # ms, for one change
@@ -89,7 +88,7 @@ def test_page_shows_the_iae_of_run(page: Any, tmp_path: Path) -> None:
 
 def _shipped(name: str, tmp: Path) -> Path:
     path = tmp / f"{name}.toml"
-    path.write_text(scenario_to_toml(load_scenario(name)))
+    path.write_text(dumps_scenario(load_scenario(name)))
     return path
 
 
@@ -98,10 +97,10 @@ def test_changing_K_updates_the_iae_to_that_of_run(page: Any, tmp_path: Path) ->
     set_field(page, "K", "2.75")
     wait_iae_change(page, old)
     path = tmp_path / "k.toml"
-    path.write_text(scenario_to_toml(load_scenario(BASE).with_values(coupling__K=2.75)))
+    path.write_text(dumps_scenario(load_scenario(BASE).with_values(coupling__K=2.75)))
     assert shown(page, "adaptive")[1] == run_metrics(path, tmp_path / "k")["iae"]
     const = load_scenario(BASE).with_values(coupling__K=2.75, coupling__type="pid")
-    path.write_text(scenario_to_toml(const))
+    path.write_text(dumps_scenario(const))
     assert shown(page, "constant")[1] == run_metrics(path, tmp_path / "kc")["iae"]
 
 
@@ -113,7 +112,7 @@ def test_a_field_applies_on_blur_too(page: Any, tmp_path: Path) -> None:
     field.blur()
     wait_iae_change(page, old)
     path = tmp_path / "k.toml"
-    path.write_text(scenario_to_toml(load_scenario(BASE).with_values(coupling__K=2.5)))
+    path.write_text(dumps_scenario(load_scenario(BASE).with_values(coupling__K=2.5)))
     assert shown(page, "adaptive")[1] == run_metrics(path, tmp_path / "k")["iae"]
     old = shown(page, "adaptive")[0]
     set_field(page, "K", "2.75")  # the value the tests after this one expect
@@ -226,7 +225,7 @@ def test_zwidth_on_demand_and_screenshot(page: Any) -> None:
 def test_a_valid_upload_and_the_picker_load_their_scenario(page: Any,
                                                           tmp_path: Path) -> None:
     good = tmp_path / "mine.toml"
-    good.write_text(scenario_to_toml(load_scenario(BASE).with_values(coupling__K=2.0)))
+    good.write_text(dumps_scenario(load_scenario(BASE).with_values(coupling__K=2.0)))
     old = shown(page, "adaptive")[0]
     page.set_input_files("#upload input[type=file]", str(good))
     wait_iae_change(page, old)

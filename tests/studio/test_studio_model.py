@@ -12,9 +12,14 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from fuzzycoupling.analysis import scenario_to_toml
 from fuzzycoupling.cli import app
-from fuzzycoupling.sim import SUMMARY_METRICS, ScenarioError, load_scenario, parse_scenario
+from fuzzycoupling.sim import (
+    SUMMARY_METRICS,
+    ScenarioError,
+    dumps_scenario,
+    load_scenario,
+    parse_scenario,
+)
 from fuzzycoupling.studio import (
     PARAMETERS,
     check_host,
@@ -68,7 +73,7 @@ def test_the_pair_is_what_run_gives(tmp_path: Path) -> None:
     for variant, sc, metrics in (("adaptive", pair.adaptive, pair.adaptive_metrics),
                                  ("constant", pair.constant, pair.constant_metrics)):
         path = tmp_path / f"{variant}.toml"
-        path.write_text(scenario_to_toml(sc))
+        path.write_text(dumps_scenario(sc))
         ref = run_metrics(path, tmp_path / variant)
         for key in SUMMARY_METRICS:
             # metrics.json writes a metric that does not exist (nan) as null

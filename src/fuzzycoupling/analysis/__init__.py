@@ -3,7 +3,6 @@ Llewellyn's two-port criterion, passivity-observer energy, the simulation stabil
 criterion, z-width maps, dead-zone design, tuning and resumable sweeps, on every core
 (local worker processes) or a Dask cluster."""
 
-from fuzzycoupling.analysis._toml import scenario_to_toml
 from fuzzycoupling.analysis.criterion import (
     STATUSES,
     StabilityCriterion,
@@ -92,7 +91,6 @@ __all__ = [
     "port_energy",
     "read_results",
     "run_sweep",
-    "scenario_to_toml",
     "stability_map",
     "tune",
     "ultimate_cycle",

@@ -10,6 +10,7 @@ from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 from fuzzycoupling.analysis.parallel import WorkerPool, check_workers
+from fuzzycoupling.sim import load_simulator
 from fuzzycoupling.validate import invalid
 
 __all__ = ["Scheduler", "check_scheduler", "execute"]
@@ -48,7 +49,7 @@ def execute(fn: Callable[..., Any], tasks: Sequence[tuple[int, tuple[Any, ...]]]
         yield from scheduler.unordered(fn, tasks)
         return
     if scheduler is None:
-        with WorkerPool(workers) as pool:
+        with WorkerPool(workers, prepare=load_simulator) as pool:
             yield from pool.unordered(fn, tasks)
         return
     from distributed import Client, as_completed

@@ -32,13 +32,6 @@ class DeadZoneDesign:
     delay: float
     ve_bound: float
 
-    def stable_range(self, j: int = 0) -> tuple[float, float] | None:
-        """Smallest and largest stable d at ``weight_gain[j]`` (None if none)."""
-        ok = np.flatnonzero(self.stable[:, j])
-        if ok.size == 0:
-            return None
-        return float(self.dead_zone[ok[0]]), float(self.dead_zone[ok[-1]])
-
 
 def _base(scenario: Scenario, delay: float | None, ve_bound: float | None) -> Scenario:
     vals: dict[str, float] = {}

@@ -11,8 +11,9 @@ scenarios of a chunk and packing them is Python and holds it, so threads over ch
 gained nothing (slower than one thread); a process-based Dask ``LocalCluster`` or a
 ``spawn`` pool costs seconds to start (each worker imports the package and loads the
 compiled kernels), more than a 40 × 40 z-width map takes.  A ``fork``-ed worker starts
-in milliseconds with the parent's modules and kernels (the pool loads the simulator in
-this process first, so the workers neither load nor compile it again).  ``fork`` is
+in milliseconds with the parent's modules and kernels (given ``prepare``, e.g.
+:func:`fuzzycoupling.sim.load_simulator`, the pool calls it in this process first, so
+the workers neither load nor compile the simulator again).  ``fork`` is
 used on Linux, and ``spawn`` where the platform has no safe ``fork`` (macOS, Windows).
 
 The BLAS library (OpenBLAS) is held to one thread while the work runs, in every
@@ -78,15 +79,6 @@ def _init_worker(limit: bool) -> None:
         _WORKER_LIMITS.append(_limit_blas())
 
 
-def _load_simulator() -> None:
-    """Load the compiled simulator (from numba's cache, or compile it) in this
-    process, so fork-ed workers inherit it instead of each loading or compiling it."""
-    from fuzzycoupling.analysis.zwidth import zwidth_scenario
-    from fuzzycoupling.sim import simulate
-
-    simulate(zwidth_scenario(duration=1e-3))
-
-
 def _call(job: tuple[Callable[..., Any], Any, tuple[Any, ...]]) -> tuple[Any, Any]:
     fn, tid, args = job
     return tid, fn(*args)
@@ -110,10 +102,16 @@ class WorkerPool:
     (before any other thread of this call, e.g. a progress bar) and stopped on exit,
     pending tasks dropped.  Inside a daemonic worker process (which may not start
     processes) the pool runs the work in that process.
+
+    ``prepare()``, if given, is called in this process just before ``fork``-ed
+    workers start, so that they inherit what it loads (the compiled simulator:
+    :func:`fuzzycoupling.sim.load_simulator`); the pool knows nothing of its tasks.
     """
 
-    def __init__(self, workers: int | None = None) -> None:
+    def __init__(self, workers: int | None = None, *,
+                 prepare: Callable[[], object] | None = None) -> None:
         self.workers = check_workers(workers)
+        self._prepare = prepare
         self._pool: Any = None
         self._limits: Any = None
 
@@ -123,8 +121,8 @@ class WorkerPool:
         # processes of its own: it runs the work itself
         if self.workers > 1 and not multiprocessing.current_process().daemon:
             method = _start_method()
-            if method == "fork":
-                _load_simulator()
+            if method == "fork" and self._prepare is not None:
+                self._prepare()
             self._pool = multiprocessing.get_context(method).Pool(
                 self.workers - 1, initializer=_init_worker, initargs=(method != "fork",))
         return self

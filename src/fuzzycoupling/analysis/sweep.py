@@ -71,6 +71,7 @@ from fuzzycoupling.sim import (
     SUMMARY_METRICS,
     Scenario,
     load_scenario,
+    load_simulator,
     memory_budget,
     run_bytes,
     scenario_source,
@@ -377,9 +378,8 @@ def _read_chunk(path: Path, spec: SweepSpec, i: int, columns: list[str],
                 fp: str) -> list[Row] | None:
     """Chunk ``i``'s rows if its file validates against the sweep, else None."""
     try:
-        data = path.read_bytes()
-        text = data.decode("utf-8")
-    except (OSError, UnicodeDecodeError):
+        text = read_text(path, SweepError, what="chunk file")
+    except SweepError:  # absent, unreadable, larger than the cap or not UTF-8
         return None
     cut = text.rfind("\n", 0, len(text) - 1) + 1
     m = _FOOTER.match(text, cut)
@@ -475,7 +475,8 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, scheduler: Scheduler = None,
     # the local workers start before the progress bar's thread does
     with contextlib.ExitStack() as stack:
         if scheduler is None:
-            scheduler = stack.enter_context(WorkerPool(1 if len(tasks) <= 1 else workers))
+            scheduler = stack.enter_context(WorkerPool(1 if len(tasks) <= 1 else workers,
+                                                        prepare=load_simulator))
         bar = stack.enter_context(Progress(disable=not progress, transient=False))
         task = bar.add_task("sweep", total=spec.n_chunks, completed=resumed)
         for i, rows in execute(_run_chunk, tasks, scheduler, name=f"sweep-{fp[:8]}"):

@@ -40,7 +40,14 @@ from fuzzycoupling.analysis.criterion import StabilityCriterion, StabilityVerdic
 from fuzzycoupling.analysis.parallel import WorkerPool, check_workers
 from fuzzycoupling.coupling import PIDGains, ziegler_nichols
 from fuzzycoupling.models import discretize
-from fuzzycoupling.sim import CouplingSpec, Scenario, coupling_keys, iae, simulate
+from fuzzycoupling.sim import (
+    CouplingSpec,
+    Scenario,
+    coupling_keys,
+    iae,
+    load_simulator,
+    simulate,
+)
 from fuzzycoupling.validate import check_int, invalid
 
 __all__ = ["BOUNDS", "UNSTABLE_PENALTY", "TuningResult", "UltimateCycle", "loop_response",
@@ -231,7 +238,7 @@ def tune(scenario: Scenario, *, criterion: StabilityCriterion | None = None,
         if check_int(f"tune {name}", v) < 1:
             raise invalid(f"tune {name}", v, ">= 1")
     problem = _Problem(scenario, keys, crit)
-    with WorkerPool(workers) as pool:
+    with WorkerPool(workers, prepare=load_simulator) as pool:
         return _tune(problem, pool, starts, screen, seed, max_evaluations)
 
 

@@ -157,10 +157,8 @@ def tune(
     from rich.console import Console
     from rich.table import Table
 
-    from fuzzycoupling.analysis import scenario_to_toml
     from fuzzycoupling.analysis import tune as tune_scenario
-    from fuzzycoupling.files import write_text
-    from fuzzycoupling.sim import ScenarioError, load_scenario
+    from fuzzycoupling.sim import ScenarioError, load_scenario, write_scenario
 
     try:
         sc = load_scenario(scenario)
@@ -192,7 +190,7 @@ def tune(
                                description=f"{sc.description} Tuned for IAE "
                                            f"(fuzzycoupling tune).")
     try:
-        write_text(path, scenario_to_toml(tuned))
+        write_scenario(path, tuned)
     except OSError as exc:
         typer.echo(f"error: cannot write {str(path)!r}: {exc.strerror or exc}", err=True)
         raise typer.Exit(1) from None

@@ -95,10 +95,10 @@ def scenarios_list() -> None:
 @scenarios_app.command("show")
 def scenarios_show(name: Annotated[str, typer.Argument(help="A shipped scenario.")]) -> None:
     """Print a shipped scenario's TOML."""
-    from fuzzycoupling.sim import ScenarioError, scenario_text
+    from fuzzycoupling.sim import ScenarioError, shipped_scenario_text
 
     try:
-        typer.echo(scenario_text(name))
+        typer.echo(shipped_scenario_text(name))
     except ScenarioError as exc:
         typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(2) from None

@@ -83,8 +83,8 @@ def _calibrate(
         EXPERIMENTS,
         Calibration,
         calibrate,
+        calibrated_scenario_text,
         scenario_name,
-        scenario_toml,
     )
     from fuzzycoupling.experiments.baselines import baseline_files
     from fuzzycoupling.files import write_json, write_text
@@ -103,7 +103,8 @@ def _calibrate(
         cal = Calibration.from_record(record)
         for e in EXPERIMENTS:
             for c in COUPLINGS:
-                write_text(out / f"{scenario_name(e, c)}.toml", scenario_toml(e, c, cal))
+                write_text(out / f"{scenario_name(e, c)}.toml",
+                           calibrated_scenario_text(e, c, cal))
         console.log("tuning the constant coupling of each experiment (tuned baselines)")
         for fname, text in baseline_files(cal, workers=workers).items():
             write_text(out / fname, text)

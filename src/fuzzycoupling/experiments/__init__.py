@@ -20,20 +20,17 @@ from fuzzycoupling.experiments.protocol import (
     PROTOCOL_VERSION,
     Calibration,
     Experiment,
-    Parameter,
+    FixedParameter,
     build_scenario,
     calibrated_scenario,
+    calibrated_scenario_text,
     experiment,
+    generated_scenario_text,
     load_calibration,
     scenario_name,
-    scenario_toml,
 )
-from fuzzycoupling.experiments.reproduce import (
-    ExperimentRun,
-    Reproduction,
-    reproduce,
-    run_experiment,
-)
+from fuzzycoupling.experiments.reproduce import Reproduction, reproduce
+from fuzzycoupling.experiments.runs import ExperimentRun, run_experiment
 
 __all__ = [
     "COUPLINGS",
@@ -48,18 +45,19 @@ __all__ = [
     "Calibration",
     "Experiment",
     "ExperimentRun",
-    "Parameter",
+    "FixedParameter",
     "Reproduction",
     "build_scenario",
     "calibrate",
     "calibrated_scenario",
+    "calibrated_scenario_text",
     "experiment",
+    "generated_scenario_text",
     "identify_plant",
     "load_calibration",
     "reproduce",
     "run_experiment",
     "scenario_name",
-    "scenario_toml",
     "tune_fuzzy",
     "ziegler_nichols_check",
 ]

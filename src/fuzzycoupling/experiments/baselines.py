@@ -43,7 +43,7 @@ from fuzzycoupling.experiments.protocol import (
     Calibration,
     Experiment,
     calibrated_scenario,
-    scenario_file_text,
+    generated_scenario_text,
     scenario_name,
 )
 from fuzzycoupling.sim import (
@@ -120,7 +120,7 @@ def baseline_files(cal: Calibration, *, workers: int | None = None) -> dict[str,
         for k in BASELINES[2:]:
             s = (tuned_scenario(e, cal, workers=workers) if k == "tuned"
                  else baseline_scenario(e, k, cal))
-            out[f"{s.name}.toml"] = scenario_file_text(s, cal)
+            out[f"{s.name}.toml"] = generated_scenario_text(s, cal)
     return out
 
 

@@ -51,7 +51,7 @@ from fuzzycoupling.experiments.protocol import (
     build_scenario,
     experiment,
 )
-from fuzzycoupling.sim import Scenario, simulate_signals
+from fuzzycoupling.sim import Scenario, load_simulator, simulate_signals
 
 __all__ = [
     "FUZZY_BOUNDS",
@@ -130,7 +130,7 @@ def identify_plant(progress: Progress | None = None, *,
     coulomb_friction); returns the record's ``plant`` entry.  The start grid's batch
     is shared among ``workers`` local processes (default every core; ``1`` runs in
     this process); the result is the same whatever ``workers`` is."""
-    with WorkerPool(workers) as pool:
+    with WorkerPool(workers, prepare=load_simulator) as pool:
         return _identify_plant(progress, pool)
 
 
@@ -260,7 +260,7 @@ def tune_fuzzy(actuator_gain: float, coulomb_friction: float, Ki: float,
     weight_gain); returns the record's ``fuzzy`` entry.  Each generation's batch is
     shared among ``workers`` local processes (default every core; ``1`` runs in this
     process); the result is the same whatever ``workers`` is."""
-    with WorkerPool(workers) as pool:
+    with WorkerPool(workers, prepare=load_simulator) as pool:
         return _tune_fuzzy(actuator_gain, coulomb_friction, Ki, progress, search, pool)
 
 

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from fuzzycoupling.experiments.baselines import BaselineRun
-    from fuzzycoupling.experiments.reproduce import ExperimentRun
+    from fuzzycoupling.experiments.runs import ExperimentRun
 
 __all__ = ["plot_baselines", "plot_experiment"]
 

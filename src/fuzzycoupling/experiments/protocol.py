@@ -5,20 +5,20 @@ it leaves out is either fixed here by a stated physical assumption (:data:`FIXED
 calibrated by the protocol of :mod:`fuzzycoupling.experiments.calibration` and read
 from ``calibration.json`` (:class:`Calibration`).  :func:`build_scenario` combines the
 two into the :class:`~fuzzycoupling.sim.Scenario` of one run; the shipped scenario
-files ``reproduce_exp*_*.toml`` are :func:`scenario_toml` of the same.
+files ``reproduce_exp*_*.toml`` are :func:`calibrated_scenario_text` of the same.
 """
 
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 from typing import Any, Literal
 
+from fuzzycoupling.files import read_text
 from fuzzycoupling.models import PAPER_WALL_ANGLE, Delays, Device, PointMass, Sensors, Step
-from fuzzycoupling.sim import CouplingSpec, Scenario, SimSettings, coupling_keys
+from fuzzycoupling.sim import CouplingSpec, Scenario, SimSettings, dumps_scenario, scenario_table
 
 __all__ = [
     "COUPLINGS",
@@ -29,14 +29,14 @@ __all__ = [
     "Calibration",
     "CouplingKind",
     "Experiment",
-    "Parameter",
+    "FixedParameter",
     "build_scenario",
     "calibrated_scenario",
+    "calibrated_scenario_text",
     "experiment",
+    "generated_scenario_text",
     "load_calibration",
-    "scenario_file_text",
     "scenario_name",
-    "scenario_toml",
 ]
 
 #: Bumped whenever the protocol (fixed values, unknowns, bounds, objective) changes.
@@ -97,8 +97,9 @@ def experiment(key: str) -> Experiment:
 
 
 @dataclass(frozen=True)
-class Parameter:
-    """A value, its unit, where it comes from (``"paper"`` or ``"assumption"``) and why."""
+class FixedParameter:
+    """A parameter the protocol fixes rather than calibrates: its value, unit, where
+    it comes from (``"paper"`` or ``"assumption"``) and why."""
 
     value: float | int | str | bool
     unit: str
@@ -107,45 +108,45 @@ class Parameter:
 
 
 #: Every parameter that is not calibrated.  Keys are ``section.field`` of a Scenario.
-FIXED: dict[str, Parameter] = {
-    "device.inertia": Parameter(2.438e-2, "kg·m²", "paper", "Section 4.1, link inertia"),
-    "device.gear_ratio": Parameter(80.0, "-", "paper", "Section 4.1, gearbox 1:80"),
-    "sensors.encoder_ppr": Parameter(500, "pulses/rev", "paper", "Section 4.1"),
-    "sensors.force_resolution": Parameter(0.005, "N", "paper", "Section 4.1"),
-    "operator.mass": Parameter(0.1, "kg", "paper", "Section 4.1: point mass replaces the "
+FIXED: dict[str, FixedParameter] = {
+    "device.inertia": FixedParameter(2.438e-2, "kg·m²", "paper", "Section 4.1, link inertia"),
+    "device.gear_ratio": FixedParameter(80.0, "-", "paper", "Section 4.1, gearbox 1:80"),
+    "sensors.encoder_ppr": FixedParameter(500, "pulses/rev", "paper", "Section 4.1"),
+    "sensors.force_resolution": FixedParameter(0.005, "N", "paper", "Section 4.1"),
+    "operator.mass": FixedParameter(0.1, "kg", "paper", "Section 4.1: point mass replaces the "
                                "operator"),
-    "environment.amplitude": Parameter(PAPER_WALL_ANGLE, "rad", "paper",
+    "environment.amplitude": FixedParameter(PAPER_WALL_ANGLE, "rad", "paper",
                                        f"Section 4.2: wall met at θ = {PAPER_WALL_ANGLE}, "
                                        "a displacement step of the VE"),
-    "sim.period": Parameter(1e-3, "s", "assumption",
+    "sim.period": FixedParameter(1e-3, "s", "assumption",
                             "1 kHz servo rate, the usual rate of a DS1103-class DSP "
                             "haptic loop; the paper does not state T"),
-    "sim.duration": Parameter(5.0, "s", "assumption",
+    "sim.duration": FixedParameter(5.0, "s", "assumption",
                               "IAE window [0, 5) s from the step: long enough for both "
                               "constant couplings to come to rest (the paper states no "
                               "window or figure length)"),
-    "device.rotor_inertia": Parameter(1.08e-6, "kg·m²", "assumption",
+    "device.rotor_inertia": FixedParameter(1.08e-6, "kg·m²", "assumption",
                                       "Maxon RE 25 class motor (10.8 g·cm²); reflected "
                                       "×80² = 6.9e-3 kg·m², 28 % of the link"),
-    "device.viscous_friction": Parameter(0.01, "N·m·s/rad", "assumption",
+    "device.viscous_friction": FixedParameter(0.01, "N·m·s/rad", "assumption",
                                          "small joint-side viscous term of a gearmotor; "
                                          "Coulomb friction, not viscous, is identified"),
-    "device.torque_limit": Parameter(2.8, "N·m", "assumption",
+    "device.torque_limit": FixedParameter(2.8, "N·m", "assumption",
                                      "80 · 23.4 mN·m/A · 1.5 A: continuous current of a "
                                      "25 mm motor, gearbox efficiency 1"),
-    "device.torque_constant": Parameter(23.4e-3, "N·m/A", "assumption",
+    "device.torque_constant": FixedParameter(23.4e-3, "N·m/A", "assumption",
                                         "Maxon RE 25 class; used only to interpret the "
                                         "identified actuator gain as an amplifier gain"),
-    "operator.radius": Parameter(0.15, "m", "assumption",
+    "operator.radius": FixedParameter(0.15, "m", "assumption",
                                  "force sensor near the end of a 0.3 m link (a uniform "
                                  "0.81 kg bar of 0.3 m has the paper's inertia)"),
-    "sensors.encoder_location": Parameter("motor", "-", "assumption",
+    "sensors.encoder_location": FixedParameter("motor", "-", "assumption",
                                           "500-line encoders are motor-mounted"),
-    "sensors.quadrature": Parameter(True, "-", "assumption",
+    "sensors.quadrature": FixedParameter(True, "-", "assumption",
                                     "the DSP's encoder interface decodes ×4"),
-    "sensors.velocity_cutoff": Parameter(0.0, "Hz", "assumption",
+    "sensors.velocity_cutoff": FixedParameter(0.0, "Hz", "assumption",
                                          "eq. (3)'s plain backward difference"),
-    "coupling.dead_zone": Parameter(0.1, "-", "assumption",
+    "coupling.dead_zone": FixedParameter(0.1, "-", "assumption",
                                     "rule: the engine default d = 0.1 of the normalized "
                                     "inputs (Fig. 4); f = 0 exactly for inputs within ±0.05"),
 }
@@ -197,10 +198,11 @@ def _packaged_calibration() -> Path:
 def load_calibration(path: str | Path | None = None) -> Calibration:
     """The committed calibration (package data), or the one in ``path``."""
     p = _packaged_calibration() if path is None else Path(path)
+    text = read_text(p, ValueError, what="calibration file")
     try:
-        record = json.loads(p.read_text(encoding="utf-8"))
-    except (OSError, json.JSONDecodeError) as exc:
-        raise ValueError(f"calibration file {str(p)!r}: {exc}") from None
+        record = json.loads(text)
+    except (json.JSONDecodeError, RecursionError) as exc:
+        raise ValueError(f"calibration file {str(p)!r}: not valid JSON: {exc}") from None
     return Calibration.from_record(record)
 
 
@@ -264,55 +266,22 @@ def scenario_name(exp: Experiment, coupling: CouplingKind) -> str:
     return f"reproduce_exp{exp.number}_{coupling}"
 
 
-def _toml_value(v: object) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, str):
-        return json.dumps(v)
-    if isinstance(v, int):
-        return str(v)
-    if isinstance(v, float):
-        return ("inf" if v > 0 else "-inf") if math.isinf(v) else repr(v)
-    raise TypeError(f"cannot write {v!r} to TOML")
-
-
-def _coupling_items(c: CouplingSpec) -> list[tuple[str, object]]:
-    return [("type", c.type)] + [(k, getattr(c, k)) for k in coupling_keys(c)]
-
-
-def scenario_toml(exp: Experiment, coupling: CouplingKind, cal: Calibration) -> str:
+def calibrated_scenario_text(exp: Experiment, coupling: CouplingKind,
+                             cal: Calibration) -> str:
     """The TOML text of the calibrated scenario (what ``reproduce_exp*_*.toml`` holds)."""
-    return scenario_file_text(calibrated_scenario(exp, coupling, cal), cal)
+    return generated_scenario_text(calibrated_scenario(exp, coupling, cal), cal)
 
 
-def scenario_file_text(s: Scenario, cal: Calibration,
-                       generator: str = "fuzzycoupling calibrate") -> str:
+def generated_scenario_text(s: Scenario, cal: Calibration,
+                            generator: str = "fuzzycoupling calibrate") -> str:
     """The TOML text of a scenario built on the calibrated test bed, with a header
-    naming its generator and the calibration protocol version."""
-    c = s.coupling
-    d, sen, op = s.device, s.sensors, s.operator
-    sections: list[tuple[str, list[tuple[str, object]]]] = [
-        ("sim", [("period", s.sim.period), ("duration", s.sim.duration),
-                 ("seed", s.sim.seed)]),
-        ("device", [(k, getattr(d, k)) for k in (
-            "inertia", "gear_ratio", "torque_constant", "amplifier_gain", "rotor_inertia",
-            "viscous_friction", "coulomb_friction", "torque_limit", "actuator_gain")]),
-        ("sensors", [(k, getattr(sen, k)) for k in (
-            "encoder_ppr", "encoder_location", "quadrature", "force_resolution",
-            "force_noise", "velocity_cutoff")]),
-        ("operator", [("type", "point_mass"), ("mass", op.mass), ("radius", op.radius)]),
-        ("environment", [("type", "step"), ("amplitude", s.environment.amplitude)]),  # type: ignore[union-attr]
-        ("coupling", _coupling_items(c)),
-        ("delay", [("feedback", s.delay.feedback), ("computation", s.delay.computation)]),
-    ]
-    lines = [
-        f"# Generated by `{generator}` from calibration.json "
-        f"(protocol v{cal.record.get('protocol_version', '?')}); do not edit by hand.",
-        f"name = {_toml_value(s.name)}",
-        f"description = {_toml_value(s.description)}",
-    ]
-    for sec, items in sections:
-        lines.append("")
-        lines.append(f"[{sec}]")
-        lines.extend(f"{k} = {_toml_value(v)}" for k, v in items)
-    return "\n".join(lines) + "\n"
+    naming its generator and the calibration protocol version.  The VE's keys at the
+    schema's defaults besides its amplitude (the step's start and causality, which
+    the protocol never sets) are left out, as they always were."""
+    table = scenario_table(s)
+    defaults = scenario_table(Scenario())["environment"]
+    table["environment"] = {k: v for k, v in table["environment"].items()
+                            if k in ("type", "amplitude") or defaults.get(k) != v}
+    return dumps_scenario(table, header=(
+        f"Generated by `{generator}` from calibration.json (protocol "
+        f"v{cal.record.get('protocol_version', '?')}); do not edit by hand."))

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Any
 from fuzzycoupling.experiments.protocol import FIXED, PAPER_TABLE2, Calibration
 
 if TYPE_CHECKING:
-    from fuzzycoupling.experiments.reproduce import ExperimentRun
+    from fuzzycoupling.experiments.runs import ExperimentRun
 
 __all__ = ["report_markdown", "table2_markdown"]
 

@@ -7,46 +7,30 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
+from fuzzycoupling.experiments.baselines import BaselineRun, run_baselines
+from fuzzycoupling.experiments.figures import plot_baselines, plot_experiment
 from fuzzycoupling.experiments.protocol import (
-    COUPLINGS,
     EXPERIMENTS,
     FIXED,
     PAPER_TABLE2,
     Calibration,
-    CouplingKind,
-    Experiment,
-    calibrated_scenario,
     load_calibration,
 )
+from fuzzycoupling.experiments.report import report_markdown, table2_markdown
+from fuzzycoupling.experiments.robustness import claim_robustness, plot_robustness
+from fuzzycoupling.experiments.runs import ExperimentRun, run_experiment
 from fuzzycoupling.files import write_json, write_text
-from fuzzycoupling.sim import Metrics, Trace, compute_metrics, simulate_batch
+from fuzzycoupling.sim import Metrics
 
-if TYPE_CHECKING:
-    from fuzzycoupling.experiments.baselines import BaselineRun
-
-__all__ = ["ExperimentRun", "Reproduction", "reproduce", "run_experiment", "targets"]
+__all__ = ["Reproduction", "reproduce", "targets"]
 
 #: name -> (what is compared, threshold)
 _RATIO_TOL = 0.10
 _CONSTANT_TOL = 0.25
 #: "clearly below": the adaptive overshoot at most half the constant one
 _OVERSHOOT_FACTOR = 0.5
-
-
-@dataclass(frozen=True)
-class ExperimentRun:
-    """Both couplings of one experiment: traces and metrics."""
-
-    experiment: Experiment
-    traces: dict[CouplingKind, Trace]
-    metrics: dict[CouplingKind, Metrics]
-
-    @property
-    def ratio(self) -> float:
-        """IAE adaptive / constant."""
-        return self.metrics["adaptive"].iae / self.metrics["constant"].iae
 
 
 @dataclass(frozen=True)
@@ -59,16 +43,6 @@ class Reproduction:
     files: tuple[Path, ...]
     baselines: tuple[BaselineRun, ...] = ()
     robustness: dict[str, Any] | None = None
-
-
-def run_experiment(exp: Experiment, cal: Calibration, *,
-                   duration: float | None = None) -> ExperimentRun:
-    """Simulate both couplings of ``exp`` (one compiled batch)."""
-    scenarios = [calibrated_scenario(exp, c, cal, duration=duration) for c in COUPLINGS]
-    traces = simulate_batch(scenarios)
-    return ExperimentRun(exp, dict(zip(COUPLINGS, traces, strict=True)),
-                         {c: compute_metrics(t) for c, t in zip(COUPLINGS, traces,
-                                                                strict=True)})
 
 
 def _num(v: float) -> float | None:
@@ -155,11 +129,6 @@ def reproduce(out: str | Path, *, duration: float | None = None,
     ``progress(message, fraction_done)`` is called as the work advances;
     ``robustness_grid`` is the side of the robustness maps' grid.
     """
-    from fuzzycoupling.experiments.baselines import run_baselines
-    from fuzzycoupling.experiments.figures import plot_baselines, plot_experiment
-    from fuzzycoupling.experiments.report import report_markdown, table2_markdown
-    from fuzzycoupling.experiments.robustness import claim_robustness, plot_robustness
-
     def say(msg: str, frac: float) -> None:
         if progress:
             progress(msg, frac)

@@ -1,5 +1,6 @@
 """The sampled-data simulator of the test bed: scenarios, the one scenario-to-controller
-path (``build_coupling``), ``simulate``, traces, metrics."""
+path (``build_coupling``), ``simulate``, traces, metrics; scenario files read
+(``load_scenario``) and written (``dumps_scenario``, ``write_scenario``)."""
 
 from fuzzycoupling.sim.budget import memory_budget, run_bytes
 from fuzzycoupling.sim.controller import build_coupling, build_safety, paper_engines
@@ -26,9 +27,16 @@ from fuzzycoupling.sim.scenario import (
     read_scenario_text,
     scenario_names,
     scenario_source,
-    scenario_text,
+    shipped_scenario_text,
 )
-from fuzzycoupling.sim.simulate import SignalBatch, simulate, simulate_batch, simulate_signals
+from fuzzycoupling.sim.scenario_writer import dumps_scenario, scenario_table, write_scenario
+from fuzzycoupling.sim.simulate import (
+    SignalBatch,
+    load_simulator,
+    simulate,
+    simulate_batch,
+    simulate_signals,
+)
 from fuzzycoupling.sim.trace import Trace
 
 __all__ = [
@@ -48,10 +56,12 @@ __all__ = [
     "compute_metrics",
     "coupling_keys",
     "designed_gains",
+    "dumps_scenario",
     "iae",
     "ise",
     "itae",
     "load_scenario",
+    "load_simulator",
     "memory_budget",
     "paper_engines",
     "parse_scenario",
@@ -59,8 +69,10 @@ __all__ = [
     "run_bytes",
     "scenario_names",
     "scenario_source",
-    "scenario_text",
+    "scenario_table",
+    "shipped_scenario_text",
     "simulate",
     "simulate_batch",
     "simulate_signals",
+    "write_scenario",
 ]

@@ -24,14 +24,14 @@ from __future__ import annotations
 
 import math
 import os
-from typing import TYPE_CHECKING
+from collections.abc import Mapping
+from dataclasses import dataclass
 
+from fuzzycoupling.models import DelayedWall, Delays, Device, Environment, Operator, delay_samples
 from fuzzycoupling.validate import must_be
 
-if TYPE_CHECKING:
-    from fuzzycoupling.sim.scenario import Scenario
-
-__all__ = ["INTEGRAL_LIMIT", "TRACE_SIGNALS", "check_run", "memory_budget", "run_bytes"]
+__all__ = ["INTEGRAL_LIMIT", "TRACE_SIGNALS", "RunShape", "check_run", "memory_budget",
+           "run_bytes"]
 
 #: Signals of a full trace (:meth:`fuzzycoupling.sim.Trace.signal_names`).
 TRACE_SIGNALS = 19
@@ -69,11 +69,30 @@ def run_bytes(n_steps: int, ring_samples: int, *, signals: int = TRACE_SIGNALS) 
     return 8 * (2 * signals * (n_steps + 1) + 3 * max(1, ring_samples))
 
 
-def _check_size(s: Scenario) -> str | None:
-    from fuzzycoupling.models import DelayedWall
+@dataclass(frozen=True)
+class RunShape:
+    """What :func:`check_run` reads of a scenario: the period T and the duration (s),
+    the device, operator, environment and delays, and the coupling's gains ``K``,
+    ``B``, ``Ki`` by name.  (The scenario builds one; this module stays below the
+    scenario's.)"""
 
-    T = s.sim.period
-    n = s.sim.n_steps
+    period: float
+    duration: float
+    device: Device
+    operator: Operator
+    environment: Environment
+    delay: Delays
+    gains: Mapping[str, float]
+
+    @property
+    def n_steps(self) -> int:
+        """Sampling periods in the run."""
+        return delay_samples("duration", self.duration, self.period)
+
+
+def _check_size(s: RunShape) -> str | None:
+    T = s.period
+    n = s.n_steps
     fb, comp = s.delay.samples(T)
     rings = {"delay.feedback": fb, "delay.computation": comp}
     if isinstance(s.environment, DelayedWall):
@@ -85,7 +104,7 @@ def _check_size(s: Scenario) -> str | None:
         return None
     trace = run_bytes(n, 1)
     if trace > budget:
-        return must_be("[sim] duration", s.sim.duration,
+        return must_be("[sim] duration", s.duration,
                        f"shorter: at period = {T!r} s it is {n} steps, and the run needs "
                        f"{_gib(need)}, more than the memory budget of {_gib(budget)} (set "
                        f"{_BUDGET_ENV} in bytes to change it)")
@@ -97,7 +116,7 @@ def _check_size(s: Scenario) -> str | None:
                    f"(set {_BUDGET_ENV} in bytes to change it)")
 
 
-def _check_plant(s: Scenario) -> str | None:
+def _check_plant(s: RunShape) -> str | None:
     d = s.device
     op = s.operator
     reflected = d.gear_ratio**2 * d.rotor_inertia if d.gear_ratio < 1e154 else math.inf
@@ -113,7 +132,7 @@ def _check_plant(s: Scenario) -> str | None:
                     stiffness=op.stiffness * r2)
     M = plant.inertia
     rates = (M, plant.damping, plant.stiffness, 1.0 / M, plant.damping / M,
-             plant.stiffness / M, plant.damping / M * s.sim.period)
+             plant.stiffness / M, plant.damping / M * s.period)
     if not all(math.isfinite(v) for v in rates):
         return must_be("[device] the plant (M, b, k)", (M, plant.damping, plant.stiffness),
                        "such that b/M, k/M and 1/M are finite (M kg·m², b N·m·s/rad, "
@@ -121,12 +140,12 @@ def _check_plant(s: Scenario) -> str | None:
     return None
 
 
-def _excursions(s: Scenario) -> list[tuple[str, str, float, float]]:
+def _excursions(s: RunShape) -> list[tuple[str, str, float, float]]:
     """``(section, key, value, displacement bound in rad)`` of every input that sets
     how far the reference or the device moves: the step amplitude, the wall position,
     an initial velocity over the run, a hand force over the run (F·duration²/M)."""
     env = s.environment
-    dur = s.sim.duration
+    dur = s.duration
     out = [("environment", k, float(getattr(env, k)), abs(float(getattr(env, k))))
            for k in ("amplitude", "position") if hasattr(env, k)]
     if hasattr(env, "initial_velocity"):
@@ -141,8 +160,8 @@ def _excursions(s: Scenario) -> list[tuple[str, str, float, float]]:
     return out
 
 
-def _check_integrals(s: Scenario) -> str | None:
-    dur = s.sim.duration
+def _check_integrals(s: RunShape) -> str | None:
+    dur = s.duration
     for section, key, value, x in _excursions(s):
         span = 2.0 * x
         ise = span * span * dur if span < 1e154 else math.inf
@@ -153,15 +172,14 @@ def _check_integrals(s: Scenario) -> str | None:
                            f"would overflow (displacement up to {x:.3g} rad); need "
                            f"(2·x)²·duration and 2·x·duration² below {INTEGRAL_LIMIT:g}")
     g = s.device.actuator_gain
-    for key in ("K", "B", "Ki"):
-        v = getattr(s.coupling, key)
+    for key, v in s.gains.items():
         if not math.isfinite(v * g):
             return must_be(f"[coupling] {key}", v, f"smaller with [device] actuator_gain = "
                            f"{g!r}: {key}·actuator_gain overflows; need a finite product")
     return None
 
 
-def check_run(s: Scenario) -> str | None:
+def check_run(s: RunShape) -> str | None:
     """Why ``s`` cannot be run (a message naming the section, key, value and what is
     allowed), or None; see the module docstring."""
     return _check_plant(s) or _check_size(s) or _check_integrals(s)

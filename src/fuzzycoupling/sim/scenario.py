@@ -66,6 +66,7 @@ from fuzzycoupling.models import (
     Wall,
     delay_samples,
 )
+from fuzzycoupling.sim.budget import RunShape, check_run
 from fuzzycoupling.validate import check_choice, check_int, check_real, invalid
 
 __all__ = [
@@ -83,7 +84,7 @@ __all__ = [
     "read_scenario_text",
     "scenario_names",
     "scenario_source",
-    "scenario_text",
+    "shipped_scenario_text",
 ]
 
 COUPLING_TYPES = ("none", "pid", "fuzzy", "spring_damper", "adams_hannaford", "passivity")
@@ -239,9 +240,10 @@ class Scenario:
 def _refuse_unrunnable(s: Scenario) -> None:
     """ScenarioError if ``s`` would exceed the memory budget or overflow
     (:mod:`fuzzycoupling.sim.budget`)."""
-    from fuzzycoupling.sim.budget import check_run
-
-    why = check_run(s)
+    c = s.coupling
+    why = check_run(RunShape(period=s.sim.period, duration=s.sim.duration, device=s.device,
+                             operator=s.operator, environment=s.environment, delay=s.delay,
+                             gains={"K": c.K, "B": c.B, "Ki": c.Ki}))
     if why is not None:
         raise ScenarioError(why)
 
@@ -407,14 +409,13 @@ def scenario_names() -> list[str]:
     return sorted(_packaged())
 
 
-def scenario_text(name: str) -> str:
-    """The TOML text of a shipped scenario."""
+def shipped_scenario_text(name: str) -> str:
+    """The TOML text of the scenario shipped as ``name``, as the file holds it."""
     files = _packaged()
     if name not in files:
         raise invalid("scenario", name, f"a file or a shipped scenario, one of "
                       f"{', '.join(sorted(files))}", ScenarioError)
-    text: str = files[name].read_text(encoding="utf-8")
-    return text
+    return read_text(Path(str(files[name])), ScenarioError, what="shipped scenario")
 
 
 def scenario_source(source: str | Path, *, base_dir: Path | None = None) -> Path | str:
@@ -435,7 +436,7 @@ def read_scenario_text(source: str | Path) -> tuple[str, str]:
     where = scenario_source(source)
     if isinstance(where, Path):
         return read_text(where, ScenarioError, what="scenario file"), where.stem
-    return scenario_text(where), where
+    return shipped_scenario_text(where), where
 
 
 def load_scenario(source: str | Path) -> Scenario:

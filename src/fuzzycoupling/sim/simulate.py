@@ -29,11 +29,12 @@ from fuzzycoupling.sim.loop import (
     SensingParam,
     run_batch,
 )
-from fuzzycoupling.sim.scenario import Scenario
+from fuzzycoupling.sim.scenario import Scenario, SimSettings
 from fuzzycoupling.sim.trace import Trace
 from fuzzycoupling.validate import invalid
 
-__all__ = ["SignalBatch", "device_rows", "simulate", "simulate_batch", "simulate_signals"]
+__all__ = ["SignalBatch", "device_rows", "load_simulator", "simulate", "simulate_batch",
+           "simulate_signals"]
 
 
 def _stack(rows: list[NDArray[Any]]) -> NDArray[Any]:
@@ -252,3 +253,10 @@ def simulate_signals(scenarios: Sequence[Scenario], signals: Sequence[str]) -> S
 def simulate(scenario: Scenario) -> Trace:
     """Simulate one scenario; deterministic for its seed."""
     return simulate_batch([scenario])[0]
+
+
+def load_simulator() -> None:
+    """Load the compiled simulator in this process (from numba's cache, or compile it)
+    by simulating one period; a pool calls it before it forks its workers, so that
+    they inherit the loaded kernels instead of each loading them again."""
+    simulate(Scenario(sim=SimSettings(duration=SimSettings().period)))

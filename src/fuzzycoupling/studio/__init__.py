@@ -10,7 +10,7 @@ from typing import Any as _Any
 
 from fuzzycoupling.studio.model import (
     PARAMETERS,
-    Parameter,
+    EditableParameter,
     Stability,
     StudioRun,
     ZWidth,
@@ -29,7 +29,7 @@ from fuzzycoupling.studio.server import check_host, serve
 
 __all__ = [
     "PARAMETERS",
-    "Parameter",
+    "EditableParameter",
     "Stability",
     "StudioRun",
     "ZWidth",

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import base64
 import binascii
-import tomllib
 from functools import lru_cache
 from pathlib import Path
 from typing import Any
@@ -20,11 +19,12 @@ from typing import Any
 import dash
 from dash import Input, Output, State, dcc, html
 
-from fuzzycoupling.analysis import scenario_to_toml
+from fuzzycoupling.files import decode_utf8, max_input_bytes, parse_toml
 from fuzzycoupling.sim import (
     SUMMARY_METRICS,
     Scenario,
     ScenarioError,
+    dumps_scenario,
     parse_scenario,
     scenario_names,
 )
@@ -45,10 +45,7 @@ _BAD = (ScenarioError, ValueError, TypeError)
 @lru_cache(maxsize=32)
 def _scenario(text: str) -> Scenario:
     """A scenario from TOML text (cached: the stores hold text)."""
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"not valid TOML: {exc}") from None
+    data = parse_toml(text, "scenario", ScenarioError)
     return parse_scenario(data, name=str(data.get("name", "scenario")))
 
 
@@ -57,7 +54,7 @@ def _fmt(v: float) -> str:
     return f"{v:.6g}"
 
 
-def _field(p: m.Parameter, value: float) -> html.Div:
+def _field(p: m.EditableParameter, value: float) -> html.Div:
     children: list[Any] = [
         html.Label(p.label, htmlFor=f"param-{p.key}", className="param-label"),
         dcc.Input(id=f"param-{p.key}", type="text", debounce=True,
@@ -125,7 +122,7 @@ def _export_panel() -> html.Div:
 
 
 def _layout(s: Scenario, name: str | None) -> html.Div:
-    text = scenario_to_toml(s)
+    text = dumps_scenario(s)
     main = html.Div([
         html.Div(id="error", role="alert", className="error"),
         html.Div([html.H3("Step response"), dcc.Graph(id="step-graph",
@@ -197,11 +194,18 @@ def _register(app: dash.Dash) -> None:
 
 
 def _upload_text(contents: str, filename: str | None) -> str:
+    """An uploaded file's text, within the input-file size cap
+    (:func:`fuzzycoupling.files.max_input_bytes`), as UTF-8."""
+    name = filename or "upload"
     try:
         raw = base64.b64decode(contents.split(",", 1)[1], validate=True)
-        return raw.decode("utf-8")
-    except (IndexError, binascii.Error, UnicodeDecodeError):
-        raise ScenarioError(f"{filename or 'upload'}: not a UTF-8 text file") from None
+    except (IndexError, binascii.Error):
+        raise ScenarioError(f"{name}: not a file upload (bad data URL)") from None
+    cap = max_input_bytes()
+    if len(raw) > cap:
+        raise ScenarioError(f"upload {name!r} is larger than the {cap}-byte limit for input "
+                            "files (set FUZZYCOUPLING_MAX_INPUT_BYTES to raise it)")
+    return decode_utf8(raw, name, ScenarioError, what="upload")
 
 
 def _register_scenario(app: dash.Dash) -> None:
@@ -215,10 +219,7 @@ def _register_scenario(app: dash.Dash) -> None:
         try:
             if dash.ctx.triggered_id == "upload" and contents:
                 text = _upload_text(contents, filename)
-                try:
-                    data = tomllib.loads(text)
-                except tomllib.TOMLDecodeError as exc:
-                    raise ScenarioError(f"{filename}: not valid TOML: {exc}") from None
+                data = parse_toml(text, str(filename), ScenarioError)
                 s = parse_scenario(data, name=Path(filename or "upload").stem)
             elif name is not None:
                 from fuzzycoupling.sim import load_scenario
@@ -229,7 +230,7 @@ def _register_scenario(app: dash.Dash) -> None:
         except ScenarioError as exc:
             return [*keep, str(exc)]
         values = m.scenario_values(s)
-        return [*(repr(values[k]) for k in _KEYS), scenario_to_toml(s), ""]
+        return [*(repr(values[k]) for k in _KEYS), dumps_scenario(s), ""]
 
 
 def _register_update(app: dash.Dash) -> None:
@@ -244,7 +245,7 @@ def _register_update(app: dash.Dash) -> None:
             run = m.run_pair(s)
         except _BAD as exc:
             return [dash.no_update] * 4 + [str(exc)]
-        return [figures.step_figure(run), _metrics_table(run), scenario_to_toml(run.adaptive),
+        return [figures.step_figure(run), _metrics_table(run), dumps_scenario(run.adaptive),
                 figures.trajectory_data(run), ""]
 
     # after the step plot: the surface follows the stored trajectory, and only a new

@@ -19,8 +19,7 @@ from typing import Any
 import dash
 from dash import Input, Output, State
 
-from fuzzycoupling.analysis import scenario_to_toml
-from fuzzycoupling.sim import Scenario, paper_engines
+from fuzzycoupling.sim import Scenario, dumps_scenario, paper_engines, write_scenario
 from fuzzycoupling.studio.model import adaptive_and_constant
 
 __all__ = ["c_available", "cli_command", "downloadable", "register", "toml_filename"]
@@ -47,7 +46,7 @@ def cli_command(s: Scenario) -> str:
     """A shell snippet that writes the adaptive scenario and runs it: ``run`` prints
     the figures of the page's adaptive column."""
     name = toml_filename(s, "adaptive")
-    text = scenario_to_toml(downloadable(adaptive_and_constant(s)[0]))
+    text = dumps_scenario(downloadable(adaptive_and_constant(s)[0]))
     return (f"cat > {shlex.quote(name)} <<'EOF'\n{text}EOF\n"
             f"fuzzycoupling run {shlex.quote(name)} --out studio_out")
 
@@ -57,7 +56,7 @@ def _c_zip(s: Scenario) -> bytes:
     zipped."""
     with tempfile.TemporaryDirectory() as tmp:
         src = Path(tmp) / toml_filename(s, "adaptive")
-        src.write_text(scenario_to_toml(s), encoding="utf-8")
+        write_scenario(src, s)
         out = Path(tmp) / "c"
         subprocess.run([sys.executable, "-m", "fuzzycoupling.cli", "export", "c", str(src),
                         "--out", str(out)], check=True, capture_output=True, timeout=120)
@@ -84,10 +83,10 @@ def register(app: dash.Dash, scenario: Callable[[str], Scenario]) -> None:
         which = dash.ctx.triggered_id
         adaptive, constant = (downloadable(v) for v in adaptive_and_constant(s))
         if which == "export-toml":
-            return {"content": scenario_to_toml(adaptive),
+            return {"content": dumps_scenario(adaptive),
                     "filename": toml_filename(s, "adaptive")}
         if which == "export-toml-constant":
-            return {"content": scenario_to_toml(constant),
+            return {"content": dumps_scenario(constant),
                     "filename": toml_filename(s, "constant")}
         if which == "export-fis":
             upper, _ = paper_engines(s.coupling.dead_zone)

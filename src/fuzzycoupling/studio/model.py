@@ -13,11 +13,9 @@ and the figures from :func:`fuzzycoupling.sim.compute_metrics` — what
 from __future__ import annotations
 
 import dataclasses
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -28,7 +26,6 @@ from fuzzycoupling.analysis import (
     haptic_two_port,
     llewellyn,
     nyquist_grid,
-    scenario_to_toml,
     wall_passivity,
 )
 from fuzzycoupling.analysis.sweep import SweepSpec
@@ -44,12 +41,13 @@ from fuzzycoupling.sim import (
     compute_metrics,
     paper_engines,
     parse_scenario,
+    scenario_table,
     simulate,
 )
 
 __all__ = [
     "PARAMETERS",
-    "Parameter",
+    "EditableParameter",
     "Stability",
     "StudioRun",
     "ZWidth",
@@ -69,8 +67,8 @@ Array = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
-class Parameter:
-    """One editable value: TOML ``section`` and ``key`` (the page's field is
+class EditableParameter:
+    """One value the page edits: TOML ``section`` and ``key`` (the page's field is
     ``param-<key>``), a label with its unit, and a slider range (None: no slider)."""
 
     section: str
@@ -79,20 +77,20 @@ class Parameter:
     slider: tuple[float, float] | None = None
 
 
-PARAMETERS: tuple[Parameter, ...] = (
-    Parameter("coupling", "K", "K (N·m/rad)", (0.0, 10.0)),
-    Parameter("coupling", "B", "B (N·m·s/rad)", (0.0, 0.5)),
-    Parameter("coupling", "Ki", "Ki (N·m/(rad·s))", (0.0, 2.0)),
-    Parameter("coupling", "dead_zone", "dead zone d (normalized)", (0.0, 0.95)),
-    Parameter("coupling", "error_scale", "error scale (rad)"),
-    Parameter("coupling", "rate_scale", "rate scale (rad/s)"),
-    Parameter("coupling", "weight_gain", "weight gain g", (0.0, 2.0)),
-    Parameter("delay", "feedback", "feedback delay (s)"),
-    Parameter("delay", "computation", "computation delay (s)"),
-    Parameter("device", "actuator_gain", "actuator gain (N·m/unit)"),
-    Parameter("device", "coulomb_friction", "Coulomb friction (N·m)"),
-    Parameter("device", "viscous_friction", "viscous friction (N·m·s/rad)"),
-    Parameter("device", "torque_limit", "torque limit (N·m)"),
+PARAMETERS: tuple[EditableParameter, ...] = (
+    EditableParameter("coupling", "K", "K (N·m/rad)", (0.0, 10.0)),
+    EditableParameter("coupling", "B", "B (N·m·s/rad)", (0.0, 0.5)),
+    EditableParameter("coupling", "Ki", "Ki (N·m/(rad·s))", (0.0, 2.0)),
+    EditableParameter("coupling", "dead_zone", "dead zone d (normalized)", (0.0, 0.95)),
+    EditableParameter("coupling", "error_scale", "error scale (rad)"),
+    EditableParameter("coupling", "rate_scale", "rate scale (rad/s)"),
+    EditableParameter("coupling", "weight_gain", "weight gain g", (0.0, 2.0)),
+    EditableParameter("delay", "feedback", "feedback delay (s)"),
+    EditableParameter("delay", "computation", "computation delay (s)"),
+    EditableParameter("device", "actuator_gain", "actuator gain (N·m/unit)"),
+    EditableParameter("device", "coulomb_friction", "Coulomb friction (N·m)"),
+    EditableParameter("device", "viscous_friction", "viscous friction (N·m·s/rad)"),
+    EditableParameter("device", "torque_limit", "torque limit (N·m)"),
 )
 
 _FUZZY_ONLY = ("dead_zone", "error_scale", "rate_scale", "weight_gain")
@@ -126,7 +124,7 @@ def parse_values(base: Scenario, values: Mapping[str, object]) -> Scenario:
         The schema's message for the first bad value (section, key, value, what is
         allowed).
     """
-    data: dict[str, Any] = tomllib.loads(scenario_to_toml(base))
+    data = scenario_table(base)
     coupling = dict(data.get("coupling", {}))
     spec = base.coupling
     for k in ("K", "B", "Ki", *_FUZZY_ONLY):
