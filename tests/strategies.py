@@ -6,6 +6,7 @@ import math
 
 from hypothesis import strategies as st
 
+from fuzzycoupling.coupling import SafetyLimits
 from fuzzycoupling.fuzzy import (
     Bell,
     Binary,
@@ -34,6 +35,32 @@ from fuzzycoupling.fuzzy import (
     Trapezoid,
     Triangle,
     ZShape,
+)
+from fuzzycoupling.models import (
+    CAUSALITIES,
+    ENCODER_LOCATIONS,
+    FORCE_SHAPES,
+    DelayedWall,
+    Delays,
+    Device,
+    ForceProfile,
+    FreeMass,
+    Hand,
+    NoOperator,
+    PointMass,
+    Sensors,
+    Step,
+    Wall,
+)
+from fuzzycoupling.sim import (
+    COUPLING_TYPES,
+    PASSIVITY_WRAPS,
+    CouplingSpec,
+    Scenario,
+    ScenarioError,
+    SimSettings,
+    coupling_keys,
+    designed_gains,
 )
 
 # --------------------------------------------------------------------------- .fis engines
@@ -367,3 +394,92 @@ def damaged_bytes(draw: st.DrawFn, good: bytes) -> bytes:
             data[i:i] = draw(st.sampled_from([b"1e309", b"1e308", b"5e-324", b"9" * 400,
                                               b"-1.8e308", b"nan", b"inf"]))
     return bytes(data)
+
+
+# --------------------------------------------------------------------------- scenarios
+#: What a TOML writer must escape, or may get wrong: quotes, backslashes, control
+#: characters (NUL, BS, tab, LF, FF, CR, US, DEL), non-ASCII and an astral-plane one.
+TOML_HARD_CHARACTERS = '"\\\x00\b\t\n\f\r\x1f\x7f·é\U0001f600'
+
+
+def scenario_strings() -> st.SearchStrategy[str]:
+    """Names and descriptions: any text a UTF-8 file can hold (no lone surrogates),
+    weighted towards :data:`TOML_HARD_CHARACTERS`."""
+    return st.text(st.one_of(st.sampled_from(TOML_HARD_CHARACTERS),
+                             st.characters(codec="utf-8")), max_size=24)
+
+
+def _real(lo: float, hi: float) -> st.SearchStrategy[float]:
+    """Floats in [lo, hi] with arbitrary mantissas (what ``repr`` must keep exact)."""
+    return st.floats(min_value=lo, max_value=hi, allow_nan=False, allow_infinity=False)
+
+
+@st.composite
+def scenarios(draw: st.DrawFn) -> Scenario:
+    """A valid scenario of any operator, environment and coupling type, with or
+    without a ``[safety]`` table; the coupling sets only the keys its type reads (the
+    rest at their defaults), delays are whole periods, and the run stays small."""
+    period = draw(_real(1e-4, 1e-2))
+    sim = SimSettings(period=period, duration=draw(st.integers(1, 500)) * period,
+                      seed=draw(st.integers(0, 2**31)))
+    device = Device(inertia=draw(_real(1e-3, 1.0)), gear_ratio=draw(_real(1.0, 200.0)),
+                    torque_constant=draw(_real(1e-3, 1.0)),
+                    amplifier_gain=draw(_real(0.1, 10.0)),
+                    rotor_inertia=draw(_real(0.0, 1e-5)),
+                    viscous_friction=draw(_real(0.0, 1.0)),
+                    coulomb_friction=draw(_real(0.0, 0.5)),
+                    torque_limit=draw(st.one_of(_real(0.1, 10.0), st.just(math.inf))),
+                    actuator_gain=draw(_real(0.1, 10.0)))
+    sensors = Sensors(encoder_ppr=draw(st.integers(0, 5000)),
+                      encoder_location=draw(st.sampled_from(ENCODER_LOCATIONS)),
+                      quadrature=draw(st.booleans()), gear_ratio=device.gear_ratio,
+                      force_resolution=draw(_real(0.0, 0.1)),
+                      force_noise=draw(_real(0.0, 0.1)),
+                      velocity_cutoff=draw(_real(0.0, 200.0)))
+    radius = _real(0.01, 0.5)
+    operator = draw(st.one_of(
+        st.builds(NoOperator, radius=radius),
+        st.builds(PointMass, mass=_real(0.0, 2.0), radius=radius),
+        st.builds(Hand, mass=_real(0.0, 2.0), damping=_real(0.0, 10.0),
+                  stiffness=_real(0.0, 500.0), radius=radius,
+                  force=st.builds(ForceProfile, shape=st.sampled_from(FORCE_SHAPES),
+                                  amplitude=_real(-5.0, 5.0), start=_real(0.0, 1.0),
+                                  duration=_real(0.0, 1.0), frequency=_real(0.0, 20.0)))))
+    causality = st.sampled_from(CAUSALITIES)
+    wall = {"position": _real(-3.0, 3.0), "stiffness": _real(0.0, 100.0),
+            "damping": _real(0.0, 1.0), "mass": _real(1e-3, 1.0),
+            "initial_velocity": _real(-5.0, 5.0), "causality": causality}
+    environment = draw(st.one_of(
+        st.builds(Step, amplitude=_real(-3.0, 3.0), step_time=_real(0.0, 1.0),
+                  causality=causality),
+        st.builds(Wall, **wall),
+        st.builds(FreeMass, mass=_real(1e-3, 1.0), damping=_real(0.0, 1.0),
+                  initial_velocity=_real(-5.0, 5.0), causality=causality),
+        st.builds(DelayedWall, delay=st.integers(0, 20).map(lambda k: k * period), **wall)))
+    ctype = draw(st.sampled_from(COUPLING_TYPES))
+    wraps = draw(st.sampled_from(PASSIVITY_WRAPS)) if ctype == "passivity" else "fuzzy"
+    gains = {"K": _real(0.0, 10.0), "B": _real(0.0, 1.0), "Ki": _real(0.0, 2.0),
+             "dead_zone": _real(0.0, 0.95), "error_scale": _real(0.01, 10.0),
+             "rate_scale": _real(0.01, 50.0), "weight_gain": _real(0.0, 2.0),
+             "alpha_max": st.one_of(_real(1e-3, 10.0), st.just(math.inf)),
+             "v2_floor": _real(1e-9, 1e-3)}
+    probe = CouplingSpec(type=ctype, wraps=wraps)
+    values = {k: draw(gains[k]) for k in coupling_keys(probe) if k != "wraps"}
+    coupling = CouplingSpec(type=ctype, wraps=wraps, **values)
+    if ctype == "adams_hannaford" and draw(st.booleans()):
+        try:  # gains left to the rule, as a file without K and B has them
+            K, B = designed_gains("adams_hannaford", device, operator, period)
+            coupling = CouplingSpec(type=ctype, K=K, B=B, design="adams_hannaford")
+        except ScenarioError:
+            pass
+    safety = draw(st.one_of(st.none(), st.builds(
+        SafetyLimits, torque_limit=st.one_of(st.none(), _real(0.01, 10.0)),
+        ramp_time=_real(0.0, 1.0), velocity_limit=st.one_of(_real(0.1, 100.0),
+                                                            st.just(math.inf)),
+        brake_damping=_real(0.0, 1.0), watchdog_periods=st.integers(1, 100),
+        device_timeout=_real(1e-3, 10.0))))
+    delay = Delays(feedback=draw(st.integers(0, 20)) * period,
+                   computation=draw(st.integers(0, 20)) * period)
+    return Scenario(name=draw(scenario_strings()), description=draw(scenario_strings()),
+                    sim=sim, device=device, sensors=sensors, operator=operator,
+                    environment=environment, coupling=coupling, delay=delay, safety=safety)

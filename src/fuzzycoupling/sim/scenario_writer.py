@@ -75,8 +75,9 @@ def dumps_scenario(scenario: Scenario | Mapping[str, Any], *, header: str = "") 
     """The TOML text of a scenario, or of a scenario table (a subset of
     :func:`scenario_table`'s keys, in its order); ``header`` (one line) is written
     first as a ``#`` comment."""
-    if "\n" in header or "\r" in header:
-        raise ValueError(f"header = {header!r}: must be one line")
+    if any((ch < " " and ch != "\t") or ch == "\x7f" for ch in header):
+        raise ValueError(f"header = {header!r}: must be one line without control "
+                         "characters (a TOML comment)")
     table = scenario_table(scenario) if isinstance(scenario, Scenario) else scenario
     text = tomli_w.dumps(table)
     return f"# {header}\n{text}" if header else text
