@@ -3,14 +3,33 @@ adaptive dashed and constant dash-dotted as in the paper; and the baselines' fig
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from fuzzycoupling.files import write_text
+
 if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
     from fuzzycoupling.experiments.baselines import BaselineRun
     from fuzzycoupling.experiments.runs import ExperimentRun
 
-__all__ = ["plot_baselines", "plot_experiment"]
+__all__ = ["plot_baselines", "plot_experiment", "save_figure"]
+
+
+def save_figure(fig: Figure, stem: Path, *, dpi: float) -> list[Path]:
+    """Write ``fig`` as ``stem.png`` (``dpi`` dots per inch) and ``stem.svg`` (no
+    date: the same figure gives the same bytes); returns the two paths.  Called inside
+    the figure's ``rc_context`` (its ``svg.hashsalt``).  The SVG is written atomically
+    (:func:`fuzzycoupling.files.write_text`); the PNG by matplotlib itself, as the
+    atomic writer takes text only."""
+    png, svg = stem.with_suffix(".png"), stem.with_suffix(".svg")
+    fig.savefig(png, dpi=dpi)
+    buf = io.StringIO()
+    fig.savefig(buf, format="svg", metadata={"Date": None})
+    write_text(svg, buf.getvalue())
+    return [png, svg]
 
 
 def plot_experiment(run: ExperimentRun, stem: Path) -> list[Path]:
@@ -39,10 +58,7 @@ def plot_experiment(run: ExperimentRun, stem: Path) -> list[Path]:
         ax.set_ylim(bottom=0.0)
         ax.grid(True, alpha=0.3)
         ax.legend(loc="lower right", fontsize=9, framealpha=0.9)
-        png, svg = stem.with_suffix(".png"), stem.with_suffix(".svg")
-        fig.savefig(png, dpi=150)
-        fig.savefig(svg, metadata={"Date": None})
-    return [png, svg]
+        return save_figure(fig, stem, dpi=150)
 
 
 def plot_baselines(runs: tuple[BaselineRun, ...], stem: Path) -> list[Path]:
@@ -75,7 +91,4 @@ def plot_baselines(runs: tuple[BaselineRun, ...], stem: Path) -> list[Path]:
             ax.grid(True, alpha=0.3)
             ax.legend(loc="lower right", fontsize=7, ncol=2, framealpha=0.9)
         axes[-1].set_xlabel("time $t$ (s)")
-        png, svg = stem.with_suffix(".png"), stem.with_suffix(".svg")
-        fig.savefig(png, dpi=130)
-        fig.savefig(svg, metadata={"Date": None})
-    return [png, svg]
+        return save_figure(fig, stem, dpi=130)

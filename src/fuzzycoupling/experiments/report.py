@@ -190,19 +190,23 @@ def _protocol_md(rec: dict[str, Any]) -> list[str]:
     ]
 
 
+def _subsection(title: str, bullets: list[str]) -> list[str]:
+    """A ``###`` section of the protocol's record: its title and one bullet per item."""
+    return [f"### {title}", "", *(f"- {b}" for b in bullets), ""]
+
+
 def _plant_md(plant: dict[str, Any]) -> list[str]:
     """The identified plant and why it is plausible."""
     pl = plant["plausibility"]
-    return [
-        "### Plant identification",
-        "",
-        f"- method: {plant['method']}; start {plant['start']}; bounds {plant['bounds']}",
-        f"- solution: actuator gain **{plant['solution']['actuator_gain']:.5g} N·m per "
-        f"unit**, Coulomb friction **{plant['solution']['coulomb_friction']:.5g} N·m** "
-        f"(joint side); achieved constant IAE {plant['achieved']['no_delay']:.6f} / "
+    sol = plant["solution"]
+    return _subsection("Plant identification", [
+        f"method: {plant['method']}; start {plant['start']}; bounds {plant['bounds']}",
+        f"solution: actuator gain **{sol['actuator_gain']:.5g} N·m per unit**, Coulomb "
+        f"friction **{sol['coulomb_friction']:.5g} N·m** (joint side); achieved constant "
+        f"IAE {plant['achieved']['no_delay']:.6f} / "
         f"{plant['achieved']['feedback_delay_0.1s']:.6f} rad·s ({plant['nfev']} "
         "evaluations)",
-        f"- plausibility: behind 80 × {FIXED['device.torque_constant'].value} N·m/A the "
+        f"plausibility: behind 80 × {FIXED['device.torque_constant'].value} N·m/A the "
         f"gain is a {pl['implied_amplifier_gain_A_per_V']:.3f} A/V current amplifier "
         f"(a ±10 V DAC then commands up to {pl['torque_at_10V_N_m']:.2f} N·m, about the "
         f"{pl['torque_limit_N_m']:g} N·m torque limit); the friction is "
@@ -211,54 +215,45 @@ def _plant_md(plant: dict[str, Any]) -> list[str]:
         f"graphite-brush motor with a gearhead draws; "
         f"{100 * pl['friction_over_torque_limit']:.1f} % of the torque limit.  Both are "
         "physically plausible.  Consequence: in experiment 2 (K·gain = "
-        f"{0.5 * plant['solution']['actuator_gain']:.3f} N·m/rad) the constant coupling "
-        f"has a stiction band of ±{pl['exp2_stiction_band_rad']:.2f} rad, so where the "
-        "link comes to rest matters to the IAE.",
-        "",
-    ]
+        f"{0.5 * sol['actuator_gain']:.3f} N·m/rad) the constant coupling has a stiction "
+        f"band of ±{pl['exp2_stiction_band_rad']:.2f} rad, so where the link comes to "
+        "rest matters to the IAE.",
+    ])
 
 
 def _ki_md(ki: dict[str, Any]) -> list[str]:
     """The Ki rule and the Ziegler–Nichols reading."""
-    L = [
-        "### Integral gain",
-        "",
-        f"- rule: {ki['rule']}; value Ki = {ki['value']:g}",
-    ]
+    bullets = [f"rule: {ki['rule']}; value Ki = {ki['value']:g}"]
     for key, z in ki["ziegler_nichols"].items():
         extra = ""
         if "routh_stable" in z:
             extra = (f"; Routh on the linearised loop: "
                      f"{'stable' if z['routh_stable'] else 'UNSTABLE'} (needs actuator "
                      f"gain > {z['routh_min_actuator_gain']:.2f} N·m per unit)")
-        L.append(f"- ZN reading, {key}: Ki = K²/(4B) = {z['Ki_zn']:.3f}, Ti = "
-                 f"{z['Ti_zn_s']:.3f} s{extra}; constant IAE with it: "
-                 f"{_f(z['constant_iae_with_zn_ki'])} rad·s")
-    L += [f"- verdict: {ki['verdict']}", ""]
-    return L
+        bullets.append(f"ZN reading, {key}: Ki = K²/(4B) = {z['Ki_zn']:.3f}, Ti = "
+                       f"{z['Ti_zn_s']:.3f} s{extra}; constant IAE with it: "
+                       f"{_f(z['constant_iae_with_zn_ki'])} rad·s")
+    bullets.append(f"verdict: {ki['verdict']}")
+    return _subsection("Integral gain", bullets)
 
 
 def _fuzzy_md(fz: dict[str, Any]) -> list[str]:
     """The tuned fuzzy scalings and how they were found."""
     s = fz["solution"]
-    return [
-        "### Fuzzy scalings",
-        "",
-        f"- objective: {fz['objective']}; optimiser: {fz['optimiser']}",
-        f"- settings: {fz['settings']}",
-        f"- bounds: {fz['bounds']} (error_scale: a tenth of the wall step to twice it; "
+    de = fz["differential_evolution"]
+    return _subsection("Fuzzy scalings", [
+        f"objective: {fz['objective']}; optimiser: {fz['optimiser']}",
+        f"settings: {fz['settings']}",
+        f"bounds: {fz['bounds']} (error_scale: a tenth of the wall step to twice it; "
         "rate_scale: 1/25 to 4 times the ~12 rad/s the torque limit can reach over the "
         "stroke; weight_gain in [0, 1] keeps δ in [0, 2])",
-        f"- solution: error_scale **{s['error_scale']:.5g} rad**, rate_scale "
+        f"solution: error_scale **{s['error_scale']:.5g} rad**, rate_scale "
         f"**{s['rate_scale']:.5g} rad/s**, weight_gain **{s['weight_gain']:.5g}**; "
         f"objective {fz['objective_value']:.6f} rad·s (differential evolution: "
-        f"{fz['differential_evolution']['objective_value']:.6f} after "
-        f"{fz['differential_evolution']['nit']} generations, "
-        f"{fz['differential_evolution']['message']}; then {fz['polish']['method']}, "
-        f"{fz['polish']['nfev']} runs)",
-        f"- at a bound: {', '.join(fz['at_bound']) or 'none'}",
-        "",
-    ]
+        f"{de['objective_value']:.6f} after {de['nit']} generations, {de['message']}; "
+        f"then {fz['polish']['method']}, {fz['polish']['nfev']} runs)",
+        f"at a bound: {', '.join(fz['at_bound']) or 'none'}",
+    ])
 
 
 def _caveats_md(pl: dict[str, Any]) -> list[str]:

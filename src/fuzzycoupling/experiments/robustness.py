@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzycoupling.experiments.calibration import FUZZY_BOUNDS
+from fuzzycoupling.experiments.figures import save_figure
 from fuzzycoupling.experiments.protocol import (
     PAPER_TABLE2,
     Calibration,
@@ -150,7 +151,4 @@ def plot_robustness(m: RobustnessMap, cal: Calibration, stem: Path) -> list[Path
         axes[0, 0].legend(loc="lower left", fontsize=8)
         label = "log₂(IAE adaptive / IAE constant); blue: adaptive better"
         fig.colorbar(im, ax=axes, label=label)  # type: ignore[arg-type]
-        png, svg = stem.with_suffix(".png"), stem.with_suffix(".svg")
-        fig.savefig(png, dpi=110)
-        fig.savefig(svg, metadata={"Date": None})
-    return [png, svg]
+        return save_figure(fig, stem, dpi=110)

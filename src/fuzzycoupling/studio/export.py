@@ -19,6 +19,7 @@ from typing import Any
 import dash
 from dash import Input, Output, State
 
+from fuzzycoupling.files import read_text
 from fuzzycoupling.sim import Scenario, dumps_scenario, paper_engines, write_scenario
 from fuzzycoupling.studio.model import adaptive_and_constant
 
@@ -63,8 +64,9 @@ def _c_zip(s: Scenario) -> bytes:
         buf = io.BytesIO()
         with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as zf:
             for f in sorted(out.rglob("*")):
-                if f.is_file():
-                    zf.write(f, f.relative_to(out))
+                if f.is_file():  # the export's text files (.h, .c, README.md)
+                    zf.writestr(str(f.relative_to(out)),
+                                read_text(f, OSError, what="C export file"))
         return buf.getvalue()
 
 
