@@ -157,3 +157,24 @@ def test_the_c_download_appears_only_with_the_c_export(
     assert ("export-c" in ids) is available
     assert {f"param-{p.key}" for p in PARAMETERS} <= ids
     assert {"error", "export-toml", "export-fis", "cli-command"} <= ids
+
+
+@pytest.mark.parametrize(("data", "message"), [
+    (b"x" * 20, r"upload 'u.toml' is larger than the 10-byte limit"),
+    (b"\xc3(", r"upload 'u.toml', line 1: not UTF-8 text"),
+    (b"\xff\xfe", r"upload 'u.toml', line 1: UTF-16 text"),
+])
+def test_an_upload_is_read_as_a_file_is(monkeypatch: pytest.MonkeyPatch, data: bytes,
+                                        message: str) -> None:
+    """Within the input-file size cap, as UTF-8 (:mod:`fuzzycoupling.files`)."""
+    pytest.importorskip("dash", reason="the studio extra (dash) is not installed")
+    import base64
+
+    from fuzzycoupling.studio import app as studio_app
+
+    monkeypatch.setenv("FUZZYCOUPLING_MAX_INPUT_BYTES", "10")
+    url = "data:application/toml;base64," + base64.b64encode(data).decode()
+    with pytest.raises(ScenarioError, match=message):
+        studio_app._upload_text(url, "u.toml")
+    ok = "data:application/toml;base64," + base64.b64encode(b"name = 1").decode()
+    assert studio_app._upload_text(ok, "u.toml") == "name = 1"
