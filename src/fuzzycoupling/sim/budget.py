@@ -73,8 +73,8 @@ def run_bytes(n_steps: int, ring_samples: int, *, signals: int = TRACE_SIGNALS) 
 class RunShape:
     """What :func:`check_run` reads of a scenario: the period T and the duration (s),
     the device, operator, environment and delays, and the coupling's gains ``K``,
-    ``B``, ``Ki`` by name.  (The scenario builds one; this module stays below the
-    scenario's.)"""
+    ``B``, ``Ki`` by name.  A :class:`~fuzzycoupling.sim.Scenario` builds one from its
+    sections when it is made, so this module needs nothing of :mod:`.scenario`."""
 
     period: float
     duration: float
