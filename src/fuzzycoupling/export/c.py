@@ -17,15 +17,16 @@ from fuzzycoupling import __version__
 from fuzzycoupling.coupling import Coupling, FuzzyCoupling, SafetyLimits
 from fuzzycoupling.coupling.safety import Fault
 from fuzzycoupling.export.coupling_c import (
-    SAFETY_FIELDS,
     coupling_kind,
     coupling_params_c,
     coupling_step_c,
     header_defines_c,
     safety_c,
+    safety_fields_c,
     safety_params_c,
     state_fields_c,
 )
+from fuzzycoupling.export.ctemplate import fill, template
 from fuzzycoupling.export.ctext import c_comment, c_ident
 from fuzzycoupling.export.fis_c import (
     ExportError,
@@ -37,6 +38,7 @@ from fuzzycoupling.export.fis_c import (
     spec_tables,
     stack_bytes,
 )
+from fuzzycoupling.files import write_text
 from fuzzycoupling.fuzzy import Engine
 from fuzzycoupling.sim import Scenario, build_coupling, build_safety
 
@@ -61,7 +63,7 @@ class CExport:
         d.mkdir(parents=True, exist_ok=True)
         paths = [d / f"{self.prefix}.h", d / f"{self.prefix}.c", d / "README.md"]
         for path, text in zip(paths, (self.header, self.source, self.readme), strict=True):
-            path.write_text(text, encoding="utf-8")
+            write_text(path, text)
         return paths
 
 
@@ -83,12 +85,6 @@ def _field_names(fields: str) -> list[str]:
 def _zero(prefix: str, name: str, fields: str) -> str:
     body = "\n".join(f"    s->{f} = 0;" for f in _field_names(fields))
     return f"static void {prefix}_{name}({prefix}_state *s)\n{{\n{body}\n}}\n"
-
-
-def _guard(prefix: str) -> tuple[str, str]:
-    g = f"{prefix.upper()}_H"
-    top = (f"#ifndef {g}\n#define {g}\n\n#ifdef __cplusplus\nextern \"C\" {{\n#endif\n")
-    return top, f"\n#ifdef __cplusplus\n}}\n#endif\n\n#endif /* {g} */\n"
 
 
 def _fault_defines(prefix: str) -> str:
@@ -130,6 +126,7 @@ def export_scenario(scenario: Scenario, *, prefix: str = "fc",
     header = _scenario_header(prefix, scenario, coupling, fields, prov)
     reset_fields = ("fault_bits, fault_tick, stale, have_prev, prev_x, prev_tick, "
                     "velocity, ramp_started, ramp_start")
+    safety_fields = _field_names(safety_fields_c())
     source = "".join([
         f"/* {prefix}.c: see {prefix}.h for provenance and use. */\n",
         f'#include "{prefix}.h"\n#include <math.h>\n\n',
@@ -139,10 +136,9 @@ def export_scenario(scenario: Scenario, *, prefix: str = "fc",
         coupling_step_c(prefix, kind, mirror_only),
         "\n", _zero(prefix, "zero_coupling", fields), "\n",
         f"void {prefix}_init({prefix}_state *s)\n{{\n    {prefix}_zero_coupling(s);\n"
-        + "".join(f"    s->{f} = 0;\n" for f in _field_names(SAFETY_FIELDS)) + "}\n\n",
+        + "".join(f"    s->{f} = 0;\n" for f in safety_fields) + "}\n\n",
         f"void {prefix}_reset({prefix}_state *s)\n{{\n    {prefix}_zero_coupling(s);\n"
         + "".join(f"    s->{f} = 0;\n" for f in reset_fields.split(", ")) + "}\n\n",
-        f"int {prefix}_fault(const {prefix}_state *s) {{ return s->fault; }}\n",
         safety_c(prefix),
     ])
     readme = _readme(prefix, f"scenario `{scenario.name}` ({kind} coupling)", True)
@@ -174,36 +170,13 @@ def _provenance(sc: Scenario, coupling: Coupling, scenario_toml: str | None,
 
 def _scenario_header(prefix: str, sc: Scenario, coupling: Coupling, fields: str,
                      prov: list[str]) -> str:
-    """``NAME.h`` of a scenario export: provenance, constants, the state, the API."""
-    top, bottom = _guard(prefix)
-    safety_fields = SAFETY_FIELDS.replace("NAME", prefix.upper())
-    api = """
-void NAME_init(NAME_state *s);      /* zero state, counters included */
-void NAME_reset(NAME_state *s);     /* leave a fault: coupling and safety latch, ramp restarts */
-double NAME_step(NAME_state *s, double x_r, double x_i);  /* f_i (N*m), eq. (3)/(4) */
-int NAME_fault(const NAME_state *s); /* nonzero once the coupling latched */
-double NAME_guarded_step(NAME_state *s, double x_r, double x_i, int fresh_sample);
-void NAME_latch(NAME_state *s, unsigned BITS);  /* latch NAMEU_FAULT_* bits */
-unsigned NAME_safety_fault(const NAME_state *s); /* latched NAMEU_FAULT_* bits */
-void NAME_skip_ticks(NAME_state *s, long n);  /* n periods passed without a call (a stall) */
-""".replace("NAMEU", prefix.upper()).replace("NAME", prefix).replace("BITS", "bits")
-    intro = """ *
- * NAME_step(s, x_r, x_i) returns f_i (joint N*m): the simulator's coupling output for
- * the VE reference x_r and the measured (delayed) device angle x_i (rad), called every
- * T.  A NaN/inf input latches NAME_fault() and returns 0 until NAME_reset.
- * NAME_guarded_step adds the safety layer (watchdog, NaN guard, velocity limit, start
- * ramp, torque clamp) and returns the torque to send; a NaN/inf force sample or an
- * E-stop is latched by the caller with NAME_latch.  No heap, no global mutable state:
- * all of it is in NAME_state.
- */
-""".replace("NAME", prefix)
-    return "".join([
-        f"/* {prefix}.h: the virtual coupling of scenario {c_comment(repr(sc.name))}, "
-        "exported to C99.\n *\n",
-        "".join(f" * {c_comment(p.replace('NAME', prefix))}\n" for p in prov), intro,
-        top, "\n", header_defines_c(prefix, coupling), _fault_defines(prefix), "\n",
-        f"typedef struct {prefix}_state {{\n{fields}{safety_fields}}} {prefix}_state;\n",
-        api, bottom])
+    """``NAME.h`` of a scenario export (``scenario.h``): provenance, constants, the
+    state, the API."""
+    return fill(template("scenario.h"), prefix, blocks={
+        "coupling_fields": fields, "safety_fields": safety_fields_c()}, values={
+        "prefix": prefix, "scenario": c_comment(repr(sc.name)),
+        "provenance": "".join(f" * {c_comment(p.replace('NAME', prefix))}\n" for p in prov),
+        "defines": header_defines_c(prefix, coupling) + _fault_defines(prefix)})
 
 
 def _fuzzy_part(prefix: str, coupling: Coupling) -> tuple[str, str, bool, bool]:
@@ -227,74 +200,34 @@ def _fuzzy_part(prefix: str, coupling: Coupling) -> tuple[str, str, bool, bool]:
     return text, ops_text, libm, same
 
 
-_FIS_EVAL = r"""
-int @P@_eval_status(const double *inputs, double *outputs)
-{
-    int i, o, status = 0;
-    for (i = 0; i < @P@_sys_N_IN; ++i) {
-        double x = inputs[i];
-        if (!isfinite(x)) status |= @PU@_STATUS_NOT_FINITE;
-        else if (x < @P@_sys_VAR[i][0] || x > @P@_sys_VAR[i][1]) status |= @PU@_STATUS_OUT_OF_RANGE;
-    }
-    if ((status & @PU@_STATUS_NOT_FINITE) || (@PU@_OUT_OF_RANGE_IS_ERROR && status)) {
-        for (o = 0; o < @P@_sys_N_OUT; ++o) outputs[o] = @P@_sys_VAR[@P@_sys_N_IN + o][2];
-        return status;
-    }
-    @P@_sys_infer(inputs, outputs);
-    return status;
-}
-
-void @P@_eval(const double *inputs, double *outputs)
-{
-    (void)@P@_eval_status(inputs, outputs);
-}
-"""
-
-
 def export_fis(engine: Engine, *, prefix: str = "fc", source: str = "") -> CExport:
     """The C evaluator ``{prefix}_eval`` of ``engine`` (exact mode)."""
     prefix = c_ident(prefix)
     spec = engine.spec
     t = spec_tables(spec.fspec, spec.ispec)
     body = fis_system_c(engine, spec.fspec, spec.ispec, prefix, "sys", f"from {source}")
-    P = prefix.upper()
     err = engine.on_out_of_range == "error"
     policy = ("an input outside its range is an error: every output takes its default, "
               "status OUT_OF_RANGE" if err else
               "an input outside its range is clamped to it (status bit OUT_OF_RANGE set, "
               "outputs computed)")
-    top, bottom = _guard(prefix)
     names_in = ", ".join(f"[{i}] {v.name} {list(v.range)}" for i, v in enumerate(engine.inputs))
     names_out = ", ".join(f"[{i}] {v.name} {list(v.range)} default {v.default_value!r}"
                           for i, v in enumerate(engine.outputs))
     libm = needs_libm(t)
-    header = "".join([
-        f"/* {prefix}.h: fuzzy system {c_comment(repr(engine.name))} exported to C99 "
-        f"(fuzzycoupling {__version__}).\n",
-        f" * Source: {c_comment(source)}\n",
-        f" * {c_comment(engine.type)}, and = {engine.and_method}, or = {engine.or_method}, "
-        f"implication = {engine.implication},\n * aggregation = {engine.aggregation}, "
-        f"defuzzifier = {engine.defuzzifier} (exact, as the Python engine).\n",
-        f" * Inputs: {c_comment(names_in)}\n * Outputs: {c_comment(names_out)}\n",
-        f" * Worst case per evaluation: {operation_bound(t)} loop iterations.\n",
-        " * Policy (the Python exact mode, without exceptions): a NaN/inf input gives every\n"
-        " * output its declared default and status NOT_FINITE (Python raises); "
-        f"{c_comment(policy)};\n * when no rule fires an output takes its declared "
-        "default (as Python).\n",
-        f" * Build: cc {CFLAGS} -c {prefix}.c" + (" (link with -lm)" if libm else "") + "\n */\n",
-        top, "\n",
-        f"#define {P}_N_INPUTS {t.n_in}\n#define {P}_N_OUTPUTS {t.n_out}\n",
-        f"#define {P}_STATUS_NOT_FINITE 1   /* an input was NaN or inf */\n",
-        f"#define {P}_STATUS_OUT_OF_RANGE 2 /* an input lay outside its range */\n\n",
-        f"void {prefix}_eval(const double *inputs, double *outputs);\n",
-        f"int {prefix}_eval_status(const double *inputs, double *outputs); "
-        "/* 0 or STATUS bits */\n",
-        bottom])
-    src = "".join([
-        f"/* {prefix}.c: see {prefix}.h. */\n", f'#include "{prefix}.h"\n#include <math.h>\n',
-        f"\n#define {P}_OUT_OF_RANGE_IS_ERROR {int(err)}\n",
-        fis_common_c(prefix, input_kinds(t)), body,
-        _FIS_EVAL.replace("@PU@", P).replace("@P@", prefix)])
+    header = fill(template("fis.h"), prefix, values={
+        "prefix": prefix, "name": c_comment(repr(engine.name)), "version": __version__,
+        "source": c_comment(source), "type": c_comment(engine.type),
+        "and_method": engine.and_method, "or_method": engine.or_method,
+        "implication": engine.implication, "aggregation": engine.aggregation,
+        "defuzzifier": engine.defuzzifier, "inputs": c_comment(names_in),
+        "outputs": c_comment(names_out), "ops": str(operation_bound(t)),
+        "policy": c_comment(policy), "cflags": CFLAGS,
+        "link": " (link with -lm)" if libm else "",
+        "n_in": str(t.n_in), "n_out": str(t.n_out)})
+    src = fill(template("fis.c"), prefix, values={
+        "prefix": prefix, "out_of_range_is_error": str(int(err)),
+        "fuzzy": fis_common_c(prefix, input_kinds(t)) + body})
     readme = _readme(prefix, f"fuzzy system `{engine.name}` ({source})", False)
     return CExport(prefix, header, src, readme, libm)
 

@@ -19,12 +19,13 @@ from fuzzycoupling.coupling import (
 from fuzzycoupling.coupling import kernels as ck
 from fuzzycoupling.coupling.base import KernelCoupling
 from fuzzycoupling.coupling.safety import SafetyParam
+from fuzzycoupling.export.ctemplate import fill, sections, template
 from fuzzycoupling.export.ctext import c_double
 from fuzzycoupling.export.fis_c import ExportError
 from fuzzycoupling.validate import invalid
 
 __all__ = ["coupling_kind", "coupling_params_c", "coupling_step_c", "header_defines_c",
-           "safety_c", "state_fields_c"]
+           "safety_c", "safety_fields_c", "safety_params_c", "state_fields_c"]
 
 
 def coupling_kind(coupling: Coupling) -> str:
@@ -93,179 +94,28 @@ def header_defines_c(prefix: str, coupling: Coupling) -> str:
 
 
 def state_fields_c(kind: str) -> str:
-    """Members of the state struct for the coupling part."""
-    if kind in ("pid", "fuzzy"):
-        return """    double e_prev;    /* e((n-1)T) = x_r - x_i of the last tick (rad) */
-    double i;         /* integral term I(nT) (N*m) */
-    double p, d;      /* proportional and derivative terms of the last tick (N*m) */
-    double out;       /* last command after saturation (N*m) */
-    double unsat;     /* command before saturation (N*m) */
-    double rate;      /* de(nT), backward difference (rad/s) */
-    double delta;     /* set-point weight delta(nT) (1 for pid) */
-    double f;         /* fuzzy output f(nT) (0 for pid) */
-    int started;      /* 0 before the first sample */
-    int saturated;    /* 1 if the last command was clipped */
-    int fault;        /* latched: a NaN/inf input or result */
-"""
-    if kind == "spring_damper":
-        return """    double dx, dv;    /* deflection (rad) and its rate (rad/s) */
-    double p, d;      /* spring and damper terms (N*m) */
-    double out;       /* last force (N*m) */
-    int started;
-    int fault;        /* latched: a NaN/inf input or result */
-"""
-    return "    int fault;        /* never set: the null coupling commands 0 */\n"
+    """Members of the state struct for the coupling part (template text of
+    ``state_fields.h``)."""
+    return sections("state_fields.h")["pid" if kind in ("pid", "fuzzy") else kind]
 
 
-_PID_TAIL = r"""
-/* I and D terms of eq. (3), saturation with integrator clamping, commit */
-static double @P@_pid_tail(@P@_state *s, double e, double rate, double p)
-{
-    const double T = @PU@_T;
-    double e_prev = s->e_prev, i_prev = s->i;
-    double i_new = i_prev + @PU@_KI * (0.5 * T) * (e + e_prev);
-    double d = @PU@_B * rate, u = p + i_new + d, lo = @PU@_OUT_MIN, hi = @PU@_OUT_MAX;
-    double out = u;
-    int sat = 0;
-    if (u > hi || u < lo) {
-        sat = 1;
-        /* anti-windup: the integrator moves at most to where the command meets the
-         * limit, never further into it */
-        if (u > hi && i_new > i_prev) {
-            double lim = hi - p - d;
-            i_new = i_prev > lim ? i_prev : lim;   /* max(i_prev, lim) */
-            u = p + i_new + d;
-        } else if (u < lo && i_new < i_prev) {
-            double lim = lo - p - d;
-            i_new = i_prev < lim ? i_prev : lim;   /* min(i_prev, lim) */
-            u = p + i_new + d;
-        }
-        out = u > hi ? hi : (u < lo ? lo : u);
-    }
-    if (!isfinite(out) || !isfinite(i_new)) {
-        s->fault = 1;
-        s->out = 0.0;
-        return 0.0;
-    }
-    s->e_prev = e;
-    s->i = i_new;
-    s->p = p;
-    s->d = d;
-    s->out = out;
-    s->unsat = u;
-    s->saturated = sat;
-    s->rate = rate;
-    s->started = 1;
-    return out;
-}
+def safety_fields_c() -> str:
+    """Members of the state struct for the safety layer (template text)."""
+    return sections("state_fields.h")["safety"]
 
-/* de(nT) = (e(nT) - e((n-1)T)) / T; sets the first-sample history */
-static double @P@_rate(@P@_state *s, double e)
-{
-    if (!s->started) s->e_prev = @PU@_BUMPLESS ? e : 0.0;
-    return (e - s->e_prev) / @PU@_T;
-}
-"""
 
-_PID_STEP = r"""
-double @P@_step(@P@_state *s, double x_r, double x_i)
-{
-    double e, rate;
-    if (s->fault || !(isfinite(x_r) && isfinite(x_i))) {
-        s->fault = 1;
-        s->out = 0.0;
-        return 0.0;
-    }
-    e = x_r - x_i;
-    rate = @P@_rate(s, e);
-    s->delta = 1.0;
-    s->f = 0.0;
-    return @P@_pid_tail(s, e, rate, @PU@_K * e);   /* eq. (3) */
-}
-"""
-
-_FUZZY_STEP = r"""
-double @P@_step(@P@_state *s, double x_r, double x_i)
-{
-    double e, rate, u_e, u_de, f = 0.0, delta, in[2];
-    if (s->fault || !(isfinite(x_r) && isfinite(x_i))) {
-        s->fault = 1;
-        s->out = 0.0;
-        return 0.0;
-    }
-    e = x_r - x_i;
-    rate = @P@_rate(s, e);
-    u_e = e / @PU@_ERROR_SCALE;
-    u_de = rate / @PU@_RATE_SCALE;
-    if (x_r > 0.0) {            /* Fig. 3, upper table */
-        in[0] = u_e;
-        in[1] = u_de;
-        @P@_up_infer(in, &f);
-    } else if (x_r < 0.0) {     /* Fig. 3, lower table */
-        in[0] = @PU@_NEG_MIRROR ? -u_e : u_e;
-        in[1] = @PU@_NEG_MIRROR ? -u_de : u_de;
-        @NEG_INFER@(in, &f);
-    }                           /* x_r == 0: f = 0, delta = 1 (delta multiplies 0) */
-    delta = 1.0 + @PU@_WEIGHT_GAIN * f;   /* eq. (4) */
-    s->delta = delta;
-    s->f = f;
-    return @P@_pid_tail(s, e, rate, @PU@_K * (delta * x_r - x_i));
-}
-"""
-
-_SD_STEP = r"""
-double @P@_step(@P@_state *s, double x_r, double x_i)
-{
-    double dx, dv, p, d, force;
-    if (s->fault || !(isfinite(x_r) && isfinite(x_i))) {
-        s->fault = 1;
-        s->out = 0.0;
-        return 0.0;
-    }
-    dx = x_r - x_i;
-    if (!s->started) s->dx = @PU@_BUMPLESS ? dx : 0.0;
-    dv = (dx - s->dx) / @PU@_T;
-    p = @PU@_K * dx;
-    d = @PU@_B * dv;
-    force = p + d;
-    if (!isfinite(force)) {
-        s->fault = 1;
-        s->out = 0.0;
-        return 0.0;
-    }
-    s->dx = dx;
-    s->dv = dv;
-    s->p = p;
-    s->d = d;
-    s->out = force;
-    s->started = 1;
-    return force;
-}
-"""
-
-_NULL_STEP = r"""
-double @P@_step(@P@_state *s, double x_r, double x_i)
-{
-    (void)s;
-    (void)x_r;
-    (void)x_i;
-    return 0.0;
-}
-"""
+#: the templates of each coupling type's ``NAME_step``, in order
+_STEP_TEMPLATES = {"pid": ("pid_tail.c", "pid_step.c"), "fuzzy": ("pid_tail.c", "fuzzy_step.c"),
+                   "spring_damper": ("spring_damper_step.c",), "none": ("none_step.c",)}
 
 
 def coupling_step_c(prefix: str, kind: str, mirror_only: bool) -> str:
-    """The coupling's ``{prefix}_step`` (and the PID helpers it uses)."""
-    if kind == "pid":
-        text = _PID_TAIL + _PID_STEP
-    elif kind == "fuzzy":
-        neg = "@P@_up_infer" if mirror_only else "@P@_lo_infer"
-        text = _PID_TAIL + _FUZZY_STEP.replace("@NEG_INFER@", neg)
-    elif kind == "spring_damper":
-        text = _SD_STEP
-    else:
-        text = _NULL_STEP
-    return text.replace("@PU@", prefix.upper()).replace("@P@", prefix)
+    """The coupling's ``{prefix}_step`` (and the PID helpers it uses); with
+    ``mirror_only`` both signs of x_r evaluate the upper table."""
+    text = "".join(template(name) for name in _STEP_TEMPLATES[kind])
+    blocks = {"latch_fault": sections("coupling_fault.c")["latch_fault"]} if kind != "none" else {}
+    renames = {"tpl_lo_infer": "tpl_up_infer"} if mirror_only else {}
+    return fill(text, prefix, blocks=blocks, renames=renames)
 
 
 # --------------------------------------------------------------------------- safety
@@ -288,131 +138,6 @@ def safety_params_c(prefix: str, limits: SafetyLimits, source: str) -> str:
     ]) + "\n"
 
 
-SAFETY_FIELDS = """    /* safety layer (coupling/safety.py, SafetyState) */
-    unsigned fault_bits;   /* latched NAME_FAULT_* bits */
-    long fault_tick;       /* tick of the first latch since the last reset */
-    long fault_count;      /* latch events since init (survives reset) */
-    long stale;            /* ticks since the last fresh sample */
-    int have_prev;         /* 1 once a fresh finite sample was seen */
-    double prev_x;         /* its position (rad) */
-    long prev_tick;        /* its tick */
-    double velocity;       /* last velocity estimate (rad/s) */
-    int ramp_started;      /* 1 once the coupling ran since the last reset */
-    double ramp_start;     /* the time it first ran (s) */
-    double coupling_out;   /* last raw coupling output f_i (N*m) */
-    long clamped;          /* ticks whose command was clamped (survives reset) */
-    double peak;           /* largest |command| (N*m; survives reset) */
-    long tick;             /* ticks run since init (t = tick * T) */
-"""
-
-_SAFETY = r"""
-void @P@_latch(@P@_state *s, unsigned bits)
-{
-    if (s->fault_bits == 0u) {
-        s->fault_tick = s->tick;
-        s->fault_count += 1;
-    }
-    s->fault_bits |= bits;
-}
-
-static void @P@_latch_at(@P@_state *s, unsigned bits, long tick)
-{
-    if (s->fault_bits == 0u) {
-        s->fault_tick = tick;
-        s->fault_count += 1;
-    }
-    s->fault_bits |= bits;
-}
-
-unsigned @P@_safety_fault(const @P@_state *s) { return s->fault_bits; }
-
-void @P@_skip_ticks(@P@_state *s, long n)
-{
-    if (n <= 0) return;
-    s->tick += n;    /* the schedule moved on: ramp time and velocity use tick * T */
-    s->stale += n;   /* and the watchdog counts the skipped periods */
-}
-
-static double @P@_clamp(@P@_state *s, double tau)
-{
-    const double lim = @PU@_TORQUE_LIMIT;
-    double a;
-    if (tau > lim) {
-        tau = lim;
-        s->clamped += 1;
-    } else if (tau < -lim) {
-        tau = -lim;
-        s->clamped += 1;
-    }
-    a = fabs(tau);
-    if (a > s->peak) s->peak = a;
-    return tau;
-}
-
-/* stages 1-3: watchdog, non-finite sample, velocity limit; 1 when the coupling may run */
-static int @P@_safety_check(@P@_state *s, long tick, double x, int fresh)
-{
-    if (fresh) s->stale = 0;
-    else s->stale += 1;
-    if (!fresh && s->stale >= @PU@_WATCHDOG_PERIODS) @P@_latch_at(s, @PU@_FAULT_WATCHDOG, tick);
-    if (!isfinite(x)) {
-        @P@_latch_at(s, @PU@_FAULT_SAMPLE_NOT_FINITE, tick);
-    } else if (fresh) {
-        double dt = (double)(tick - s->prev_tick) * @PU@_T;
-        if (s->have_prev && dt > 0.0) {
-            double vel = (x - s->prev_x) / dt;
-            s->velocity = vel;
-            if (fabs(vel) > @PU@_VELOCITY_LIMIT) @P@_latch_at(s, @PU@_FAULT_OVERSPEED, tick);
-        }
-        s->prev_x = x;
-        s->prev_tick = tick;
-        s->have_prev = 1;
-    }
-    return s->fault_bits == 0u;
-}
-
-/* the command while a fault is latched: 0, or the brake for over-speed alone */
-static double @P@_safety_hold(@P@_state *s)
-{
-    double tau = 0.0;
-    if (s->fault_bits == @PU@_FAULT_OVERSPEED && @PU@_BRAKE_DAMPING > 0.0
-        && isfinite(s->velocity)) {
-        tau = -@PU@_BRAKE_DAMPING * s->velocity;
-    }
-    return @P@_clamp(s, tau);
-}
-
-/* stages 5-6: non-finite output or coupling fault, start ramp, torque clamp */
-static double @P@_safety_output(@P@_state *s, long tick, double t, double u, int cfault)
-{
-    s->coupling_out = u;
-    if (!isfinite(u) || cfault) {
-        @P@_latch_at(s, @PU@_FAULT_OUTPUT_NOT_FINITE, tick);
-        return 0.0;
-    }
-    if (!s->ramp_started) {
-        s->ramp_started = 1;
-        s->ramp_start = t;
-    }
-    if (@PU@_RAMP_TIME > 0.0) {
-        double r = (t - s->ramp_start) / @PU@_RAMP_TIME;
-        u *= r < 1.0 ? r : 1.0;   /* min(1, (t - t0) / ramp_time) */
-    }
-    return @P@_clamp(s, u);
-}
-
-double @P@_guarded_step(@P@_state *s, double x_r, double x_i, int fresh_sample)
-{
-    long k = s->tick;
-    double tau;
-    s->tick = k + 1;
-    if (!@P@_safety_check(s, k, x_i, fresh_sample != 0)) return @P@_safety_hold(s);
-    tau = @P@_step(s, x_r, x_i);
-    return @P@_safety_output(s, k, (double)k * @PU@_T, tau, @P@_fault(s));
-}
-"""
-
-
 def safety_c(prefix: str) -> str:
-    """The safety layer's functions and ``{prefix}_guarded_step``."""
-    return _SAFETY.replace("@PU@", prefix.upper()).replace("@P@", prefix)
+    """``{prefix}_fault``, the safety layer's functions and ``{prefix}_guarded_step``."""
+    return fill(template("safety.c"), prefix)

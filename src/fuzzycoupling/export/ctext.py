@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable
 
 from fuzzycoupling.validate import invalid
 
@@ -65,8 +65,3 @@ def c_string(text: str) -> str:
         else:
             out.append(f"\\{b:03o}")
     return '"' + "".join(out) + '"'
-
-
-def join_lines(lines: Sequence[str]) -> str:
-    """Lines joined with newlines and a trailing newline."""
-    return "\n".join(lines) + "\n"
