@@ -1,7 +1,7 @@
 // state_fields.h: the members of tpl_state (scenario.h), one section per coupling type
-// (pid also for fuzzy) and the safety layer's.  The struct around them exists only
+// (pid also for fuzzy) and the safety layer's.  The structs around them exist only
 // here, so that a compiler checks them in this file.
-typedef struct tpl_state_check {
+typedef struct tpl_pid_fields {
 /*@ section pid @*/
     double e_prev;    /* e((n-1)T) = x_r - x_i of the last tick (rad) */
     double i;         /* integral term I(nT) (N*m) */
@@ -14,14 +14,23 @@ typedef struct tpl_state_check {
     int started;      /* 0 before the first sample */
     int saturated;    /* 1 if the last command was clipped */
     int fault;        /* latched: a NaN/inf input or result */
+/*@ end @*/
+} tpl_pid_fields;
+typedef struct tpl_spring_damper_fields {
 /*@ section spring_damper @*/
     double dx, dv;    /* deflection (rad) and its rate (rad/s) */
     double p, d;      /* spring and damper terms (N*m) */
     double out;       /* last force (N*m) */
     int started;
     int fault;        /* latched: a NaN/inf input or result */
+/*@ end @*/
+} tpl_spring_damper_fields;
+typedef struct tpl_none_fields {
 /*@ section none @*/
     int fault;        /* never set: the null coupling commands 0 */
+/*@ end @*/
+} tpl_none_fields;
+typedef struct tpl_safety_fields {
 /*@ section safety @*/
     /* safety layer (coupling/safety.py, SafetyState) */
     unsigned fault_bits;   /* latched TPL_FAULT_* bits */
@@ -39,4 +48,4 @@ typedef struct tpl_state_check {
     double peak;           /* largest |command| (N*m; survives reset) */
     long tick;             /* ticks run since init (t = tick * T) */
 /*@ end @*/
-} tpl_state_check;
+} tpl_safety_fields;
