@@ -286,8 +286,11 @@ def test_static_template_compiles_on_its_own(name: str, tmp_path: Path) -> None:
 
 # --------------------------------------------------------------------------- -fanalyzer
 def _analyze(path: Path, tmp: Path) -> list[str]:
+    """The analyzer's findings in ``path``, compiled with the export flags but
+    unoptimized: at -O2 gcc 12 folds away the paths the analyzer would follow (a
+    double free goes unreported)."""
     gcc = _need_gcc()
-    flags = [f for f in CFLAGS.split() if f != "-Werror"]
+    flags = [f for f in CFLAGS.split() if f not in ("-Werror", "-O2")]
     res = _compile([gcc, *flags, "-fanalyzer", "-c", str(path), "-o", str(tmp / "a.o")], tmp)
     assert res.returncode == 0, res.stderr
     return [ln for ln in res.stderr.splitlines() if re.search(r"\b(warning|error):", ln)]
@@ -304,3 +307,11 @@ def test_analyzer_finds_nothing_in_the_exports(name: str, tmp_path: Path) -> Non
 def test_analyzer_finds_nothing_in_the_static_templates(name: str, tmp_path: Path) -> None:
     found = _analyze(_template_unit(name, tmp_path), tmp_path)
     assert [ln for ln in found if not ALLOWED.search(ln)] == []
+
+
+def test_analyzer_reports_a_defect(tmp_path: Path) -> None:
+    """The check above can fail: with these flags gcc reports a double free."""
+    bad = tmp_path / "bad.c"
+    bad.write_text("#include <stdlib.h>\nvoid bad(void)\n{\n    int *p = malloc(4);\n"
+                   "    free(p);\n    free(p);\n}\n", encoding="utf-8")
+    assert any("double-free" in ln for ln in _analyze(bad, tmp_path))
