@@ -333,7 +333,7 @@ def fis_system_c(engine: Engine, fspec: np.ndarray, ispec: np.ndarray, prefix: s
         parts = [template("fis_tables.c"), template("fis_tcent.c"), store, *mamdani]
     parts.append(template("fis_infer.c"))
     text = "".join(parts)
-    values = _table_values(engine, t, label)
+    values = _table_values(engine, t, label)   # for every kind of system: keep its own
     used = set(string.Template(text).get_identifiers())
     return fill(text, prefix, system=system, values={n: v for n, v in values.items() if n in used})
 
@@ -341,7 +341,7 @@ def fis_system_c(engine: Engine, fspec: np.ndarray, ispec: np.ndarray, prefix: s
 def stack_bytes(t: SpecTables) -> int:
     """Size of the evaluator's scratch struct on the stack (bytes, x86-64 C)."""
     rows = max(t.n_rule, 1)
-    stored = not t.sugeno and (t.defuzz != k.DEF_CENTROID or t.agg == k.AGG_PROBOR)
+    stored = not t.sugeno and _stores_pieces(t)
     doubles = t.kmax * 8 + t.nbp + t.n_in * (t.tmax + 1) + rows + 4 * (
         t.npiece if stored else t.kmax)
     return 8 * doubles + 4 * (4 * t.kmax + rows + 1)
