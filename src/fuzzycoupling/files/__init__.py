@@ -10,6 +10,7 @@ from fuzzycoupling.files._files import (
     json_text,
     max_input_bytes,
     parse_toml,
+    read_bytes,
     read_text,
     read_toml,
     write_json,
@@ -17,5 +18,5 @@ from fuzzycoupling.files._files import (
 )
 
 __all__ = ["MAX_INPUT_BYTES", "atomic_write", "decode_utf8", "finite_or_none", "fsync_path",
-           "json_text", "max_input_bytes", "parse_toml", "read_text", "read_toml",
-           "write_json", "write_text"]
+           "json_text", "max_input_bytes", "parse_toml", "read_bytes", "read_text",
+           "read_toml", "write_json", "write_text"]

@@ -2,12 +2,13 @@
 
 The bottom layer every package may use (it imports nothing of fuzzycoupling):
 
-* :func:`read_text` reads a file's bytes up to a size cap and decodes them as UTF-8;
-  every failure (missing file, too large, not UTF-8) becomes the caller's own error
-  type, naming the file (and the line, for a decoding error).
+* :func:`read_bytes` reads a file's bytes up to a size cap, and :func:`read_text`
+  decodes them as UTF-8; every failure (missing file, too large, not UTF-8) becomes
+  the caller's own error type, naming the file (and the line, for a decoding error).
 * :func:`atomic_write` / :func:`write_text` / :func:`write_json` write to a temporary
   name in the same folder, ``fsync`` it and rename it over the target: a killed run
-  leaves the old file or none, never a partial one.
+  leaves the old file or none, never a partial one.  The file gets the mode the
+  umask gives a new file (0644 under umask 022), as ``open(path, "w")`` would.
 * :func:`read_toml` / :func:`parse_toml` turn every TOML failure into that error too.
 * :func:`json_text` is strict JSON: NaN and ±inf are written as ``null`` (checked
   with ``allow_nan=False``), since bare ``NaN`` is not JSON.
@@ -22,15 +23,15 @@ import contextlib
 import json
 import math
 import os
-import tempfile
+import secrets
 import tomllib
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import IO, Any
 
 __all__ = ["MAX_INPUT_BYTES", "atomic_write", "decode_utf8", "finite_or_none", "fsync_path",
-           "json_text", "max_input_bytes", "parse_toml", "read_text", "read_toml",
-           "write_json", "write_text"]
+           "json_text", "max_input_bytes", "parse_toml", "read_bytes", "read_text",
+           "read_toml", "write_json", "write_text"]
 
 #: Default cap on the size of an input file (scenario, sweep, recording), in bytes.
 MAX_INPUT_BYTES = 64 * 1024 * 1024
@@ -52,9 +53,9 @@ def max_input_bytes() -> int:
     return value
 
 
-def read_text(path: str | Path, error: type[Exception], *, what: str = "file",
-              max_bytes: int | None = None) -> str:
-    """The UTF-8 text of ``path`` (a leading BOM removed), at most ``max_bytes`` long.
+def read_bytes(path: str | Path, error: type[Exception], *, what: str = "file",
+               max_bytes: int | None = None) -> bytes:
+    """The bytes of ``path``, at most ``max_bytes`` of them.
 
     Parameters
     ----------
@@ -80,7 +81,15 @@ def read_text(path: str | Path, error: type[Exception], *, what: str = "file",
     if len(data) > cap:
         raise error(f"{what} {str(p)!r} is larger than the {cap}-byte limit for input "
                     f"files (set {_CAP_ENV} to raise it)")
-    return decode_utf8(data, str(p), error, what=what)
+    return data
+
+
+def read_text(path: str | Path, error: type[Exception], *, what: str = "file",
+              max_bytes: int | None = None) -> str:
+    """The UTF-8 text of ``path`` (a leading BOM removed): :func:`read_bytes`, then
+    :func:`decode_utf8`; failures as ``error``."""
+    data = read_bytes(path, error, what=what, max_bytes=max_bytes)
+    return decode_utf8(data, str(Path(path)), error, what=what)
 
 
 def decode_utf8(data: bytes, name: str, error: type[Exception], *,
@@ -136,15 +145,30 @@ def fsync_path(path: str | Path) -> None:
         os.close(fd)
 
 
+def _create_temporary(target: Path) -> tuple[int, Path]:
+    """A new, empty file beside ``target`` and its descriptor.  Unlike
+    ``tempfile.mkstemp`` (mode 0600) it is created with mode 0666 less the umask, the
+    mode ``target`` gets when the file is renamed to it."""
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
+    for _ in range(100):
+        tmp = target.parent / f".{target.name}.{secrets.token_hex(4)}.tmp"
+        try:
+            return os.open(tmp, flags, 0o666), tmp
+        except FileExistsError:
+            continue
+    raise FileExistsError(f"no free temporary name beside {str(target)!r}")
+
+
 @contextlib.contextmanager
-def atomic_write(path: str | Path, *, newline: str | None = "") -> Iterator[IO[str]]:
-    """A UTF-8 text file to write; on a clean exit it is flushed, ``fsync``-ed and
-    renamed to ``path`` (then the folder is ``fsync``-ed); on an error it is removed
-    and ``path`` is untouched."""
+def atomic_write(path: str | Path, *, newline: str | None = "",
+                 encoding: str = "utf-8") -> Iterator[IO[str]]:
+    """A text file to write (``encoding``, UTF-8 by default); on a clean exit it is
+    flushed, ``fsync``-ed and renamed to ``path`` (then the folder is ``fsync``-ed); on
+    an error it is removed and ``path`` is untouched."""
     target = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    fd, tmp = _create_temporary(target)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline=newline) as fh:
+        with os.fdopen(fd, "w", encoding=encoding, newline=newline) as fh:
             yield fh
             fh.flush()
             os.fsync(fh.fileno())
@@ -156,9 +180,10 @@ def atomic_write(path: str | Path, *, newline: str | None = "") -> Iterator[IO[s
     fsync_path(target.parent)
 
 
-def write_text(path: str | Path, text: str) -> None:
-    """Write ``text`` to ``path`` atomically (:func:`atomic_write`)."""
-    with atomic_write(path) as fh:
+def write_text(path: str | Path, text: str, *, encoding: str = "utf-8") -> None:
+    """Write ``text`` to ``path`` atomically (:func:`atomic_write`), as it is (no line-end
+    translation)."""
+    with atomic_write(path, encoding=encoding) as fh:
         fh.write(text)
 
 
