@@ -38,11 +38,11 @@ def test_eval_writes_inputs_then_outputs(fis_dir: Path, tmp_path: Path, matlab: 
                                              ["2.5", "0.1"]])
     out = tmp_path / "out.csv"
     args: list[str | Path] = ["fis", "eval", fis_dir / TIPPER, "--points", points, "--out", out]
-    code, text = run(*args, *(["--matlab"] if matlab else []))
+    code, text = run(*args, *(["--compat", "matlab"] if matlab else []))
     assert code == 0, text
     rows = list(csv.reader(out.open(newline="")))
     assert rows[0] == ["food", "service", "tip"]
-    engine = read_fis(fis_dir / TIPPER).with_options(matlab=matlab)
+    engine = read_fis(fis_dir / TIPPER).with_options(compat="matlab" if matlab else "exact")
     for row in rows[1:]:
         food, service, tip = (float(v) for v in row)
         assert tip == engine.evaluate(service, food)  # repr-exact: equal, not close
@@ -53,7 +53,8 @@ def test_eval_writes_inputs_then_outputs(fis_dir: Path, tmp_path: Path, matlab: 
 def test_eval_nan_cell_in_matlab_mode(fis_dir: Path, tmp_path: Path) -> None:
     points = write_csv(tmp_path / "in.csv", [["service", "food"], ["", "3"]])
     out = tmp_path / "out.csv"
-    code, _ = run("fis", "eval", fis_dir / TIPPER, "--points", points, "--out", out, "--matlab")
+    code, _ = run("fis", "eval", fis_dir / TIPPER, "--points", points, "--out", out,
+                  "--compat", "matlab")
     assert code == 0
     assert list(csv.reader(out.open()))[1] == ["nan", "3.0", "15.0"]
     code, text = run("fis", "eval", fis_dir / TIPPER, "--points", points, "--out", out)

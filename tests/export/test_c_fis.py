@@ -203,7 +203,7 @@ def test_smooth_output_set_is_refused_by_name() -> None:
     with pytest.raises(ExportError, match=r"output 'y' set 'bump' is gaussmf"):
         export_fis(e)
     with pytest.raises(ExportError, match="matlab = True"):
-        export_fis(e.with_options(matlab=True))
+        export_fis(e.with_options(compat="matlab"))
 
 
 def _ruspini_engine(rng: np.random.Generator, i: int) -> Engine:

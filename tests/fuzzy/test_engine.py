@@ -182,8 +182,10 @@ def test_several_outputs_return_a_tuple() -> None:
 
 def test_with_options_matlab() -> None:
     eng = paper_engine()
-    ml = eng.with_options(matlab=True)
-    assert ml.matlab and not eng.matlab
+    ml = eng.with_options(compat="matlab")
+    assert ml.compat == "matlab" and eng.compat == "exact"
+    with pytest.raises(TypeError, match="matlab"):  # compat is the one spelling
+        eng.with_options(matlab=True)
     assert ml.rules == eng.rules and ml.inputs == eng.inputs
     # evalfis: 101-point centroid; close to the exact one, but not equal in general
     g = np.linspace(-1.0, 1.0, 41)
@@ -193,7 +195,7 @@ def test_with_options_matlab() -> None:
     assert np.any(exact != sampled)
     # MATLAB mode: NaN input gives the middle of the output range, inputs not clamped
     assert ml.evaluate(math.nan, 0.2) == 0.0
-    assert paper_engine(matlab=True).evaluate(0.3, 0.1) == ml.evaluate(0.3, 0.1)
+    assert paper_engine(compat="matlab").evaluate(0.3, 0.1) == ml.evaluate(0.3, 0.1)
 
 
 def test_engine_is_frozen_value() -> None:

@@ -85,7 +85,7 @@ def test_corpus_list_is_complete(fis_dir: Path) -> None:
 @pytest.mark.parametrize("name", TYPE1_FILES)
 @pytest.mark.parametrize("matlab", [False, True], ids=["exact", "matlab"])
 def test_every_type1_file_loads_and_evaluates(fis_dir: Path, name: str, matlab: bool) -> None:
-    engine = load(fis_dir / name).with_options(matlab=matlab)
+    engine = load(fis_dir / name).with_options(compat="matlab" if matlab else "exact")
     X = points_inside(engine)
     Y = engine.evaluate_rows(X)
     assert Y.shape == (X.shape[0], len(engine.outputs))
@@ -153,14 +153,14 @@ EXACT_4DP = [("01_tipper_mathworks_old.fis", (2.0, 1.0), 7.0151),
 @pytest.mark.parametrize(("x", "expected"), TIPPER_MATLAB)
 def test_matlab_mode_reproduces_tipper(fis_dir: Path, x: tuple[float, float],
                                        expected: float) -> None:
-    engine = load(fis_dir / "01_tipper_mathworks_old.fis").with_options(matlab=True)
+    engine = load(fis_dir / "01_tipper_mathworks_old.fis").with_options(compat="matlab")
     assert abs(cast(float, engine.evaluate(*x)) - expected) <= 0.5e-4
 
 
 @pytest.mark.parametrize(("x", "expected"), WASHING_MATLAB)
 def test_matlab_mode_reproduces_washing_machine(fis_dir: Path, x: tuple[float, float],
                                                 expected: float) -> None:
-    engine = load(fis_dir / "02_washing_machine_ref.fis").with_options(matlab=True)
+    engine = load(fis_dir / "02_washing_machine_ref.fis").with_options(compat="matlab")
     assert abs(cast(float, engine.evaluate(*x)) - expected) <= 0.5e-2
 
 
@@ -172,7 +172,7 @@ def test_exact_mode_gives_the_exact_integral(fis_dir: Path, name: str,
 
 def test_matlab_mode_reproduces_livestock_outputs(fis_dir: Path) -> None:
     # Section C: 20,874 rows written by MATLAB's evalfis; 2 of them have a NaN input.
-    engine = load(fis_dir / "03_livestock_sugeno_3out.fis").with_options(matlab=True)
+    engine = load(fis_dir / "03_livestock_sugeno_3out.fis").with_options(compat="matlab")
     X = np.genfromtxt(fis_dir / "03_livestock_inputs.csv", delimiter=",", skip_header=1)[:, 1:4]
     ref = np.genfromtxt(fis_dir / "03_livestock_matlab_outputs.csv", delimiter=",")[:, :3]
     assert X.shape == ref.shape == (20874, 3)
@@ -187,7 +187,7 @@ def test_matlab_mode_reproduces_livestock_outputs(fis_dir: Path) -> None:
 def test_no_rule_fired_gives_mid_range(fis_dir: Path, x: tuple[float, float]) -> None:
     # Section D: "No rules fired for Output 1. ... set to its mean range value 30."
     engine = load(fis_dir / "04_washing_no_rule_fired.fis")
-    assert engine.with_options(matlab=True).evaluate(*x) == 30.0
+    assert engine.with_options(compat="matlab").evaluate(*x) == 30.0
     assert engine.evaluate(*x) == 30.0  # exact mode: default=None, i.e. mid-range too
 
 
@@ -198,7 +198,8 @@ def _two_rule_sugeno(matlab: bool) -> Engine:
     z = OutputVariable("z", (0.0, 1.0), (Constant("two", 2.0),))
     rules = (Rule((1,), (1, 1)), Rule((2,), (1, 0)), Rule((2,), (0, 1)))
     return Engine((x,), (y, z), rules, type="sugeno", and_method="prod", or_method="probor",
-                  implication="prod", aggregation="sum", defuzzifier="wtaver", matlab=matlab)
+                  implication="prod", aggregation="sum", defuzzifier="wtaver",
+                  compat="matlab" if matlab else "exact")
 
 
 def test_sugeno_zero_consequent() -> None:
@@ -220,16 +221,16 @@ def test_or_rule_dont_care_is_the_or_identity(fis_dir: Path) -> None:
         Rule(r.antecedent, r.consequent, r.weight, "and") if 0 in r.antecedent else r
         for r in engine.rules))
     X = points_inside(engine, n=25)
-    for matlab in (False, True):
-        a = engine.with_options(matlab=matlab).evaluate_rows(X)
-        b = as_and.with_options(matlab=matlab).evaluate_rows(X)
+    for compat in ("exact", "matlab"):
+        a = engine.with_options(compat=compat).evaluate_rows(X)
+        b = as_and.with_options(compat=compat).evaluate_rows(X)
         assert np.array_equal(a, b)
 
 
 def test_matlab_mode_does_not_clamp_inputs(fis_dir: Path) -> None:
     # evalfis warns about an out-of-range input and evaluates the MFs at it unchanged.
     engine = load(fis_dir / "01_tipper_mathworks_old.fis")
-    m = engine.with_options(matlab=True)
+    m = engine.with_options(compat="matlab")
     assert m.evaluate(12.0, 5.0) != m.evaluate(10.0, 5.0)
     assert engine.evaluate(12.0, 5.0) == engine.evaluate(10.0, 5.0)  # exact mode clamps
 
@@ -249,9 +250,9 @@ def test_corpus_round_trip(fis_dir: Path, name: str, tmp_path: Path) -> None:
     back = load(path, "NOT" if engine.type == "sugeno" and name.startswith("22") else None)
     same_engine(engine, back)
     X = points_inside(engine, n=20, seed=1)
-    for matlab in (False, True):
-        assert np.array_equal(engine.with_options(matlab=matlab).evaluate_rows(X),
-                              back.with_options(matlab=matlab).evaluate_rows(X))
+    for compat in ("exact", "matlab"):
+        assert np.array_equal(engine.with_options(compat=compat).evaluate_rows(X),
+                              back.with_options(compat=compat).evaluate_rows(X))
 
 
 @pytest.mark.parametrize("name", ["01_tipper_mathworks_old.fis", "05_shower_mathworks_old.fis",

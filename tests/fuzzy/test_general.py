@@ -14,8 +14,9 @@ from scipy import integrate
 
 from fuzzycoupling.fuzzy import Engine, read_fis, read_fll
 from fuzzycoupling.fuzzy import _general as g
-from fuzzycoupling.fuzzy.engine import HEDGES, SNORMS, TNORMS
+from fuzzycoupling.fuzzy.engine import SNORMS, TNORMS
 from fuzzycoupling.fuzzy.membership import term_membership
+from fuzzycoupling.fuzzy.rule import HEDGES
 
 UNIT = st.floats(0.0, 1.0)
 

@@ -11,8 +11,8 @@ import pytest
 from typer.testing import CliRunner
 
 from fuzzycoupling.cli import app
+from fuzzycoupling.files import MAX_INPUT_BYTES
 from fuzzycoupling.fuzzy import FisFormatError, FisWarning, loads_fis, read_fis, read_system
-from fuzzycoupling.fuzzy.fis import MAX_FILE_BYTES
 
 SYSTEM = """[System]
 Name='h'
@@ -121,14 +121,34 @@ def test_many_mfs_load_in_linear_time() -> None:
 def test_oversized_and_binary_files_are_refused(tmp_path: Path) -> None:
     big = tmp_path / "big.fis"
     with big.open("wb") as fh:
-        fh.seek(MAX_FILE_BYTES)
+        fh.seek(MAX_INPUT_BYTES)
         fh.write(b"%")
     with pytest.raises(FisFormatError, match="larger than"):
         read_fis(big)
+    with pytest.raises(FisFormatError, match="not found"):
+        read_fis(tmp_path / "missing.fis")
     nul = tmp_path / "nul.fll"
     nul.write_bytes(b"Engine: x\x00\n")
     with pytest.raises(FisFormatError, match="NUL"):
         read_system(nul)
+
+
+@pytest.mark.parametrize("ext", [".fis", ".fll", ".fcl"])
+def test_the_size_cap_variable_reaches_every_format(tmp_path: Path, ext: str,
+                                                    monkeypatch: pytest.MonkeyPatch) -> None:
+    from fuzzycoupling.fuzzy import paper_engine, write_system
+
+    path = tmp_path / f"paper{ext}"
+    write_system(paper_engine(), path)
+    size = path.stat().st_size
+    monkeypatch.setenv("FUZZYCOUPLING_MAX_INPUT_BYTES", str(size))
+    read_system(path)  # exactly at the cap
+    monkeypatch.setenv("FUZZYCOUPLING_MAX_INPUT_BYTES", str(size - 1))
+    with pytest.raises(FisFormatError, match=f"{size - 1}-byte limit.*"
+                       "FUZZYCOUPLING_MAX_INPUT_BYTES"):
+        read_system(path)
+    code, text = run("fis", "convert", path, tmp_path / "o.fis")
+    assert code == 2 and "byte limit" in text
 
 
 def test_duplicate_mf_keys_are_read_in_file_order() -> None:

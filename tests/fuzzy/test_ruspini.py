@@ -134,7 +134,7 @@ def test_detection() -> None:
     assert not marked(tri, rules=neg)
     shifted = [Triangle(t.name, t.a + 0.125, t.b + 0.125, t.c + 0.125) for t in tri]
     assert not marked(shifted, (-0.875, 1.125))  # 0 inside (-0.125, 0.125)
-    assert paper_engine(0.1, matlab=True).spec.ispec[k.H_RUSPINI] == 0
+    assert paper_engine(0.1, compat="matlab").spec.ispec[k.H_RUSPINI] == 0
 
 
 @pytest.mark.parametrize("imp", ["min", "prod"])

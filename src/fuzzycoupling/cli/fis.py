@@ -113,23 +113,18 @@ def fis_eval(
     out: Annotated[Path, typer.Option(
         "--out", help="Output: CSV (the inputs, then the outputs), or fuzzylite's .fld "
                       "dataset by extension.")],
-    matlab: Annotated[bool, typer.Option("--matlab",
-                                         help="Reproduce MATLAB's evalfis.")] = False,
     compat: Annotated[str, typer.Option(
-        "--compat", help="Evaluation mode: exact, matlab or fuzzylite.")] = "exact",
+        "--compat", help="Evaluation mode: exact, matlab (MATLAB's evalfis) or "
+                         "fuzzylite.")] = "exact",
 ) -> None:
     """Evaluate a fuzzy system at the points of a CSV file (an empty cell is NaN)."""
     import numpy as np
 
+    from fuzzycoupling.files import atomic_write, write_text
     from fuzzycoupling.fuzzy import dumps_fld, read_system
-    from fuzzycoupling.validate import invalid
 
     try:
-        if matlab and compat not in ("exact", "matlab"):
-            raise invalid("--compat", compat, "'exact' or 'matlab' with --matlab (give one "
-                          "of them)")
-        mode = "matlab" if matlab else compat
-        engine = read_system(fis_file).with_options(compat=mode)
+        engine = read_system(fis_file).with_options(compat=compat)
         names = [v.name for v in engine.inputs]
         header, rows = _read_points(points, names)
         col = {h: j for j, h in enumerate(header)}
@@ -140,9 +135,9 @@ def fis_eval(
     try:
         Y = engine.evaluate_rows(X)
         if out.suffix.lower() == ".fld":
-            out.write_text(dumps_fld(engine, X, Y), encoding="utf-8", newline="\n")
+            write_text(out, dumps_fld(engine, X, Y))
         else:
-            with out.open("w", newline="", encoding="utf-8") as fh:
+            with atomic_write(out) as fh:
                 writer = csv.writer(fh, lineterminator="\n")
                 writer.writerow(header + [v.name for v in engine.outputs])
                 for row, y in zip(rows, Y, strict=True):

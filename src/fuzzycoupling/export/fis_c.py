@@ -123,7 +123,7 @@ def check_exportable(engine: Engine, tables: SpecTables) -> None:
     where = f"fuzzy system {engine.name!r}"
     if tables.matlab:
         raise invalid(f"{where}: matlab", True, "False: only the exact mode is exported "
-                      "(use engine.with_options(matlab=False))", ExportError)
+                      "(use engine.with_options(compat=\"exact\"))", ExportError)
     if tables.sugeno:
         return
     if tables.agg == k.AGG_PROBOR and tables.defuzz not in (k.DEF_CENTROID,

@@ -26,6 +26,7 @@ import os
 import secrets
 import tomllib
 from collections.abc import Iterator, Mapping
+from os import PathLike
 from pathlib import Path
 from typing import IO, Any
 
@@ -53,7 +54,7 @@ def max_input_bytes() -> int:
     return value
 
 
-def read_bytes(path: str | Path, error: type[Exception], *, what: str = "file",
+def read_bytes(path: str | PathLike[str], error: type[Exception], *, what: str = "file",
                max_bytes: int | None = None) -> bytes:
     """The bytes of ``path``, at most ``max_bytes`` of them.
 
@@ -84,7 +85,7 @@ def read_bytes(path: str | Path, error: type[Exception], *, what: str = "file",
     return data
 
 
-def read_text(path: str | Path, error: type[Exception], *, what: str = "file",
+def read_text(path: str | PathLike[str], error: type[Exception], *, what: str = "file",
               max_bytes: int | None = None) -> str:
     """The UTF-8 text of ``path`` (a leading BOM removed): :func:`read_bytes`, then
     :func:`decode_utf8`; failures as ``error``."""
@@ -121,13 +122,13 @@ def parse_toml(text: str, name: str, error: type[Exception]) -> dict[str, Any]:
         raise error(f"{name}: not valid TOML: arrays or tables nested too deeply") from None
 
 
-def read_toml(path: str | Path, error: type[Exception], *,
+def read_toml(path: str | PathLike[str], error: type[Exception], *,
               what: str = "file") -> dict[str, Any]:
     """:func:`read_text` then :func:`parse_toml`, failures as ``error``."""
     return parse_toml(read_text(path, error, what=what), f"{what} {str(path)!r}", error)
 
 
-def fsync_path(path: str | Path) -> None:
+def fsync_path(path: str | PathLike[str]) -> None:
     """``fsync`` a file or folder (a folder: so a rename in it is durable); a platform
     that cannot open folders is skipped."""
     flags = os.O_RDONLY
@@ -160,7 +161,7 @@ def _create_temporary(target: Path) -> tuple[int, Path]:
 
 
 @contextlib.contextmanager
-def atomic_write(path: str | Path, *, newline: str | None = "",
+def atomic_write(path: str | PathLike[str], *, newline: str | None = "",
                  encoding: str = "utf-8") -> Iterator[IO[str]]:
     """A text file to write (``encoding``, UTF-8 by default); on a clean exit it is
     flushed, ``fsync``-ed and renamed to ``path`` (then the folder is ``fsync``-ed); on
@@ -180,7 +181,7 @@ def atomic_write(path: str | Path, *, newline: str | None = "",
     fsync_path(target.parent)
 
 
-def write_text(path: str | Path, text: str, *, encoding: str = "utf-8") -> None:
+def write_text(path: str | PathLike[str], text: str, *, encoding: str = "utf-8") -> None:
     """Write ``text`` to ``path`` atomically (:func:`atomic_write`), as it is (no line-end
     translation)."""
     with atomic_write(path, encoding=encoding) as fh:
@@ -205,6 +206,6 @@ def json_text(obj: Any, *, indent: int | None = 2, default: Any = None) -> str:
                       default=default) + "\n"
 
 
-def write_json(path: str | Path, obj: Any, *, default: Any = None) -> None:
+def write_json(path: str | PathLike[str], obj: Any, *, default: Any = None) -> None:
     """Write :func:`json_text` of ``obj`` to ``path`` atomically."""
     write_text(path, json_text(obj, default=default))

@@ -2,9 +2,8 @@
 Tsukamoto/hybrid engine, MATLAB ``.fis``, fuzzylite ``.fll`` and IEC 61131-7 ``.fcl``
 files, and the paper's rule base (Fig. 3, Fig. 4)."""
 
-from fuzzycoupling.fuzzy.engine import Engine, InputVariable, OutputVariable, Rule, rule_table
+from fuzzycoupling.fuzzy.engine import Engine
 from fuzzycoupling.fuzzy.fcl import dumps_fcl, loads_fcl, read_fcl, write_fcl
-from fuzzycoupling.fuzzy.files import FORMATS, dumps_fld, read_system, write_system
 from fuzzycoupling.fuzzy.fis import (
     FisFormatError,
     FisWarning,
@@ -14,6 +13,7 @@ from fuzzycoupling.fuzzy.fis import (
     write_fis,
 )
 from fuzzycoupling.fuzzy.fll import dumps_fll, loads_fll, read_fll, write_fll
+from fuzzycoupling.fuzzy.formats import FORMATS, dumps_fld, read_system, write_system
 from fuzzycoupling.fuzzy.membership import (
     Bell,
     Binary,
@@ -44,6 +44,8 @@ from fuzzycoupling.fuzzy.paper import (
     RULES_POSITIVE_REFERENCE,
     paper_engine,
 )
+from fuzzycoupling.fuzzy.rule import Rule, rule_table
+from fuzzycoupling.fuzzy.variable import InputVariable, OutputVariable
 
 __all__ = [
     "FORMATS",

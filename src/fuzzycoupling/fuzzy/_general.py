@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -42,11 +42,41 @@ from fuzzycoupling.fuzzy.membership import (
     ZShape,
     term_membership,
 )
-
-if TYPE_CHECKING:
-    from fuzzycoupling.fuzzy.engine import Engine
+from fuzzycoupling.fuzzy.rule import Rule
+from fuzzycoupling.fuzzy.variable import InputVariable, OutputVariable
 
 Array = NDArray[np.float64]
+
+
+class System(Protocol):
+    """What this path reads of an :class:`~fuzzycoupling.fuzzy.engine.Engine` (the
+    engine imports this module, so this module does not import the engine)."""
+
+    @property
+    def inputs(self) -> tuple[InputVariable, ...]: ...
+    @property
+    def outputs(self) -> tuple[OutputVariable, ...]: ...
+    @property
+    def rules(self) -> tuple[Rule, ...]: ...
+    @property
+    def and_method(self) -> str: ...
+    @property
+    def or_method(self) -> str: ...
+    @property
+    def implication(self) -> str: ...
+    @property
+    def aggregation(self) -> str: ...
+    @property
+    def defuzzifier(self) -> str: ...
+    @property
+    def compat(self) -> str: ...
+    @property
+    def num_samples(self) -> int: ...
+    def output_kind(self, o: int) -> str:
+        """``"mamdani"``, ``"sugeno"`` or ``"tsukamoto"``: how output ``o`` is inferred."""
+        ...
+
+
 FUZZYLITE_MACHEPS = 1e-6
 """fuzzylite's tolerance for equality (``fuzzylite::macheps``)."""
 FUZZYLITE_RESOLUTION = 1000
@@ -130,7 +160,7 @@ def _hedged(hs: tuple[str, ...], x: Array) -> Array:
 Sets = list[list[tuple[int, bool, Array]]]
 
 
-def _rule_sets(engine: Engine, X: Array) -> Sets:
+def _rule_sets(engine: System, X: Array) -> Sets:
     """Per output: ``(term index, negated, degree per row)`` of every rule driving it.
 
     Rules are taken in order, so a chained clause (an output in an antecedent) sees
@@ -228,7 +258,7 @@ def _spline_inverse(term: SShape | ZShape, w: Array) -> Array:
 
 
 # --------------------------------------------------------------------------- Mamdani
-def _aggregate(engine: Engine, o: int, sets: list[tuple[int, bool, Array]],
+def _aggregate(engine: System, o: int, sets: list[tuple[int, bool, Array]],
                rows: slice, y: Array, mus: dict[int, Array] | None = None) -> Array:
     """Aggregated membership of the rows ``rows``, shape (rows, len(y)), at the points ``y``."""
     terms = engine.outputs[o].terms
@@ -244,7 +274,7 @@ def _aggregate(engine: Engine, o: int, sets: list[tuple[int, bool, Array]],
     return G
 
 
-def _sampled(engine: Engine, o: int, sets: list[tuple[int, bool, Array]], N: int) -> Array:
+def _sampled(engine: System, o: int, sets: list[tuple[int, bool, Array]], N: int) -> Array:
     """fuzzylite's or MATLAB's sampled defuzzification of every row."""
     lo, hi = engine.outputs[o].range
     if engine.compat == "fuzzylite":
@@ -265,7 +295,7 @@ def _sampled(engine: Engine, o: int, sets: list[tuple[int, bool, Array]], N: int
     return out
 
 
-def _defuzz_samples(engine: Engine, y: Array, g: Array, lo: float, hi: float) -> float:
+def _defuzz_samples(engine: System, y: Array, g: Array, lo: float, hi: float) -> float:
     method = engine.defuzzifier
     fl = engine.compat == "fuzzylite"
     total = float(g.sum())
@@ -335,7 +365,7 @@ _GK_WG[1:15:2] = np.concatenate([k.GK_WG[:-1], k.GK_WG[::-1]])
 _MAX_INTERVALS = 4000
 
 
-def _breakpoints(engine: Engine, o: int, sets: list[tuple[int, bool, Array]], row: int
+def _breakpoints(engine: System, o: int, sets: list[tuple[int, bool, Array]], row: int
                  ) -> Array:
     out = engine.outputs[o]
     lo, hi = out.range
@@ -349,7 +379,7 @@ def _breakpoints(engine: Engine, o: int, sets: list[tuple[int, bool, Array]], ro
     return _with_crossings(engine, o, sets, row, a)
 
 
-def _with_crossings(engine: Engine, o: int, sets: list[tuple[int, bool, Array]], row: int,
+def _with_crossings(engine: System, o: int, sets: list[tuple[int, bool, Array]], row: int,
                     breaks: Array) -> Array:
     """``breaks`` plus where two implied sets cross (a kink of a max/min envelope),
     located by linear interpolation between breaks: exact for linear pieces."""
@@ -417,7 +447,7 @@ def _integrate(f: Callable[[Array], Array], breaks: Array, moment: bool
             np.concatenate([d[2] for d in done]), total_m)
 
 
-def _exact_row(engine: Engine, o: int, sets: list[tuple[int, bool, Array]], row: int
+def _exact_row(engine: System, o: int, sets: list[tuple[int, bool, Array]], row: int
                ) -> float:
     lo, hi = engine.outputs[o].range
     method = engine.defuzzifier
@@ -458,7 +488,7 @@ def _bisect(g: Callable[[Array], Array], a: Array, b: Array, i0: Array, area: fl
     return 0.5 * (x0 + x1)
 
 
-def _exact_maxima(engine: Engine, o: int, sets: list[tuple[int, bool, Array]], row: int,
+def _exact_maxima(engine: System, o: int, sets: list[tuple[int, bool, Array]], row: int,
                   g: Callable[[Array], Array], breaks: Array) -> float:
     lo, hi = engine.outputs[o].range
     pl = all(engine.outputs[o].terms[t].piecewise_linear for t, _, _ in sets)
@@ -510,7 +540,7 @@ def _refine_max(g: Callable[[Array], Array], a: float, b: float) -> float:
 
 
 # --------------------------------------------------------------------------- outputs
-def _weighted(engine: Engine, o: int, sets: list[tuple[int, bool, Array]], X: Array
+def _weighted(engine: System, o: int, sets: list[tuple[int, bool, Array]], X: Array
               ) -> tuple[Array, Array]:
     out = engine.outputs[o]
     num = np.zeros(X.shape[0])
@@ -533,14 +563,14 @@ def _weighted(engine: Engine, o: int, sets: list[tuple[int, bool, Array]], X: Ar
     return num, den
 
 
-def _no_rule_value(engine: Engine, o: int) -> float:
+def _no_rule_value(engine: System, o: int) -> float:
     out = engine.outputs[o]
     if engine.compat == "matlab":
         return 0.5 * (out.range[0] + out.range[1])
     return out.default_value
 
 
-def evaluate(engine: Engine, X: Array) -> Array:
+def evaluate(engine: System, X: Array) -> Array:
     """Evaluate (N, n_in) rows into an (N, n_out) array."""
     X = np.array(X, dtype=np.float64)
     N = X.shape[0]

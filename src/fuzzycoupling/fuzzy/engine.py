@@ -1,52 +1,58 @@
-"""Fuzzy inference systems: variables, rules and the :class:`Engine`.
+"""The fuzzy inference system: :class:`Engine`.
 
-The vocabulary is fuzzylite's (``Engine``, ``InputVariable``, ``OutputVariable``,
-``Term``, ``Rule``) and the semantics are MATLAB's Fuzzy Logic Toolbox (type-1
-Mamdani and Sugeno).  Two evaluation modes exist:
+An engine holds input and output variables (:mod:`~fuzzycoupling.fuzzy.variable`),
+rules (:mod:`~fuzzycoupling.fuzzy.rule`) and the operators that combine them.  The
+vocabulary is fuzzylite's (``Engine``, ``InputVariable``, ``OutputVariable``,
+``Term``, ``Rule``); the systems are type-1 Mamdani, Sugeno, Tsukamoto or hybrid
+(Mamdani and Sugeno outputs in one system).  ``compat`` picks one of three
+evaluation modes:
 
-* **exact** (default): inputs outside their range are clamped to it (or refused,
+* ``"exact"`` (default): inputs outside their range are clamped to it (or refused,
   with ``on_out_of_range="error"``); NaN or inf inputs raise :class:`ValueError`
   naming the input; Mamdani outputs are defuzzified exactly over the output
   range (see :mod:`fuzzycoupling.fuzzy.kernel`); when no rule fires, an output
   takes its declared ``default``.
-* **matlab** (``matlab=True``): reproduces ``evalfis``: Mamdani defuzzification
-  over ``num_samples`` (101) points of the output range; a NaN input, or no rule
+* ``"matlab"``: reproduces MATLAB's ``evalfis``: Mamdani defuzzification over
+  ``num_samples`` (101) points of the output range; a NaN input, or no rule
   firing, gives the middle of each output range; inputs are not clamped.
+* ``"fuzzylite"``: reproduces fuzzylite 6: integral defuzzifiers sampled at each
+  output's ``resolution`` midpoints, ``default: nan``, ``lock_previous``.
 
-Evaluation accepts scalars or arrays (broadcast against each other); a scalar
-call returns a Python ``float`` (or a tuple of floats for several outputs) and
-gives bit-for-bit the same numbers as the same point inside a batch.
+The compiled kernel evaluates the systems it implements (:attr:`Engine.compiled`);
+the rest take the numpy path (:mod:`fuzzycoupling.fuzzy._general`).  Evaluation
+accepts scalars or arrays (broadcast against each other); a scalar call returns a
+Python ``float`` (or a tuple of floats for several outputs) and gives bit-for-bit
+the same numbers as the same point inside a batch.
+
+``str(engine)`` is the system as file text; the file formats build on the engine,
+so they give it that text (:func:`set_text_format`) rather than the engine
+importing them.
 """
 
 from __future__ import annotations
 
 import math
-import re
 from collections import Counter
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzycoupling.fuzzy import _general
 from fuzzycoupling.fuzzy import kernel as k
-from fuzzycoupling.fuzzy.membership import Constant, Linear, Term
-from fuzzycoupling.validate import check_real, invalid
+from fuzzycoupling.fuzzy.membership import Constant, Linear
+from fuzzycoupling.fuzzy.rule import Rule
+from fuzzycoupling.fuzzy.variable import InputVariable, OutputVariable
+from fuzzycoupling.validate import invalid
 
-__all__ = [
-    "Engine",
-    "InputVariable",
-    "OutputVariable",
-    "Rule",
-    "rule_table",
-]
+__all__ = ["Engine", "set_text_format"]
 
 TNORMS = ("min", "prod", "bounded_difference", "drastic_product", "einstein_product",
           "hamacher_product", "nilpotent_minimum")
 SNORMS = ("max", "probor", "sum", "bounded_sum", "normalized_sum", "drastic_sum", "einstein_sum",
           "hamacher_sum", "nilpotent_maximum")
-HEDGES = ("not", "very", "somewhat", "extremely", "seldom", "any")
 AndMethod = Literal["min", "prod", "bounded_difference", "drastic_product", "einstein_product",
                     "hamacher_product", "nilpotent_minimum"]
 OrMethod = Literal["max", "probor", "sum", "bounded_sum", "normalized_sum", "drastic_sum",
@@ -68,11 +74,9 @@ _DEFUZZ = {
 }
 _TYPES = {"mamdani": k.TYPE_MAMDANI, "sugeno": k.TYPE_SUGENO}
 _ALL_TYPES = ("mamdani", "sugeno", "tsukamoto", "hybrid")
-MAX_MAGNITUDE = 1e150
 _NUMBER_TYPES = frozenset({float, int})
 _FLOAT_TYPE = frozenset({float})
 _TSUKAMOTO = ("rampmf", "sigmf", "smf", "zmf", "concavemf")
-"""Largest magnitude of a range end or a parameter: centroid moments square it."""
 
 
 def _choice(field_name: str, value: object, allowed: Mapping[str, int] | Sequence[str]) -> None:
@@ -80,314 +84,8 @@ def _choice(field_name: str, value: object, allowed: Mapping[str, int] | Sequenc
         raise invalid(field_name, value, f"one of {sorted(allowed)}")
 
 
-def _check_range(owner: str, rng: tuple[float, float], degenerate: bool = False
-                 ) -> tuple[float, float]:
-    try:
-        lo, hi = (float(rng[0]), float(rng[1]))
-    except (TypeError, ValueError, IndexError):
-        raise invalid(f"{owner}.range", rng, "a pair (lo, hi) of numbers") from None
-    ok = lo <= hi if degenerate else lo < hi
-    if not (math.isfinite(lo) and math.isfinite(hi)) or not ok:
-        rel = "<=" if degenerate else "<"
-        raise invalid(f"{owner}.range", rng, f"finite, with lo {rel} hi")
-    if max(abs(lo), abs(hi)) > MAX_MAGNITUDE:
-        raise invalid(f"{owner}.range", rng, f"within [-{MAX_MAGNITUDE:g}, {MAX_MAGNITUDE:g}] "
-                      "at both ends (beyond, the centroid's moments overflow)")
-    return lo, hi
-
-
 def _duplicates(names: Sequence[str]) -> list[str]:
     return sorted(n for n, c in Counter(names).items() if c > 1)
-
-
-def _check_terms(owner: str, terms: Sequence[Term]) -> tuple[Term, ...]:
-    terms = tuple(terms)
-    for t in terms:
-        if not isinstance(t, Term):
-            raise invalid(f"{owner}.terms", t, "Term objects", TypeError)
-        for p in t.params:
-            if abs(p) > MAX_MAGNITUDE and not math.isinf(p):
-                raise invalid(f"{owner} term {t.name!r} parameter", p,
-                              f"within [-{MAX_MAGNITUDE:g}, {MAX_MAGNITUDE:g}] (beyond, its "
-                              "arithmetic overflows)")
-    # duplicate term names are allowed, as in MATLAB (rules index terms); a rule's
-    # text names the first term of that name, as in fuzzylite
-    return terms
-
-
-@dataclass(frozen=True)
-class InputVariable:
-    """An input with a range ``(lo, hi)`` and named terms.
-
-    Term names may repeat (MATLAB files do this); rule text then names the first.
-    ``lock_range`` (fuzzylite) clamps the input to its range in fuzzylite mode; the
-    exact mode always clamps (or refuses, see ``Engine.on_out_of_range``).
-    """
-
-    name: str
-    range: tuple[float, float]
-    terms: tuple[Term, ...] = ()
-    lock_range: bool = False
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.name, str) or not self.name:
-            raise invalid("InputVariable.name", self.name, "a non-empty string")
-        owner = f"InputVariable {self.name!r}"
-        object.__setattr__(self, "range", _check_range(owner, self.range))
-        object.__setattr__(self, "terms", _check_terms(owner, self.terms))
-        for t in self.terms:
-            if isinstance(t, Constant | Linear):
-                raise invalid(f"{owner} term {t.name!r}", t.mf_type, "a membership function "
-                              "(constant and linear are Sugeno output terms)", TypeError)
-
-    def term_index(self, name: str) -> int:
-        """0-based index of the term called ``name``."""
-        index = self.__dict__.get("_term_index")
-        if index is None:
-            index = {}
-            for i, t in enumerate(self.terms):
-                index.setdefault(t.name, i)
-            object.__setattr__(self, "_term_index", index)
-        if name in index:
-            return int(index[name])
-        raise KeyError(f"variable {self.name!r} term = {name!r}: must be one of "
-                       f"{[t.name for t in self.terms]}")
-
-
-@dataclass(frozen=True)
-class OutputVariable(InputVariable):
-    """An output with a range, named terms and the value it takes when no rule fires.
-
-    ``default=None`` means the middle of the range; ``default=nan`` (fuzzylite's
-    ``default: nan``) returns NaN when no rule fires.  ``lock_range`` clamps the
-    output to its range; ``lock_previous`` (fuzzylite mode only) repeats the
-    previous row's value when no rule fires; ``resolution`` is the number of
-    samples of fuzzylite's integral defuzzifiers (``None``: fuzzylite's default,
-    1000).  A Sugeno output (constant/linear
-    terms only) may have a degenerate range ``lo == hi``: it is unused.
-    """
-
-    default: float | None = None
-    lock_previous: bool = False
-    resolution: int | None = None
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.name, str) or not self.name:
-            raise invalid("OutputVariable.name", self.name, "a non-empty string")
-        owner = f"OutputVariable {self.name!r}"
-        terms = _check_terms(owner, self.terms)
-        sugeno = bool(terms) and all(isinstance(t, Constant | Linear) for t in terms)
-        object.__setattr__(self, "range", _check_range(owner, self.range, degenerate=sugeno))
-        object.__setattr__(self, "terms", terms)
-        if self.default is not None:
-            d = float(self.default)
-            if math.isinf(d) or (d == d and abs(d) > MAX_MAGNITUDE):
-                raise invalid(f"{owner}.default", self.default,
-                              f"finite with |default| <= {MAX_MAGNITUDE:g}, or nan")
-            object.__setattr__(self, "default", d)
-        if self.resolution is not None and (
-                not isinstance(self.resolution, int) or not 1 <= self.resolution <= 10**7):
-            raise invalid(f"{owner}.resolution", self.resolution,
-                          "None or an integer in [1, 10**7]")
-
-    @property
-    def default_value(self) -> float:
-        """The no-rule-fired value (the declared default, else the middle of the range)."""
-        if self.default is None:
-            return 0.5 * (self.range[0] + self.range[1])
-        return self.default
-
-
-@dataclass(frozen=True)
-class Rule:
-    """One rule in MATLAB's index form, with fuzzylite's hedges.
-
-    ``antecedent[i]`` is the 1-based term index of input ``i``, 0 for "don't care",
-    and negative for NOT; ``consequent[o]`` likewise for output ``o`` (0 = this rule
-    does not drive that output; negative = the complement of the output term, as in
-    MATLAB).  ``connective`` is ``"and"`` or ``"or"``, and the firing strength is
-    multiplied by ``weight`` (0 <= weight <= 1).  A rule with a single condition
-    is stored with ``"and"``: both connectives give that condition's degree.
-
-    ``hedges`` is empty or holds one tuple per input then per output: the hedges
-    written between ``is`` and the term, outermost first (an antecedent's leading
-    ``not`` is the sign of its index instead).  On an input they modify the
-    membership degree; on an output they modify the rule's activation degree, as in
-    fuzzylite.  ``("any",)`` on an input with index 0 is fuzzylite's ``x is any``:
-    degree 1, which counts in an OR rule.
-
-    ``chained`` holds antecedent clauses on outputs, ``(output, signed term index,
-    hedges)``: fuzzylite's chained rules, whose degree is the activation that the
-    earlier rules gave that output term (aggregated by the engine's aggregation).
-    """
-
-    antecedent: tuple[int, ...]
-    consequent: tuple[int, ...]
-    weight: float = 1.0
-    connective: Literal["and", "or"] = "and"
-    hedges: tuple[tuple[str, ...], ...] = ()
-    chained: tuple[tuple[int, int, tuple[str, ...]], ...] = ()
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "antecedent", tuple(int(i) for i in self.antecedent))
-        object.__setattr__(self, "consequent", tuple(int(i) for i in self.consequent))
-        w = check_real("Rule.weight", self.weight, nonnegative=True)  # 10**400 too
-        if not w <= 1.0:
-            raise invalid("Rule.weight", self.weight, "in [0, 1]")
-        object.__setattr__(self, "weight", w)
-        if self.connective not in ("and", "or"):
-            raise invalid("Rule.connective", self.connective, "'and' or 'or'")
-        hedges = tuple(tuple(h) for h in self.hedges)
-        n = len(self.antecedent) + len(self.consequent)
-        if hedges and len(hedges) != n:
-            raise invalid("Rule.hedges", hedges,
-                          f"empty or {n} tuples (one per input and output)")
-        for hs in hedges:
-            for h in hs:
-                if h not in HEDGES:
-                    raise invalid("Rule.hedges entry", h, f"one of {list(HEDGES)}")
-        for i, hs in enumerate(hedges[: len(self.antecedent)]):
-            if "any" in hs and (hs[-1] != "any" or self.antecedent[i] != 0):
-                raise invalid(f"Rule.hedges[{i}]", hs, "'any' only as the last hedge of an "
-                              "input whose index is 0 (it stands for the term)")
-        for i, hs in enumerate(hedges[len(self.antecedent):], len(self.antecedent)):
-            if "any" in hs:
-                raise invalid(f"Rule.hedges[{i}]", hs, "without 'any' (it cannot modify an "
-                              "output)")
-        object.__setattr__(self, "hedges", hedges if any(hedges) else ())
-        chained = tuple((int(o), int(t), tuple(h)) for o, t, h in self.chained)
-        for o, t, hs in chained:
-            if t == 0 or o < 0 or o >= len(self.consequent) or not set(hs) <= set(HEDGES) - {
-                    "any"}:
-                raise invalid("Rule.chained entry", (o, t, hs),
-                              "(output index, non-zero term index, hedges)")
-        object.__setattr__(self, "chained", chained)
-        clauses = sum(1 for p, i in enumerate(self.antecedent) if i or self.hedges_of(p))
-        if clauses + len(chained) == 1:
-            object.__setattr__(self, "connective", "and")  # one clause: AND and OR agree
-
-    def hedges_of(self, position: int) -> tuple[str, ...]:
-        """The hedges of input ``position`` (outputs follow the inputs)."""
-        return self.hedges[position] if self.hedges else ()
-
-    @classmethod
-    def parse(cls, text: str, inputs: Sequence[InputVariable],
-              outputs: Sequence[OutputVariable]) -> Rule:
-        """Parse ``"if e is NB and de is not very Z then f is NVB [with 0.5]"``.
-
-        One connective per rule (all ``and`` or all ``or``), as in MATLAB; hedges
-        ``not very somewhat extremely seldom any`` as in fuzzylite.
-        """
-        m = re.fullmatch(r"\s*if\s+(.+?)\s+then\s+(.+?)(?:\s+with\s+(\S+))?\s*", text,
-                         re.I | re.S)
-        if not m:
-            raise invalid("rule", text, "'if <conditions> then <outputs> [with <weight>]'")
-        cond, cons, weight = m.group(1), m.group(2), m.group(3)
-        parts_and = re.split(r"\s+and\s+", cond, flags=re.I)
-        parts_or = re.split(r"\s+or\s+", cond, flags=re.I)
-        if len(parts_and) > 1 and len(parts_or) > 1:
-            raise invalid("rule", text, "written with one connective ('and' or 'or', not "
-                          "both)")
-        connective: Literal["and", "or"] = "or" if len(parts_or) > 1 else "and"
-        parts = parts_or if connective == "or" else parts_and
-        n_in = len(inputs)
-        idx = [0] * (n_in + len(outputs))
-        hedges: list[tuple[str, ...]] = [()] * len(idx)
-        positions = {v.name: i for i, v in enumerate(inputs)}
-        positions.update({v.name: n_in + o for o, v in enumerate(outputs)})
-        variables = [*inputs, *outputs]
-        chained: list[tuple[int, int, tuple[str, ...]]] = []
-
-        def clause(p: str, output: bool) -> None:
-            words = p.split()
-            if len(words) < 3 or words[1].lower() != "is":
-                raise invalid(f"rule {text!r}: clause", p, "'<variable> is [hedges] <term>'")
-            pos = positions.get(words[0], -1)
-            if pos >= n_in and not output:
-                var = variables[pos]
-                *raw_c, term_c = words[2:]
-                hs_c = [h.lower() for h in raw_c]
-                sign = 1
-                if hs_c and hs_c[0] == "not":
-                    hs_c, sign = hs_c[1:], -1
-                if any(h not in HEDGES or h == "any" for h in hs_c):
-                    raise invalid(f"rule {text!r}: clause", p,
-                                  f"written with hedges among {list(HEDGES)[:-1]}")
-                chained.append((pos - n_in, sign * (var.term_index(term_c) + 1), tuple(hs_c)))
-                return
-            if (pos >= n_in) != output or pos < 0:
-                kind = "output" if output else "input"
-                known = [v.name for v in (outputs if output else inputs)]
-                raise invalid(f"rule {text!r}: variable", words[0],
-                              f"an {kind}, one of {known}")
-            if idx[pos] != 0 or hedges[pos]:
-                raise invalid(f"rule {text!r}: variable", words[0], "named once")
-            var = variables[pos]
-            *raw, term = words[2:]
-            hs = [h.lower() for h in raw]
-            if term == "any" and not output and "any" not in {t.name for t in var.terms}:
-                hedges[pos] = (*hs, "any")
-                return
-            bad = [h for h in hs if h not in HEDGES or h == "any"]
-            if bad:
-                raise invalid(f"rule {text!r}: hedge", bad[0],
-                              f"one of {[h for h in HEDGES if h != 'any']}")
-            ti = var.term_index(term) + 1
-            if hs and hs[0] == "not" and not output:
-                hs, ti = hs[1:], -ti
-            idx[pos] = ti
-            hedges[pos] = tuple(hs)
-
-        for p in parts:
-            clause(p, False)
-        for p in re.split(r"\s+and\s+", cons, flags=re.I):
-            clause(p, True)
-        try:
-            w = float(weight) if weight else 1.0
-        except ValueError:
-            raise invalid(f"rule {text!r}: weight", weight, "a number") from None
-        return cls(tuple(idx[:n_in]), tuple(idx[n_in:]), w, connective, tuple(hedges),
-                   tuple(chained))
-
-    def text(self, inputs: Sequence[InputVariable], outputs: Sequence[OutputVariable]) -> str:
-        """The rule as ``if ... then ... [with w]`` text (what :meth:`parse` reads)."""
-        def clause(var: InputVariable, index: int, hs: tuple[str, ...], output: bool) -> str:
-            words = [var.name, "is"]
-            if index < 0 and output:
-                raise invalid(f"rule {self} consequent of {var.name!r}", index,
-                              ">= 0 to be written as rule text (a MATLAB NOT complement has "
-                              "no rule-text form)")
-            if index < 0:
-                words.append("not")
-            words += list(hs)
-            if index != 0:
-                words.append(var.terms[abs(index) - 1].name)
-            return " ".join(words)
-
-        n_in = len(inputs)
-        ante = [clause(v, i, self.hedges_of(p), False) for p, (v, i) in
-                enumerate(zip(inputs, self.antecedent, strict=True))
-                if i != 0 or self.hedges_of(p)]
-        ante += [clause(outputs[o], t, hs, False) for o, t, hs in self.chained]
-        cons = [clause(v, i, self.hedges_of(n_in + p), True) for p, (v, i) in
-                enumerate(zip(outputs, self.consequent, strict=True)) if i != 0]
-        out = f"if {f' {self.connective} '.join(ante)} then {' and '.join(cons)}"
-        return out if self.weight == 1.0 else f"{out} with {self.weight!r}"
-
-
-def rule_table(table: Sequence[Sequence[str]], inputs: tuple[InputVariable, InputVariable],
-               output: OutputVariable) -> tuple[Rule, ...]:
-    """Rules of a two-input table: ``table[i][j]`` is the output term for
-    (term ``i`` of ``inputs[0]``, term ``j`` of ``inputs[1]``), as in Fig. 3."""
-    a, b = inputs
-    if len(table) != len(a.terms) or any(len(row) != len(b.terms) for row in table):
-        raise invalid("rule table shape", f"{len(table)}x{[len(r) for r in table]}",
-                      f"{len(a.terms)}x{len(b.terms)} ({a.name} rows x {b.name} columns)")
-    return tuple(
-        Rule((i + 1, j + 1), (output.term_index(name) + 1,))
-        for i, row in enumerate(table)
-        for j, name in enumerate(row)
-    )
 
 
 @dataclass(frozen=True)
@@ -430,8 +128,6 @@ class Engine:
         ``"exact"`` (default), ``"matlab"`` (MATLAB's ``evalfis``) or
         ``"fuzzylite"`` (fuzzylite 6: integral defuzzifiers sampled at each
         output's ``resolution`` midpoints, ``default: nan``, lock-previous).
-    matlab
-        The older spelling of ``compat="matlab"``; kept in step with ``compat``.
     num_samples
         Output-range samples in MATLAB mode (``evalfis``'s ``NumSamplePoints``).
     """
@@ -447,7 +143,6 @@ class Engine:
     aggregation: AggMethod = "max"
     defuzzifier: Defuzzifier = "centroid"
     on_out_of_range: Literal["clamp", "error"] = "clamp"
-    matlab: bool | None = None
     num_samples: int = 101
     compat: Compat = "exact"
     _spec: CompiledSpec | None = field(init=False, repr=False, compare=False)
@@ -476,16 +171,6 @@ class Engine:
         _choice("Engine.aggregation", self.aggregation, SNORMS)
         _choice("Engine.defuzzifier", self.defuzzifier, _DEFUZZ)
         _choice("Engine.compat", self.compat, ("exact", "matlab", "fuzzylite"))
-        if self.matlab is not None and not isinstance(self.matlab, bool | np.bool_):
-            raise invalid("Engine.matlab", self.matlab, "True, False or None")
-        if self.matlab and self.compat == "fuzzylite":
-            raise invalid("Engine.matlab", self.matlab, "False or None with compat='fuzzylite' "
-                          "(give one of them; compat is 'exact', 'matlab' or 'fuzzylite')")
-        if self.matlab is not None:
-            compat = "matlab" if self.matlab else (
-                "exact" if self.compat == "matlab" else self.compat)
-            object.__setattr__(self, "compat", compat)
-        object.__setattr__(self, "matlab", self.compat == "matlab")
         if self.on_out_of_range not in ("clamp", "error"):
             raise invalid("Engine.on_out_of_range", self.on_out_of_range, "'clamp' or 'error'")
         if not isinstance(self.num_samples, int) or self.num_samples < 2:
@@ -613,10 +298,9 @@ class Engine:
             kmax = max(1, min(n_rules, 2 * out_terms))
         methods = (_AND[self.and_method], _OR[self.or_method], _IMP[self.implication],
                    _AGG[self.aggregation], _DEFUZZ[self.defuzzifier], _TYPES[self.type])
+        matlab = self.compat == "matlab"
         fspec, ispec = k.pack(var_f, var_nterm, kinds, pars, rule_idx, rule_w, rule_or, n_in,
-                              n_out, methods, bool(self.matlab), self.num_samples,
-                              not self.matlab,
-                              kmax)
+                              n_out, methods, matlab, self.num_samples, not matlab, kmax)
         fspec.setflags(write=False)
         ispec.setflags(write=False)
         return CompiledSpec(fspec, ispec)
@@ -642,13 +326,10 @@ class Engine:
                 self._spec.fspec, self._spec.ispec)))
         return new
 
-    def with_options(self, **changes: object) -> Engine:
-        """A copy with some fields changed, e.g. ``engine.with_options(compat="matlab")``."""
-        if "compat" in changes and "matlab" not in changes:
-            changes["matlab"] = None
-        if "matlab" in changes and "compat" not in changes:
-            changes["compat"] = "matlab" if changes["matlab"] else "exact"
-        return replace(self, **changes)  # type: ignore[arg-type]
+    def with_options(self, **changes: Any) -> Engine:
+        """A copy with some fields changed, e.g. ``engine.with_options(compat="matlab")``
+        (:func:`dataclasses.replace`: the copy is checked as a new engine is)."""
+        return replace(self, **changes)
 
     # ------------------------------------------------------------------ evaluation
     def _check_inputs(self, X: NDArray[np.float64]) -> None:
@@ -673,8 +354,6 @@ class Engine:
             Y = np.empty((X.shape[0], len(self.outputs)))
             k.evaluate_into(X, Y, self._spec.fspec, self._spec.ispec)
         else:
-            from fuzzycoupling.fuzzy import _general
-
             Y = _general.evaluate(self, X)
         for o, out in enumerate(self.outputs):
             if out.lock_range:
@@ -746,12 +425,22 @@ class Engine:
     __call__ = evaluate
 
     def __str__(self) -> str:
-        """The system as MATLAB ``.fis`` text, or as ``.fll`` text when a ``.fis`` file
-        cannot hold it (see :func:`fuzzycoupling.fuzzy.dumps_fis`)."""
-        from fuzzycoupling.fuzzy.fis import dumps_fis  # fis builds on engine, not vice versa
-        from fuzzycoupling.fuzzy.fll import dumps_fll
+        """The system as file text: MATLAB ``.fis``, or ``.fll`` when a ``.fis`` file
+        cannot hold it (the format :func:`set_text_format` registered)."""
+        if _text_format is None:  # only while fuzzycoupling.fuzzy is being imported
+            return repr(self)
+        return _text_format(self)
 
-        try:
-            return dumps_fis(self)
-        except ValueError:
-            return dumps_fll(self)
+
+_text_format: Callable[[Engine], str] | None = None
+
+
+def set_text_format(dumps: Callable[[Engine], str]) -> None:
+    """Make ``str(engine)`` return ``dumps(engine)``.
+
+    :mod:`fuzzycoupling.fuzzy.formats` registers the ``.fis``/``.fll`` text when the
+    package is imported: the formats build on the engine, so the engine does not
+    import them.
+    """
+    global _text_format
+    _text_format = dumps

@@ -33,10 +33,10 @@ from __future__ import annotations
 
 import re
 from os import PathLike
-from pathlib import Path
 
-from fuzzycoupling.fuzzy.engine import Engine, InputVariable
-from fuzzycoupling.fuzzy.fis import FisFormatError, read_text
+from fuzzycoupling.files import write_text
+from fuzzycoupling.fuzzy.engine import Engine
+from fuzzycoupling.fuzzy.fis import FisFormatError, read_system_text
 from fuzzycoupling.fuzzy.fll import (
     DEFUZZ_NAMES,
     SNORM_NAMES,
@@ -44,10 +44,12 @@ from fuzzycoupling.fuzzy.fll import (
     Block,
     FllReader,
     _n,
+    check_name,
     check_rule_terms,
     term_to_fuzzylite,
 )
-from fuzzycoupling.fuzzy.membership import Constant, Discrete
+from fuzzycoupling.fuzzy.membership import Constant, Discrete, Term
+from fuzzycoupling.fuzzy.variable import InputVariable
 
 __all__ = ["dumps_fcl", "loads_fcl", "read_fcl", "write_fcl"]
 
@@ -253,25 +255,25 @@ def loads_fcl(text: str, *, path: str | PathLike[str] | None = None) -> Engine:
 
 
 def read_fcl(path: str | PathLike[str]) -> Engine:
-    """Read a fuzzy system from a ``.fcl`` file (decoded as :func:`read_fis` does)."""
-    return _FclReader(read_text(path), path).engine()
+    """Read a fuzzy system from a ``.fcl`` file (as
+    :func:`~fuzzycoupling.fuzzy.fis.read_system_text` reads it)."""
+    return _FclReader(read_system_text(path), path).engine()
 
 
 # --------------------------------------------------------------------------- writing
 def _name(what: str, name: str) -> str:
-    if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name):
-        raise ValueError(f"{what} {name!r} cannot be written to .fcl: FCL names are "
-                         "identifiers (letters, digits, '_', not starting with a digit)")
-    return name
+    return check_name(what, name, fmt=".fcl", pattern=r"[A-Za-z_][A-Za-z0-9_]*",
+                      rule="FCL names are identifiers (letters, digits, '_', not starting "
+                      "with a digit)")
 
 
-def _term(t: object) -> str:
+def _term(t: Term) -> str:
     if isinstance(t, Constant):
         return _n(t.value)
     if isinstance(t, Discrete):
         return " ".join(f"({_n(x)}, {_n(y)})" for x, y in zip(t.xy[0::2], t.xy[1::2],
                                                                strict=True))
-    cls, params = term_to_fuzzylite(t)  # type: ignore[arg-type]
+    cls, params = term_to_fuzzylite(t)
     return f"{cls} {' '.join(_n(p) for p in params)}"
 
 
@@ -317,5 +319,5 @@ def dumps_fcl(engine: Engine) -> str:
 
 
 def write_fcl(engine: Engine, path: str | PathLike[str]) -> None:
-    """Write ``engine`` to ``path`` as a ``.fcl`` file (UTF-8, LF line ends)."""
-    Path(path).write_text(dumps_fcl(engine), encoding="utf-8", newline="\n")
+    """Write ``engine`` to ``path`` as a ``.fcl`` file (UTF-8, LF line ends), atomically."""
+    write_text(path, dumps_fcl(engine))

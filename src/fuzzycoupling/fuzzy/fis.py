@@ -1,72 +1,11 @@
 """MATLAB Fuzzy Logic Toolbox ``.fis`` files: read and write type-1 systems.
 
 :func:`read_fis` / :func:`loads_fis` turn a ``.fis`` file into an
-:class:`~fuzzycoupling.fuzzy.engine.Engine`; :func:`write_fis` /
-:func:`dumps_fis` write one back in the ``Version=2.0`` layout of MATLAB's
-``writeFIS``.  Parameters are written with ``repr(float)``, so a write/read
-round trip keeps every number bit for bit.
-
-What the reader accepts
------------------------
-* The layouts MATLAB writes (the old toolbox format without a ``Version`` line,
-  ``Version=2.0``) and the dialects of Octave and fuzzylite (``Version=6.0``):
-  any ``Version`` but the type-2 ``3.x`` (an unknown one gives a
-  :class:`FisWarning`).  Lines whose first non-blank character is ``%`` or ``#``
-  are comments, anywhere; LF, CRLF and CR line ends are all accepted.
-* Bytes are decoded as UTF-8 (a BOM is dropped), else cp1252, else Latin-1;
-  names are kept exactly, including spaces, braces, ``=``, ``+`` and ``;``.
-  Files over :data:`MAX_FILE_BYTES` or holding NUL bytes are refused.
-* Mamdani, Sugeno, Tsukamoto and hybrid systems; MFs ``trimf trapmf gaussmf
-  gauss2mf gbellmf sigmf dsigmf psigmf zmf smf pimf``, fuzzylite's ``rampmf
-  cosinemf spikemf concavemf rectmf binarymf semiellipsemf discretemf`` (in
-  fuzzylite's parameter order) and the Sugeno ``constant`` and ``linear``;
-  fuzzylite's ``function`` is refused.  Methods: any T-norm of
-  :data:`~fuzzycoupling.fuzzy.engine.TNORMS` (AND, implication), S-norm of
-  :data:`~fuzzycoupling.fuzzy.engine.SNORMS` (OR, aggregation), and
-  centroid/bisector/mom/som/lom/wtaver/wtsum.
-* Rule lines ``1 -2 0, 3 (0.5) : 2`` (antecedent indices, consequent indices,
-  weight, connective 1 = AND / 2 = OR); a one-input line is ``1, 1 (1) : 1``.
-  Indices may be written as floats (``1.000``); a fraction is a hedge, as in
-  Octave and fuzzylite (``.01`` seldom, ``.05`` somewhat, ``.2`` very, ``.3``
-  extremely, ``.4`` very very, ``0.99`` any).  A trailing ``%`` or ``#`` comment
-  on a rule line is ignored.
-* MF lines are read in file order, as MATLAB does; a repeated ``MF<k>=`` key or a
-  repeated MF name gives a :class:`FisWarning`.  Section and MF numbers must be
-  written without leading zeros (``[Input01]`` is an error), integer fields have
-  at most 9 digits, and ranges and parameters must lie within
-  ``±MAX_MAGNITUDE`` (1e150), beyond which the centroid's arithmetic overflows.
-
-Decisions on imperfect files
-----------------------------
-* **NumRules** is not trusted: the rules are the rule lines present in
-  ``[Rules]`` (blank lines skipped).  A count that disagrees gives a
-  :class:`FisWarning`, not an error (hand-edited files do this).
-* **Extra MF parameters** (``trimf`` written with 4 numbers, ``smf``/``zmf``
-  with 3, ``gbellmf`` with 4) are ignored by the shape, as in MATLAB, and kept
-  on the term in ``extra_params`` (the term is a subclass of the shape class,
-  e.g. ``TriangleWithExtraParams``), so writing the engine writes them back.
-  Too few parameters is an error.
-* **A NOT consequent in a Sugeno system** (``-5``): MATLAB's C evaluator refuses
-  such a system ("Sugeno fuzzy inference system does not allow this"); this
-  reader accepts it with a :class:`FisWarning` and the engine uses the output
-  term ``|index|`` (the NOT is ignored), in both evaluation modes.
-* Everything the engine cannot represent is refused with a
-  :class:`FisFormatError` that names the line and what was expected: unknown
-  sections or keys, custom MF types or methods, type-2 files (``Version=3.0``,
-  ``TypeReductionMethod``, or MFs with lower-MF parameters), MF parameters the
-  shape classes reject (e.g. ``trimf`` with a > b, ``gaussmf`` with sigma <= 0).
-
-What a ``.fis`` file cannot hold
---------------------------------
-``OutputVariable.default`` (a file's no-rule-fired value is always the middle
-of the range), ``on_out_of_range``, ``compat``, ``num_samples``, fuzzylite's
-``lock_range``, ``lock_previous`` and ``resolution`` (written with a
-:class:`FisWarning`), chained rules and hedge combinations without a code
-(refused with ``ValueError``).  Reading
-gives ``default=None`` and the engine defaults; writing an output whose default
-is not the middle of its range gives a :class:`FisWarning`.  A
-:class:`~fuzzycoupling.fuzzy.membership.DeadZone` term is written as the
-``trapmf`` it is, and reads back as a ``Trapezoid``.
+:class:`~fuzzycoupling.fuzzy.engine.Engine`; :func:`write_fis` / :func:`dumps_fis`
+write one back in the ``Version=2.0`` layout of MATLAB's ``writeFIS``, with
+``repr``-exact numbers, so a write/read round trip keeps every number bit for bit.
+What the reader accepts, how it decides on imperfect files and what a ``.fis`` file
+cannot hold: ``docs/fis-format.md``.
 """
 
 from __future__ import annotations
@@ -74,49 +13,24 @@ from __future__ import annotations
 import math
 import re
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, make_dataclass
 from os import PathLike
-from pathlib import Path
 from typing import Literal, cast
 
+from fuzzycoupling.files import read_bytes, write_text
 from fuzzycoupling.fuzzy.engine import (
-    MAX_MAGNITUDE,
     SNORMS,
     TNORMS,
     AndMethod,
     Defuzzifier,
     Engine,
-    InputVariable,
     OrMethod,
-    OutputVariable,
-    Rule,
     SystemType,
 )
-from fuzzycoupling.fuzzy.membership import (
-    Bell,
-    Binary,
-    Concave,
-    Constant,
-    Cosine,
-    DiffSigmoid,
-    Discrete,
-    Gaussian,
-    Gaussian2,
-    Linear,
-    PiShape,
-    ProdSigmoid,
-    Ramp,
-    Rectangle,
-    SemiEllipse,
-    Sigmoid,
-    Spike,
-    SShape,
-    Term,
-    Trapezoid,
-    Triangle,
-    ZShape,
-)
+from fuzzycoupling.fuzzy.membership import TERMS, Discrete, Linear, Term, param_names
+from fuzzycoupling.fuzzy.rule import Rule
+from fuzzycoupling.fuzzy.variable import MAX_MAGNITUDE, InputVariable, OutputVariable
 
 __all__ = [
     "FisFormatError",
@@ -153,33 +67,12 @@ class FisWarning(UserWarning):
 
 
 # --------------------------------------------------------------------------- MF types
-# Shape class and number of parameters the shape uses, by MATLAB name.
+# Shape class and number of parameters the shape uses, by MATLAB name (fuzzylite's
+# terms too, in fuzzylite's parameter order); discretemf and linear take any number
 _SHAPES: dict[str, tuple[type[Term], int]] = {
-    "trimf": (Triangle, 3),
-    "trapmf": (Trapezoid, 4),
-    "gaussmf": (Gaussian, 2),
-    "gauss2mf": (Gaussian2, 4),
-    "gbellmf": (Bell, 3),
-    "sigmf": (Sigmoid, 2),
-    "dsigmf": (DiffSigmoid, 4),
-    "psigmf": (ProdSigmoid, 4),
-    "zmf": (ZShape, 2),
-    "smf": (SShape, 2),
-    "pimf": (PiShape, 4),
-    "constant": (Constant, 1),
-    # fuzzylite's terms, in fuzzylite's parameter order
-    "rampmf": (Ramp, 2),
-    "cosinemf": (Cosine, 2),
-    "spikemf": (Spike, 2),
-    "concavemf": (Concave, 2),
-    "rectmf": (Rectangle, 2),
-    "binarymf": (Binary, 2),
-    "semiellipsemf": (SemiEllipse, 2),
-}
+    cls.mf_type: (cls, len(param_names(cls))) for cls in TERMS if param_names(cls)}
 _SUGENO_MF = ("constant", "linear")
 _REFUSED_MF = {"function": "fuzzylite Function terms (expressions) are not supported"}
-MAX_FILE_BYTES = 64 * 2**20
-"""Largest fuzzy-system file the readers accept (64 MiB)."""
 # fuzzylite's (and Octave's) rule-index fractions for hedges
 _HEDGE_CODES = {1: ("seldom",), 5: ("somewhat",), 20: ("very",), 30: ("extremely",),
                 40: ("very", "very"), 99: ("any",)}
@@ -222,7 +115,9 @@ def _make_term(mf_type: str, name: str, params: Sequence[float], n_inputs: int) 
     if len(params) > n and cls not in _EXTRA:
         raise ValueError(f"{mf_type} takes {n} parameters, got {len(params)}")
     if len(params) > n:
-        return _EXTRA[cls](name, *params[:n], extra_params=tuple(params[n:]))  # type: ignore[call-arg]
+        # a Callable, since the type checker cannot see the generated extra_params field
+        make: Callable[..., Term] = _EXTRA[cls]
+        return make(name, *params[:n], extra_params=tuple(params[n:]))
     return cls(name, *params)
 
 
@@ -666,16 +561,16 @@ def loads_fis(text: str, *, path: str | PathLike[str] | None = None) -> Engine:
     return engine
 
 
-def read_text(path: str | PathLike[str]) -> str:
-    """The decoded text of a fuzzy-system file, at most :data:`MAX_FILE_BYTES` long.
+def read_system_text(path: str | PathLike[str]) -> str:
+    """The text of a fuzzy-system file (``.fis``, ``.fll``, ``.fcl``): its bytes
+    within the input size cap (:func:`fuzzycoupling.files.read_bytes`, which
+    ``$FUZZYCOUPLING_MAX_INPUT_BYTES`` sets), decoded as UTF-8 (a BOM is dropped),
+    else cp1252, else Latin-1, which decodes any bytes.
 
-    UTF-8 (a BOM is dropped), else cp1252, else Latin-1, which decodes any bytes.
+    Raises :class:`FisFormatError` naming the file when it cannot be read, is too
+    large or holds NUL bytes.
     """
-    with Path(path).open("rb") as fh:
-        data = fh.read(MAX_FILE_BYTES + 1)
-    if len(data) > MAX_FILE_BYTES:
-        raise FisFormatError(f"the file is larger than {MAX_FILE_BYTES} bytes; allowed: at "
-                             "most that", None, path)
+    data = read_bytes(path, FisFormatError, what="fuzzy-system file")
     if b"\x00" in data:
         raise FisFormatError("the file holds NUL bytes: it is not a text file", None, path)
     return _decode(data)
@@ -684,10 +579,10 @@ def read_text(path: str | PathLike[str]) -> str:
 def read_fis(path: str | PathLike[str]) -> Engine:
     """Read a type-1 fuzzy system from a MATLAB ``.fis`` file (UTF-8, cp1252 or Latin-1).
 
-    Raises :class:`FisFormatError` as :func:`loads_fis` does, and ``OSError`` when
-    the file cannot be read.
+    Raises :class:`FisFormatError` as :func:`loads_fis` does, and when the file cannot
+    be read (:func:`read_system_text`).
     """
-    reader = _Reader(read_text(path), path)
+    reader = _Reader(read_system_text(path), path)
     engine = reader.engine()
     for message in reader.warnings:
         warnings.warn(message, FisWarning, stacklevel=2)
@@ -784,5 +679,6 @@ def _index_code(index: int, hedges: tuple[str, ...], rule: int) -> str:
 
 
 def write_fis(engine: Engine, path: str | PathLike[str], *, encoding: str = "utf-8") -> None:
-    """Write ``engine`` to ``path`` as a ``.fis`` file (LF line ends, ``encoding``)."""
-    Path(path).write_text(dumps_fis(engine), encoding=encoding, newline="\n")
+    """Write ``engine`` to ``path`` as a ``.fis`` file (LF line ends, ``encoding``),
+    atomically (:func:`fuzzycoupling.files.write_text`)."""
+    write_text(path, dumps_fis(engine), encoding=encoding)

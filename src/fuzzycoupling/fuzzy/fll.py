@@ -34,44 +34,27 @@ import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from os import PathLike
-from pathlib import Path
-from typing import cast
+from typing import TypedDict, cast
 
-from fuzzycoupling.fuzzy.engine import (
-    AndMethod,
-    Defuzzifier,
-    Engine,
-    InputVariable,
-    OrMethod,
-    OutputVariable,
-    Rule,
-    SystemType,
-)
-from fuzzycoupling.fuzzy.fis import FisFormatError, FisWarning, read_text
+from fuzzycoupling.files import write_text
+from fuzzycoupling.fuzzy.engine import AndMethod, Defuzzifier, Engine, OrMethod, SystemType
+from fuzzycoupling.fuzzy.fis import FisFormatError, FisWarning, read_system_text
 from fuzzycoupling.fuzzy.membership import (
+    TERMS,
     Bell,
-    Binary,
-    Concave,
     Constant,
-    Cosine,
     DiffSigmoid,
     Discrete,
     Gaussian,
     Gaussian2,
     Linear,
-    PiShape,
     ProdSigmoid,
-    Ramp,
-    Rectangle,
-    SemiEllipse,
     Sigmoid,
-    Spike,
-    SShape,
     Term,
-    Trapezoid,
-    Triangle,
-    ZShape,
+    param_names,
 )
+from fuzzycoupling.fuzzy.rule import Rule
+from fuzzycoupling.fuzzy.variable import InputVariable, OutputVariable
 
 __all__ = ["dumps_fll", "loads_fll", "read_fll", "write_fll"]
 
@@ -90,29 +73,32 @@ _T_OF = {v: k for k, v in TNORM_NAMES.items()}
 _S_OF = {v: k for k, v in SNORM_NAMES.items()}
 _D_OF = {v: k for k, v in DEFUZZ_NAMES.items()}
 
-# fuzzylite class -> (our class, number of parameters, order): our parameter i is
-# fuzzylite's parameter order[i]
-_TERMS: dict[str, tuple[type[Term], int, tuple[int, ...]]] = {
-    "Triangle": (Triangle, 3, (0, 1, 2)),
-    "Trapezoid": (Trapezoid, 4, (0, 1, 2, 3)),
-    "Gaussian": (Gaussian, 2, (1, 0)),
-    "GaussianProduct": (Gaussian2, 4, (1, 0, 3, 2)),
-    "Bell": (Bell, 3, (1, 2, 0)),
-    "PiShape": (PiShape, 4, (0, 1, 2, 3)),
-    "Sigmoid": (Sigmoid, 2, (1, 0)),
-    "SigmoidDifference": (DiffSigmoid, 4, (1, 0, 2, 3)),
-    "SigmoidProduct": (ProdSigmoid, 4, (1, 0, 2, 3)),
-    "SShape": (SShape, 2, (0, 1)),
-    "ZShape": (ZShape, 2, (0, 1)),
-    "Ramp": (Ramp, 2, (0, 1)),
-    "Cosine": (Cosine, 2, (0, 1)),
-    "Spike": (Spike, 2, (0, 1)),
-    "Concave": (Concave, 2, (0, 1)),
-    "Rectangle": (Rectangle, 2, (0, 1)),
-    "Binary": (Binary, 2, (0, 1)),
-    "SemiEllipse": (SemiEllipse, 2, (0, 1)),
-    "Constant": (Constant, 1, (0,)),
+# Where fuzzylite differs from our classes: its class name, and its parameter order
+# (as our field names); every other term has our class name and MATLAB's order
+_FUZZYLITE_NAME: dict[type[Term], str] = {
+    Gaussian2: "GaussianProduct", DiffSigmoid: "SigmoidDifference",
+    ProdSigmoid: "SigmoidProduct"}
+_FUZZYLITE_ORDER: dict[type[Term], tuple[str, ...]] = {
+    Gaussian: ("mean", "sigma"),
+    Gaussian2: ("mean1", "sigma1", "mean2", "sigma2"),
+    Bell: ("c", "a", "b"),
+    Sigmoid: ("center", "slope"),
+    DiffSigmoid: ("center1", "slope1", "slope2", "center2"),
+    ProdSigmoid: ("center1", "slope1", "slope2", "center2"),
 }
+
+
+def _fuzzylite_order(cls: type[Term]) -> tuple[int, ...]:
+    """``order[i]``: the fuzzylite position of our parameter ``i``."""
+    fl = _FUZZYLITE_ORDER.get(cls, param_names(cls))
+    return tuple(fl.index(n) for n in param_names(cls))
+
+
+# fuzzylite class -> (our class, number of parameters, order): our parameter i is
+# fuzzylite's parameter order[i] (Discrete and Linear take any number)
+_TERMS: dict[str, tuple[type[Term], int, tuple[int, ...]]] = {
+    _FUZZYLITE_NAME.get(cls, cls.__name__): (cls, len(param_names(cls)), _fuzzylite_order(cls))
+    for cls in TERMS if param_names(cls)}
 _CLASS_OF = {cls: name for name, (cls, _, _) in _TERMS.items()}
 _REFUSED = {"Function": "Function terms (expressions) are not supported",
             "Activated": "Activated terms are internal to fuzzylite",
@@ -147,9 +133,10 @@ def term_from_fuzzylite(cls_name: str, name: str, params: Sequence[float], n_inp
 
 def term_to_fuzzylite(term: Term) -> tuple[str, tuple[float, ...]]:
     """The fuzzylite class name and fuzzylite-ordered parameters of ``term``."""
-    if getattr(term, "extra_params", ()):
-        raise ValueError(f"term {term.name!r} carries unused .fis parameters "
-                         f"{term.extra_params!r}; fuzzylite formats cannot hold them")  # type: ignore[attr-defined]
+    extra = getattr(term, "extra_params", ())
+    if extra:
+        raise ValueError(f"term {term.name!r} carries unused .fis parameters {extra!r}; "
+                         "fuzzylite formats cannot hold them")
     if isinstance(term, Discrete):
         return "Discrete", term.xy
     if isinstance(term, Linear):
@@ -174,6 +161,17 @@ class Block:
     keys: dict[str, tuple[str, int]] = field(default_factory=dict)
     terms: list[tuple[str, int]] = field(default_factory=list)
     rules: list[tuple[str, int]] = field(default_factory=list)
+
+
+class _Options(TypedDict, total=False):
+    """The engine's operators, as the blocks of a file set them."""
+
+    type: SystemType
+    defuzzifier: Defuzzifier
+    aggregation: OrMethod
+    and_method: AndMethod
+    or_method: OrMethod
+    implication: AndMethod
 
 
 _HEAD = re.compile(r"(Engine|InputVariable|OutputVariable|RuleBlock):\s*(.*)")
@@ -297,7 +295,7 @@ class FllReader:
         rules = [self.rule(text, no, inputs, outputs) for b in blocks for text, no in b.rules]
         try:
             return Engine(tuple(inputs), tuple(outputs), tuple(rules), name=head.name or "fis",
-                          **options)  # type: ignore[arg-type]
+                          **options)
         except (TypeError, ValueError) as exc:
             raise self.error(str(exc), head.line) from None
 
@@ -313,7 +311,7 @@ class FllReader:
             raise self.error(str(exc).strip('"'), no) from None
 
     def output_options(self, blocks: list[Block], outputs: list[OutputVariable]
-                       ) -> dict[str, object]:
+                       ) -> _Options:
         mamdani: dict[str, tuple[str, int]] = {}
         weighted: dict[str, tuple[str, int]] = {}
         aggregations: dict[str, tuple[str, int]] = {}
@@ -367,7 +365,7 @@ class FllReader:
         return {"type": kind, "defuzzifier": cast(Defuzzifier, defuzz),
                 "aggregation": cast(OrMethod, next(iter(aggregations), "max"))}
 
-    def rule_options(self, blocks: list[Block]) -> dict[str, object]:
+    def rule_options(self, blocks: list[Block]) -> _Options:
         chosen: dict[str, tuple[str, str, int]] = {}
         for b in blocks:
             for key, (value, no) in b.keys.items():
@@ -393,9 +391,14 @@ class FllReader:
                     raise self.error(f"{key}: {value!r} differs from rule block "
                                      f"{chosen[key][1]!r}; this engine has one {key}", no)
                 chosen[key] = (table[value], b.name, no)
-        field_of = {"conjunction": "and_method", "disjunction": "or_method",
-                    "implication": "implication"}
-        return {field_of[k]: cast(AndMethod, v[0]) for k, v in chosen.items()}
+        out: _Options = {}
+        if "conjunction" in chosen:
+            out["and_method"] = cast(AndMethod, chosen["conjunction"][0])
+        if "disjunction" in chosen:
+            out["or_method"] = cast(OrMethod, chosen["disjunction"][0])
+        if "implication" in chosen:
+            out["implication"] = cast(AndMethod, chosen["implication"][0])
+        return out
 
 
 def loads_fll(text: str, *, path: str | PathLike[str] | None = None) -> Engine:
@@ -407,8 +410,9 @@ def loads_fll(text: str, *, path: str | PathLike[str] | None = None) -> Engine:
 
 
 def read_fll(path: str | PathLike[str]) -> Engine:
-    """Read a fuzzy system from a ``.fll`` file (decoded as :func:`read_fis` does)."""
-    return FllReader(read_text(path), path).engine()
+    """Read a fuzzy system from a ``.fll`` file (as
+    :func:`~fuzzycoupling.fuzzy.fis.read_system_text` reads it)."""
+    return FllReader(read_system_text(path), path).engine()
 
 
 # --------------------------------------------------------------------------- writing
@@ -416,10 +420,12 @@ def _n(x: float) -> str:
     return repr(float(x))
 
 
-def _check_name(what: str, name: str) -> str:
-    if not re.fullmatch(r"[^\s#:]+", name):
-        raise ValueError(f"{what} {name!r} cannot be written to .fll/.fcl: names must be one "
-                         "word without '#' or ':'")
+def check_name(what: str, name: str, *, fmt: str = ".fll", pattern: str = r"[^\s#:]+",
+               rule: str = "names must be one word without '#' or ':'") -> str:
+    """``name`` if a ``fmt`` file can hold it (it matches ``pattern``), else a
+    ``ValueError`` naming ``what`` and the ``rule``."""
+    if not re.fullmatch(pattern, name):
+        raise ValueError(f"{what} {name!r} cannot be written to {fmt}: {rule}")
     return name
 
 
@@ -437,9 +443,9 @@ def check_rule_terms(engine: Engine) -> None:
 def dumps_fll(engine: Engine) -> str:
     """The ``.fll`` text of ``engine``, with ``repr``-exact numbers."""
     check_rule_terms(engine)
-    out = [f"Engine: {_check_name('engine name', engine.name)}"]
+    out = [f"Engine: {check_name('engine name', engine.name)}"]
     for v in engine.inputs:
-        out += [f"InputVariable: {_check_name('variable name', v.name)}", "  enabled: true",
+        out += [f"InputVariable: {check_name('variable name', v.name)}", "  enabled: true",
                 f"  range: {_n(v.range[0])} {_n(v.range[1])}",
                 f"  lock-range: {'true' if v.lock_range else 'false'}"]
         out += _terms(v)
@@ -453,7 +459,7 @@ def dumps_fll(engine: Engine) -> str:
             wt = engine.defuzzifier if engine.defuzzifier in ("wtaver", "wtsum") else "wtaver"
             defuzz = f"{DEFUZZ_NAMES[wt]} {'Tsukamoto' if kind == 'tsukamoto' else 'TakagiSugeno'}"
             agg = "none"
-        out += [f"OutputVariable: {_check_name('variable name', v.name)}", "  enabled: true",
+        out += [f"OutputVariable: {check_name('variable name', v.name)}", "  enabled: true",
                 f"  range: {_n(v.range[0])} {_n(v.range[1])}",
                 f"  lock-range: {'true' if v.lock_range else 'false'}",
                 f"  aggregation: {agg}", f"  defuzzifier: {defuzz}",
@@ -472,15 +478,15 @@ def _terms(v: InputVariable) -> list[str]:
     lines = []
     for t in v.terms:
         cls, params = term_to_fuzzylite(t)
-        lines.append(f"  term: {_check_name('term name', t.name)} {cls} "
+        lines.append(f"  term: {check_name('term name', t.name)} {cls} "
                      f"{' '.join(_n(p) for p in params)}")
     return lines
 
 
 def write_fll(engine: Engine, path: str | PathLike[str]) -> None:
-    """Write ``engine`` to ``path`` as a ``.fll`` file (UTF-8, LF line ends)."""
+    """Write ``engine`` to ``path`` as a ``.fll`` file (UTF-8, LF line ends), atomically."""
     text = dumps_fll(engine)
     if engine.compat == "matlab":
         warnings.warn("compat='matlab' is an evaluation option; a .fll file does not hold it",
                       FisWarning, stacklevel=2)
-    Path(path).write_text(text, encoding="utf-8", newline="\n")
+    write_text(path, text)

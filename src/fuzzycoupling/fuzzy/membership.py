@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import ClassVar
 
 import numpy as np
@@ -25,6 +25,7 @@ from fuzzycoupling.fuzzy import kernel as k
 from fuzzycoupling.validate import check_real, invalid
 
 __all__ = [
+    "TERMS",
     "Bell",
     "Binary",
     "Concave",
@@ -48,6 +49,8 @@ __all__ = [
     "Trapezoid",
     "Triangle",
     "ZShape",
+    "param",
+    "param_names",
     "term_membership",
 ]
 
@@ -74,23 +77,80 @@ def _ordered(owner: str, names: tuple[str, ...], values: tuple[float, ...]) -> N
             raise invalid(f"{owner}.{n2}", v2, f">= {n1} = {v1!r} ({order})")
 
 
+def param(default: float, *, positive: bool = False, finite: bool = True) -> float:
+    """A parameter field of a term: a float, checked finite (``finite``) and ``> 0``
+    (``positive``) when the term is made.  :attr:`Term.params` lists these fields in
+    the order the class declares them."""
+    return field(default=default, metadata={"param": (positive, finite)})
+
+
+_PARAM_FIELDS: dict[type, tuple[tuple[str, bool, bool], ...]] = {}
+_OWNERS: dict[type, str] = {}
+
+
+def _param_fields(cls: type[Term]) -> tuple[tuple[str, bool, bool], ...]:
+    """``(name, positive, finite)`` of the :func:`param` fields of ``cls`` (cached)."""
+    spec = _PARAM_FIELDS.get(cls)
+    if spec is None:
+        spec = _PARAM_FIELDS[cls] = tuple(
+            (f.name, f.metadata["param"][0], f.metadata["param"][1])
+            for f in fields(cls) if "param" in f.metadata)
+    return spec
+
+
+def param_names(cls: type[Term]) -> tuple[str, ...]:
+    """The names of the :func:`param` fields of a term class, in MATLAB order; empty
+    for the terms of any number of parameters (:class:`Linear`, :class:`Discrete`)."""
+    return tuple(n for n, _, _ in _param_fields(cls))
+
+
+def _owner(cls: type[Term]) -> str:
+    """The class named in messages: the one that defines ``mf_type`` (so a subclass
+    that only adds fields, such as a .fis reader's, reports its shape's name)."""
+    name = _OWNERS.get(cls)
+    if name is None:
+        name = _OWNERS[cls] = next(c.__name__ for c in cls.__mro__ if "mf_type" in vars(c))
+    return name
+
+
 @dataclass(frozen=True)
 class Term:
     """Base class of a named membership function.
 
     Subclasses set ``kind`` (the kernel's shape code) and ``mf_type`` (the
-    MATLAB name) and expose their parameters through :attr:`params`.
+    MATLAB name), and declare their parameters with :func:`param`, in MATLAB
+    order; they are checked when the term is made (:meth:`_check` adds a class's
+    own rules) and :attr:`params` lists them.
     """
 
     name: str
     kind: ClassVar[int] = 0
     mf_type: ClassVar[str] = ""
     piecewise_linear: ClassVar[bool] = False
+    params_ordered: ClassVar[bool] = False
+    """The parameters are non-decreasing (``a <= b <= c``)."""
+
+    def __post_init__(self) -> None:
+        self._check_name()
+        owner = _owner(type(self))
+        specs = _param_fields(type(self))
+        for n, _, finite in specs:
+            if finite:
+                object.__setattr__(self, n, _finite(owner, n, getattr(self, n)))
+        for n, positive, _ in specs:
+            if positive and getattr(self, n) <= 0.0:
+                raise invalid(f"{owner}.{n}", getattr(self, n), "> 0")
+        if self.params_ordered:
+            _ordered(owner, param_names(type(self)), self.params)
+        self._check()
+
+    def _check(self) -> None:
+        """A class's own rules on its (already finite) parameters."""
 
     @property
     def params(self) -> tuple[float, ...]:
         """Parameters in MATLAB order."""
-        raise NotImplementedError
+        return tuple(getattr(self, n) for n, _, _ in _param_fields(type(self)))
 
     def _check_name(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -114,26 +174,16 @@ class Term:
 class Triangle(Term):
     """Triangle ``trimf`` with feet ``a``, ``c`` and peak ``b`` (a <= b <= c)."""
 
-    a: float = 0.0
-    b: float = 0.0
-    c: float = 0.0
+    a: float = param(0.0)
+    b: float = param(0.0)
+    c: float = param(0.0)
     kind: ClassVar[int] = k.TRI
     mf_type: ClassVar[str] = "trimf"
     piecewise_linear: ClassVar[bool] = True
-
-    def __post_init__(self) -> None:
-        self._check_name()
-        vals = tuple(_finite("Triangle", n, getattr(self, n)) for n in ("a", "b", "c"))
-        _ordered("Triangle", ("a", "b", "c"), vals)
-        for n, v in zip(("a", "b", "c"), vals, strict=True):
-            object.__setattr__(self, n, v)
-
-    @property
-    def params(self) -> tuple[float, ...]:
-        return (self.a, self.b, self.c)
+    params_ordered: ClassVar[bool] = True
 
     def vertices(self) -> tuple[float, ...]:
-        return (self.a, self.b, self.c)
+        return self.params
 
 
 @dataclass(frozen=True)
@@ -144,28 +194,17 @@ class Trapezoid(Term):
     variable's range (``a == b`` is a vertical left edge, as in MATLAB).
     """
 
-    a: float = 0.0
-    b: float = 0.0
-    c: float = 0.0
-    d: float = 0.0
+    a: float = param(0.0)
+    b: float = param(0.0)
+    c: float = param(0.0)
+    d: float = param(0.0)
     kind: ClassVar[int] = k.TRAP
     mf_type: ClassVar[str] = "trapmf"
     piecewise_linear: ClassVar[bool] = True
-
-    def __post_init__(self) -> None:
-        self._check_name()
-        names = ("a", "b", "c", "d")
-        vals = tuple(_finite(type(self).__name__, n, getattr(self, n)) for n in names)
-        _ordered(type(self).__name__, names, vals)
-        for n, v in zip(names, vals, strict=True):
-            object.__setattr__(self, n, v)
-
-    @property
-    def params(self) -> tuple[float, ...]:
-        return (self.a, self.b, self.c, self.d)
+    params_ordered: ClassVar[bool] = True
 
     def vertices(self) -> tuple[float, ...]:
-        return (self.a, self.b, self.c, self.d)
+        return self.params
 
 
 @dataclass(frozen=True, init=False)
@@ -175,7 +214,8 @@ class DeadZone(Trapezoid):
     Membership is exactly 1 on the flat top ``[center - dead_zone/2,
     center + dead_zone/2]`` and falls linearly to 0 at ``center +/- half_support``.
     ``dead_zone`` is the full width ``d`` of the flat top; ``0 <= d < 2*half_support``.
-    It is a trapezoid, and is written to ``.fis`` files as ``trapmf``.
+    It is a trapezoid (its :attr:`params` are the trapezoid's ``a, b, c, d``), and is
+    written to ``.fis`` files as ``trapmf``.
     """
 
     dead_zone: float = 0.0
@@ -212,109 +252,59 @@ class DeadZone(Trapezoid):
 class Gaussian(Term):
     """Gaussian ``gaussmf``: ``exp(-(x - mean)**2 / (2 sigma**2))``, sigma > 0."""
 
-    sigma: float = 1.0
-    mean: float = 0.0
+    sigma: float = param(1.0, positive=True)
+    mean: float = param(0.0)
     kind: ClassVar[int] = k.GAUSS
     mf_type: ClassVar[str] = "gaussmf"
-
-    def __post_init__(self) -> None:
-        self._check_name()
-        s = _finite("Gaussian", "sigma", self.sigma)
-        m = _finite("Gaussian", "mean", self.mean)
-        if s <= 0.0:
-            raise invalid("Gaussian.sigma", self.sigma, "> 0")
-        object.__setattr__(self, "sigma", s)
-        object.__setattr__(self, "mean", m)
-
-    @property
-    def params(self) -> tuple[float, ...]:
-        return (self.sigma, self.mean)
 
 
 @dataclass(frozen=True)
 class Gaussian2(Term):
     """Two-sided Gaussian ``gauss2mf``: left flank (sigma1, mean1), right (sigma2, mean2)."""
 
-    sigma1: float = 1.0
-    mean1: float = 0.0
-    sigma2: float = 1.0
-    mean2: float = 0.0
+    sigma1: float = param(1.0, positive=True)
+    mean1: float = param(0.0)
+    sigma2: float = param(1.0, positive=True)
+    mean2: float = param(0.0)
     kind: ClassVar[int] = k.GAUSS2
     mf_type: ClassVar[str] = "gauss2mf"
-
-    def __post_init__(self) -> None:
-        self._check_name()
-        for n in ("sigma1", "mean1", "sigma2", "mean2"):
-            object.__setattr__(self, n, _finite("Gaussian2", n, getattr(self, n)))
-        for n in ("sigma1", "sigma2"):
-            if getattr(self, n) <= 0.0:
-                raise invalid(f"Gaussian2.{n}", getattr(self, n), "> 0")
-
-    @property
-    def params(self) -> tuple[float, ...]:
-        return (self.sigma1, self.mean1, self.sigma2, self.mean2)
 
 
 @dataclass(frozen=True)
 class Bell(Term):
     """Generalized bell ``gbellmf``: ``1 / (1 + |(x - c)/a|**(2b))``, a != 0."""
 
-    a: float = 1.0
-    b: float = 1.0
-    c: float = 0.0
+    a: float = param(1.0)
+    b: float = param(1.0)
+    c: float = param(0.0)
     kind: ClassVar[int] = k.GBELL
     mf_type: ClassVar[str] = "gbellmf"
 
-    def __post_init__(self) -> None:
-        self._check_name()
-        for n in ("a", "b", "c"):
-            object.__setattr__(self, n, _finite("Bell", n, getattr(self, n)))
+    def _check(self) -> None:
         if self.a == 0.0:
             raise invalid("Bell.a", self.a, "non-zero (it is the width)")
-
-    @property
-    def params(self) -> tuple[float, ...]:
-        return (self.a, self.b, self.c)
 
 
 @dataclass(frozen=True)
 class Sigmoid(Term):
     """Sigmoid ``sigmf``: ``1 / (1 + exp(-slope (x - center)))``."""
 
-    slope: float = 1.0
-    center: float = 0.0
+    slope: float = param(1.0)
+    center: float = param(0.0)
     kind: ClassVar[int] = k.SIG
     mf_type: ClassVar[str] = "sigmf"
-
-    def __post_init__(self) -> None:
-        self._check_name()
-        for n in ("slope", "center"):
-            object.__setattr__(self, n, _finite("Sigmoid", n, getattr(self, n)))
-
-    @property
-    def params(self) -> tuple[float, ...]:
-        return (self.slope, self.center)
 
 
 @dataclass(frozen=True)
 class DiffSigmoid(Term):
     """Difference of two sigmoids ``dsigmf``: ``|sig(slope1, center1) - sig(slope2, center2)|``."""
 
-    slope1: float = 1.0
-    center1: float = 0.0
-    slope2: float = 1.0
-    center2: float = 0.0
+    slope1: float = param(1.0)
+    center1: float = param(0.0)
+    slope2: float = param(1.0)
+    center2: float = param(0.0)
     kind: ClassVar[int] = k.DSIG
     mf_type: ClassVar[str] = "dsigmf"
-
-    def __post_init__(self) -> None:
-        self._check_name()
-        for n in ("slope1", "center1", "slope2", "center2"):
-            object.__setattr__(self, n, _finite(type(self).__name__, n, getattr(self, n)))
-
-    @property
-    def params(self) -> tuple[float, ...]:
-        return (self.slope1, self.center1, self.slope2, self.center2)
 
 
 @dataclass(frozen=True)
@@ -329,19 +319,10 @@ class ProdSigmoid(DiffSigmoid):
 class ZShape(Term):
     """Z-shaped spline ``zmf``: 1 below ``a``, 0 above ``b``, quadratic between."""
 
-    a: float = 0.0
-    b: float = 1.0
+    a: float = param(0.0)
+    b: float = param(1.0)
     kind: ClassVar[int] = k.ZMF
     mf_type: ClassVar[str] = "zmf"
-
-    def __post_init__(self) -> None:
-        self._check_name()
-        for n in ("a", "b"):
-            object.__setattr__(self, n, _finite(type(self).__name__, n, getattr(self, n)))
-
-    @property
-    def params(self) -> tuple[float, ...]:
-        return (self.a, self.b)
 
 
 @dataclass(frozen=True)
@@ -356,46 +337,34 @@ class SShape(ZShape):
 class PiShape(Term):
     """Pi-shaped spline ``pimf``: ``smf(a, b) * zmf(c, d)``."""
 
-    a: float = 0.0
-    b: float = 0.0
-    c: float = 0.0
-    d: float = 0.0
+    a: float = param(0.0)
+    b: float = param(0.0)
+    c: float = param(0.0)
+    d: float = param(0.0)
     kind: ClassVar[int] = k.PIMF
     mf_type: ClassVar[str] = "pimf"
 
-    def __post_init__(self) -> None:
-        self._check_name()
-        for n in ("a", "b", "c", "d"):
-            object.__setattr__(self, n, _finite("PiShape", n, getattr(self, n)))
 
-    @property
-    def params(self) -> tuple[float, ...]:
-        return (self.a, self.b, self.c, self.d)
+@dataclass(frozen=True)
+class _SugenoTerm(Term):
+    """An output term of a Sugeno system: a value, not a membership function."""
+
+    def __call__(self, x: ArrayLike) -> NDArray[np.float64] | float:
+        raise TypeError(f"{type(self).__name__} term {self.name!r} is a Sugeno output, not "
+                        "a membership function; it has no membership degree")
 
 
 @dataclass(frozen=True)
-class Constant(Term):
+class Constant(_SugenoTerm):
     """Sugeno constant output term ``constant``: the value ``value``."""
 
-    value: float = 0.0
+    value: float = param(0.0)
     kind: ClassVar[int] = k.CONST
     mf_type: ClassVar[str] = "constant"
 
-    def __post_init__(self) -> None:
-        self._check_name()
-        object.__setattr__(self, "value", _finite("Constant", "value", self.value))
-
-    @property
-    def params(self) -> tuple[float, ...]:
-        return (self.value,)
-
-    def __call__(self, x: ArrayLike) -> NDArray[np.float64] | float:
-        raise TypeError(f"Constant term {self.name!r} is a Sugeno output, not a membership "
-                        "function; it has no membership degree")
-
 
 @dataclass(frozen=True)
-class Linear(Term):
+class Linear(_SugenoTerm):
     """Sugeno linear output term ``linear``: ``sum(coefficients[i] * x_i) + coefficients[-1]``."""
 
     coefficients: tuple[float, ...] = field(default=(0.0,))
@@ -415,10 +384,6 @@ class Linear(Term):
     @property
     def params(self) -> tuple[float, ...]:
         return self.coefficients
-
-    def __call__(self, x: ArrayLike) -> NDArray[np.float64] | float:
-        raise TypeError(f"Linear term {self.name!r} is a Sugeno output, not a membership "
-                        "function; it has no membership degree")
 
 
 # --------------------------------------------------------------------------- fuzzylite terms
@@ -442,30 +407,18 @@ class _NumpyTerm(Term):
             return float(out)
         return out
 
-    def _set_finite(self, names: tuple[str, ...]) -> None:
-        self._check_name()
-        for n in names:
-            object.__setattr__(self, n, _finite(type(self).__name__, n, getattr(self, n)))
-
 
 @dataclass(frozen=True)
 class Ramp(_NumpyTerm):
     """Ramp: 0 at ``start``, rising (or falling) linearly to 1 at ``end``."""
 
-    start: float = 0.0
-    end: float = 1.0
+    start: float = param(0.0)
+    end: float = param(1.0)
     mf_type: ClassVar[str] = "rampmf"
     piecewise_linear: ClassVar[bool] = True
 
-    def __post_init__(self) -> None:
-        self._set_finite(("start", "end"))
-
-    @property
-    def params(self) -> tuple[float, ...]:
-        return (self.start, self.end)
-
     def vertices(self) -> tuple[float, ...]:
-        return (self.start, self.end)
+        return self.params
 
     def membership(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
         s, e = self.start, self.end
@@ -482,21 +435,14 @@ class Ramp(_NumpyTerm):
 class Rectangle(_NumpyTerm):
     """Rectangle: 1 on ``[start, end]``, 0 elsewhere."""
 
-    start: float = 0.0
-    end: float = 1.0
+    start: float = param(0.0)
+    end: float = param(1.0)
     mf_type: ClassVar[str] = "rectmf"
     piecewise_linear: ClassVar[bool] = True
-
-    def __post_init__(self) -> None:
-        self._set_finite(("start", "end"))
-        _ordered("Rectangle", ("start", "end"), (self.start, self.end))
-
-    @property
-    def params(self) -> tuple[float, ...]:
-        return (self.start, self.end)
+    params_ordered: ClassVar[bool] = True
 
     def vertices(self) -> tuple[float, ...]:
-        return (self.start, self.end)
+        return self.params
 
     def membership(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
         return ((x >= self.start) & (x <= self.end)).astype(np.float64)
@@ -506,23 +452,17 @@ class Rectangle(_NumpyTerm):
 class Binary(_NumpyTerm):
     """Binary step: 1 from ``start`` towards ``direction`` (either side), 0 elsewhere."""
 
-    start: float = 0.0
-    direction: float = math.inf
+    start: float = param(0.0)
+    direction: float = param(math.inf, finite=False)
     mf_type: ClassVar[str] = "binarymf"
     piecewise_linear: ClassVar[bool] = True
 
-    def __post_init__(self) -> None:
-        self._check_name()
-        object.__setattr__(self, "start", _finite("Binary", "start", self.start))
+    def _check(self) -> None:
         d = float(self.direction)
         if d != d or d == self.start:
             raise invalid("Binary.direction", self.direction,
                           f"a number other than start = {self.start!r} (inf allowed)")
         object.__setattr__(self, "direction", d)
-
-    @property
-    def params(self) -> tuple[float, ...]:
-        return (self.start, self.direction)
 
     def vertices(self) -> tuple[float, ...]:
         return (self.start,)
@@ -536,18 +476,9 @@ class Binary(_NumpyTerm):
 class Cosine(_NumpyTerm):
     """Raised cosine of full ``width`` about ``center`` (0 outside), width > 0."""
 
-    center: float = 0.0
-    width: float = 1.0
+    center: float = param(0.0)
+    width: float = param(1.0, positive=True)
     mf_type: ClassVar[str] = "cosinemf"
-
-    def __post_init__(self) -> None:
-        self._set_finite(("center", "width"))
-        if self.width <= 0.0:
-            raise invalid("Cosine.width", self.width, "> 0")
-
-    @property
-    def params(self) -> tuple[float, ...]:
-        return (self.center, self.width)
 
     def vertices(self) -> tuple[float, ...]:
         return (self.center - 0.5 * self.width, self.center, self.center + 0.5 * self.width)
@@ -562,18 +493,9 @@ class Cosine(_NumpyTerm):
 class Spike(_NumpyTerm):
     """Spike ``exp(-|10 (x - center) / width|)``, width > 0."""
 
-    center: float = 0.0
-    width: float = 1.0
+    center: float = param(0.0)
+    width: float = param(1.0, positive=True)
     mf_type: ClassVar[str] = "spikemf"
-
-    def __post_init__(self) -> None:
-        self._set_finite(("center", "width"))
-        if self.width <= 0.0:
-            raise invalid("Spike.width", self.width, "> 0")
-
-    @property
-    def params(self) -> tuple[float, ...]:
-        return (self.center, self.width)
 
     def vertices(self) -> tuple[float, ...]:
         return (self.center,)
@@ -587,19 +509,14 @@ class Concave(_NumpyTerm):
     """Concave: ``(e - i) / (2e - i - x)`` rising to 1 at ``end`` (or falling when
     ``inflection > end``); 0.5 at the inflection point."""
 
-    inflection: float = 0.0
-    end: float = 1.0
+    inflection: float = param(0.0)
+    end: float = param(1.0)
     mf_type: ClassVar[str] = "concavemf"
 
-    def __post_init__(self) -> None:
-        self._set_finite(("inflection", "end"))
+    def _check(self) -> None:
         if self.inflection == self.end:
             raise invalid("Concave.inflection", self.inflection,
                           f"other than end = {self.end!r}")
-
-    @property
-    def params(self) -> tuple[float, ...]:
-        return (self.inflection, self.end)
 
     def vertices(self) -> tuple[float, ...]:
         return (self.end,)
@@ -622,21 +539,16 @@ class Concave(_NumpyTerm):
 class SemiEllipse(_NumpyTerm):
     """Upper half of the ellipse over ``[start, end]`` with height 1."""
 
-    start: float = 0.0
-    end: float = 1.0
+    start: float = param(0.0)
+    end: float = param(1.0)
     mf_type: ClassVar[str] = "semiellipsemf"
 
-    def __post_init__(self) -> None:
-        self._set_finite(("start", "end"))
+    def _check(self) -> None:
         if not self.start < self.end:
             raise invalid("SemiEllipse.end", self.end, f"> start = {self.start!r}")
 
-    @property
-    def params(self) -> tuple[float, ...]:
-        return (self.start, self.end)
-
     def vertices(self) -> tuple[float, ...]:
-        return (self.start, self.end)
+        return self.params
 
     def membership(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
         c = 0.5 * (self.start + self.end)
@@ -680,6 +592,14 @@ class Discrete(_NumpyTerm):
     def membership(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
         return np.asarray(np.interp(x, np.array(self.xy[0::2]), np.array(self.xy[1::2])),
                           dtype=np.float64)
+
+
+TERMS: tuple[type[Term], ...] = (
+    Triangle, Trapezoid, Gaussian, Gaussian2, Bell, Sigmoid, DiffSigmoid, ProdSigmoid, ZShape,
+    SShape, PiShape, Constant, Ramp, Cosine, Spike, Concave, Rectangle, Binary, SemiEllipse,
+    Discrete, Linear)
+"""Every shape, one class each (not :class:`DeadZone`, which is a :class:`Trapezoid`):
+the file formats find a term's class here by ``mf_type`` or class name."""
 
 
 def term_membership(term: Term, x: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -36,8 +36,10 @@ from __future__ import annotations
 
 import math
 
-from fuzzycoupling.fuzzy.engine import Engine, InputVariable, OutputVariable, rule_table
+from fuzzycoupling.fuzzy.engine import Compat, Engine
 from fuzzycoupling.fuzzy.membership import DeadZone, Trapezoid, Triangle
+from fuzzycoupling.fuzzy.rule import rule_table
+from fuzzycoupling.fuzzy.variable import InputVariable, OutputVariable
 from fuzzycoupling.validate import invalid
 
 __all__ = [
@@ -103,7 +105,7 @@ def _dead_zones(dead_zone: float | tuple[float, float]) -> tuple[float, float]:
 
 
 def paper_engine(dead_zone: float | tuple[float, float] = 0.1, *, reference_sign: int = 1,
-                 matlab: bool = False) -> Engine:
+                 compat: Compat = "exact") -> Engine:
     """The fuzzy system f(Δx, Δẋ) of Section 3 (eq. 4): δ = 1 + f.
 
     Parameters
@@ -114,8 +116,9 @@ def paper_engine(dead_zone: float | tuple[float, float] = 0.1, *, reference_sign
         zone width can be different").
     reference_sign
         +1 for Fig. 3's upper table (x_r > 0), -1 for the lower table (x_r < 0).
-    matlab
-        Evaluate as MATLAB's ``evalfis`` would (101-point centroid).
+    compat
+        The evaluation mode (:class:`~fuzzycoupling.fuzzy.engine.Engine`): ``"exact"``,
+        or ``"matlab"`` as MATLAB's ``evalfis`` would (101-point centroid).
     """
     if reference_sign not in (1, -1):
         raise invalid("reference_sign", reference_sign, "+1 or -1")
@@ -142,5 +145,5 @@ def paper_engine(dead_zone: float | tuple[float, float] = 0.1, *, reference_sign
         implication="min",
         aggregation="max",
         defuzzifier="centroid",
-        matlab=matlab,
+        compat=compat,
     )

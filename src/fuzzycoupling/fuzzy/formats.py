@@ -1,5 +1,9 @@
 """Fuzzy-system files by extension: ``.fis`` (MATLAB), ``.fll`` (fuzzylite), ``.fcl``
-(IEC 61131-7), and fuzzylite's ``.fld`` datasets."""
+(IEC 61131-7), and fuzzylite's ``.fld`` datasets.
+
+Importing this module (as :mod:`fuzzycoupling.fuzzy` does) makes ``str(engine)`` the
+engine's ``.fis`` text, or its ``.fll`` text when a ``.fis`` file cannot hold it.
+"""
 
 from __future__ import annotations
 
@@ -12,12 +16,13 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike
 
-from fuzzycoupling.fuzzy.engine import Engine
+from fuzzycoupling.files import write_text
+from fuzzycoupling.fuzzy.engine import Engine, set_text_format
 from fuzzycoupling.fuzzy.fcl import dumps_fcl, read_fcl
 from fuzzycoupling.fuzzy.fis import FisFormatError, dumps_fis, read_fis
 from fuzzycoupling.fuzzy.fll import dumps_fll, read_fll
 
-__all__ = ["FORMATS", "dumps_fld", "read_system", "write_system"]
+__all__ = ["FORMATS", "dumps_fld", "engine_text", "read_system", "write_system"]
 
 _READERS: dict[str, Callable[[str | PathLike[str]], Engine]] = {
     ".fis": read_fis, ".fll": read_fll, ".fcl": read_fcl}
@@ -44,7 +49,7 @@ def write_system(engine: Engine, path: str | PathLike[str]) -> None:
     """Write ``engine`` as ``.fis``, ``.fll`` or ``.fcl`` (by extension); raises
     ``ValueError`` naming what the format cannot hold."""
     text = _WRITERS[_suffix(path)](engine)
-    Path(path).write_text(text, encoding="utf-8", newline="\n")
+    write_text(path, text)
 
 
 def dumps_fld(engine: Engine, X: ArrayLike, Y: ArrayLike) -> str:
@@ -59,3 +64,15 @@ def dumps_fld(engine: Engine, X: ArrayLike, Y: ArrayLike) -> str:
     lines = [" ".join(names)]
     lines += [" ".join("nan" if math.isnan(v) else repr(float(v)) for v in row) for row in rows]
     return "\n".join(lines) + "\n"
+
+
+def engine_text(engine: Engine) -> str:
+    """``engine`` as MATLAB ``.fis`` text, or as ``.fll`` text when a ``.fis`` file
+    cannot hold it (what ``str(engine)`` gives)."""
+    try:
+        return dumps_fis(engine)
+    except ValueError:
+        return dumps_fll(engine)
+
+
+set_text_format(engine_text)
