@@ -35,7 +35,7 @@ import math
 from collections import Counter
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from typing import Any, Literal
+from typing import Any, Literal, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -386,8 +386,8 @@ class Engine:
                           TypeError)
         kinds = set(map(type, inputs))
         if kinds <= _NUMBER_TYPES or all(isinstance(x, float | int) for x in inputs):
-            xs: list[float] = (list(inputs) if kinds == _FLOAT_TYPE  # type: ignore[arg-type]
-                               else [float(v) for v in inputs])  # type: ignore[arg-type]
+            scalars = cast("tuple[float, ...]", inputs)  # every input is an int or a float
+            xs = list(scalars) if kinds == _FLOAT_TYPE else [float(v) for v in scalars]
             # the checks of _check_inputs, without numpy's cost; a finite sum says that
             # every input is finite
             if self.compat == "exact" and (self.on_out_of_range == "error"
