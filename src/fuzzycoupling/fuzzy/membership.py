@@ -7,6 +7,10 @@ a scalar or an array; the evaluation is the same compiled scalar function the
 inference kernel uses (:func:`fuzzycoupling.fuzzy.kernel.mf_value`), so there
 is one implementation of each shape.
 
+A class declares its parameters with :func:`param` (checked finite, and ``> 0``
+where the shape needs it, when a term is made); :data:`TERMS` lists the classes, from
+which the file formats derive their tables.
+
 The boundary conventions follow MATLAB exactly, including degenerate shapes:
 ``Triangle("s", 1, 1, 1)`` is 1 at ``x == 1`` and 0 elsewhere.
 """
