@@ -32,7 +32,6 @@ def _check_range(owner: str, rng: tuple[float, float], degenerate: bool = False
     return lo, hi
 
 
-
 def _check_terms(owner: str, terms: Sequence[Term]) -> tuple[Term, ...]:
     terms = tuple(terms)
     for t in terms:
