@@ -109,3 +109,98 @@ def test_top_level_all() -> None:
 
     for name in fuzzycoupling.__all__:
         assert hasattr(fuzzycoupling, name)
+
+
+def _module_graph() -> dict[str, set[str]]:
+    """Every module of ``src`` and the modules it imports, wherever the import stands
+    (module level, inside a function, under ``TYPE_CHECKING``).  ``from P import n``
+    is an edge to the module ``P.n`` when there is one, else to ``P``."""
+    modules: dict[str, tuple[Path, bool]] = {}
+    for path in SRC.rglob("*.py"):
+        parts = list(path.relative_to(SRC.parent).with_suffix("").parts)
+        is_package = parts[-1] == "__init__"
+        modules[".".join(parts[:-1] if is_package else parts)] = (path, is_package)
+    graph: dict[str, set[str]] = {m: set() for m in modules}
+    for name, (path, is_package) in modules.items():
+        package = name if is_package else name.rpartition(".")[0]
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            targets: list[str] = []
+            if isinstance(node, ast.Import):
+                targets = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                base = node.module or ""
+                if node.level:
+                    up = package.split(".")[: len(package.split(".")) - node.level + 1]
+                    base = ".".join(up + ([node.module] if node.module else []))
+                targets = [f"{base}.{a.name}" if f"{base}.{a.name}" in modules else base
+                           for a in node.names]
+            graph[name] |= {t for t in targets if t in modules and t != name}
+    return graph
+
+
+def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected groups of more than one module (Tarjan, iteratively)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    groups: list[list[str]] = []
+    for root in sorted(graph):
+        if root in index:
+            continue
+        work = [(root, iter(sorted(graph[root])))]
+        index[root] = low[root] = len(index)
+        stack.append(root)
+        on_stack.add(root)
+        while work:
+            node, children = work[-1]
+            child = next(children, None)
+            if child is not None:
+                if child not in index:
+                    index[child] = low[child] = len(index)
+                    stack.append(child)
+                    on_stack.add(child)
+                    work.append((child, iter(sorted(graph[child]))))
+                elif child in on_stack:
+                    low[node] = min(low[node], index[child])
+                continue
+            work.pop()
+            if work:
+                low[work[-1][0]] = min(low[work[-1][0]], low[node])
+            if low[node] == index[node]:
+                group = []
+                while True:
+                    member = stack.pop()
+                    on_stack.discard(member)
+                    group.append(member)
+                    if member == node:
+                        break
+                if len(group) > 1:
+                    groups.append(sorted(group))
+    return groups
+
+
+def test_cycle_finder_finds_a_cycle() -> None:
+    graph = {"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}, "e": set()}
+    assert _cycles(graph) == [["a", "b", "c"]]
+
+
+def test_no_import_cycles() -> None:
+    cycles = _cycles(_module_graph())
+    assert not cycles, "modules that import each other, directly or around a loop:\n" + \
+        "\n".join(" <-> ".join(c) for c in cycles)
+
+
+def test_no_name_is_exported_by_two_packages() -> None:
+    owners: dict[str, list[str]] = {}
+    for package in PACKAGES:
+        for name in importlib.import_module(f"fuzzycoupling.{package}").__all__:
+            owners.setdefault(name, []).append(package)
+    twice = {n: p for n, p in owners.items() if len(p) > 1}
+    assert not twice, f"names exported by more than one package: {twice}"
+
+
+def test_the_engine_does_not_import_its_file_formats() -> None:
+    """The formats import the engine, never the reverse (they register its text)."""
+    formats = {f"fuzzycoupling.fuzzy.{m}" for m in ("fis", "fll", "fcl", "formats")}
+    assert not _module_graph()["fuzzycoupling.fuzzy.engine"] & formats

@@ -61,8 +61,9 @@ class Studio:
 
 
 def _read_lines(stream: Any, out: queue.Queue[str | None]) -> None:
-    for line in stream:
-        out.put(line)
+    with stream:  # closed at the studio's exit, by the one thread that reads it
+        for line in stream:
+            out.put(line)
     out.put(None)
 
 
@@ -70,9 +71,10 @@ def start_studio(tmp: Path, *args: str) -> Studio:
     """Start the studio on a free port and wait for the URL line it prints."""
     err = tmp / "studio.stderr"
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
-    proc = subprocess.Popen([sys.executable, "-m", "fuzzycoupling.cli", "studio", "--port",
-                             "0", "--no-browser", *args], stdout=subprocess.PIPE,
-                            stderr=err.open("w"), text=True, env=env, cwd=tmp)
+    with err.open("w") as err_file:  # the child keeps its own descriptor
+        proc = subprocess.Popen([sys.executable, "-m", "fuzzycoupling.cli", "studio", "--port",
+                                 "0", "--no-browser", *args], stdout=subprocess.PIPE,
+                                stderr=err_file, text=True, env=env, cwd=tmp)
     lines: queue.Queue[str | None] = queue.Queue()
     threading.Thread(target=_read_lines, args=(proc.stdout, lines), daemon=True).start()
     seen: list[str] = []
