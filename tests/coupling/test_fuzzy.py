@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import pytest
 
@@ -55,9 +57,9 @@ def test_recurrence_against_eq4(seed: int) -> None:
     lambda: FuzzyCoupling(K, B, KI, T, weight_gain=0.0, rate_scale=5.0),
     lambda: FuzzyCoupling(K, B, KI, T, engine=_zero_engine(), rate_scale=5.0),
 ], ids=["weight_gain_0", "zero_engine"])
-def test_zero_engine_equals_pid(make: object) -> None:
+def test_zero_engine_equals_pid(make: Callable[[], FuzzyCoupling]) -> None:
     x_r, x_i = _signals(2)
-    fz = make()  # type: ignore[operator]
+    fz = make()
     got = _run(fz, x_r, x_i)
     want = _run(PIDCoupling(K, B, KI, T), x_r, x_i)
     assert np.array_equal(got, want)
@@ -84,9 +86,8 @@ def test_dead_zone_is_pid_bit_for_bit() -> None:
                          ids=["reflected", "fig3_lower"])
 def test_mirror_exact(negative: Engine | None) -> None:
     x_r, x_i = _signals(3)
-    kw = {"error_scale": 0.2, "rate_scale": 20.0, "negative_engine": negative}
-    a = FuzzyCoupling(K, B, KI, T, **kw)  # type: ignore[arg-type]
-    b = FuzzyCoupling(K, B, KI, T, **kw)  # type: ignore[arg-type]
+    a, b = (FuzzyCoupling(K, B, KI, T, error_scale=0.2, rate_scale=20.0,
+                          negative_engine=negative) for _ in range(2))
     fa = _run(a, x_r, x_i)
     fb = _run(b, -x_r, -x_i)
     assert np.array_equal(fb, -fa)
@@ -95,9 +96,9 @@ def test_mirror_exact(negative: Engine | None) -> None:
 
 def test_reflection_reproduces_fig3_lower_table() -> None:
     x_r, x_i = _signals(4)
-    kw = {"error_scale": 0.2, "rate_scale": 20.0}
-    derived = _run(FuzzyCoupling(K, B, KI, T, **kw), x_r, x_i)  # type: ignore[arg-type]
-    lower = FuzzyCoupling(K, B, KI, T, negative_engine=paper_engine(reference_sign=-1), **kw)  # type: ignore[arg-type]
+    derived = _run(FuzzyCoupling(K, B, KI, T, error_scale=0.2, rate_scale=20.0), x_r, x_i)
+    lower = FuzzyCoupling(K, B, KI, T, error_scale=0.2, rate_scale=20.0,
+                          negative_engine=paper_engine(reference_sign=-1))
     assert np.array_equal(derived, _run(lower, x_r, x_i))
 
 

@@ -142,7 +142,7 @@ def test_ziegler_nichols_rules(rule: str) -> None:
 
 def test_ziegler_nichols_classic_values() -> None:
     g = ziegler_nichols(10.0, 0.5)
-    assert (g.K, g.Ki, g.B) == pytest.approx((6.0, 24.0, 0.375))
+    assert (g.K, g.B, g.Ki) == pytest.approx((6.0, 0.375, 24.0))
 
 
 @pytest.mark.parametrize(("args", "match"), [

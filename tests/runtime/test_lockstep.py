@@ -14,7 +14,9 @@ from runtime_helpers import CLI
 from fuzzycoupling.runtime import (
     LockstepDevice,
     Recorder,
+    Recording,
     Sample,
+    ServoResult,
     load_servo_scenario,
     open_device,
     read_recording,
@@ -39,7 +41,7 @@ def _file(tmp_path: Path, name: str, safety: str = SAFETY) -> Path:
 
 
 def _recorded(tmp_path: Path, scen: Path, url: str = "sim://?lockstep=1"
-              ) -> tuple[np.ndarray, object]:
+              ) -> tuple[Recording, ServoResult]:
     cfg = load_servo_scenario(scen)
     rec = Recorder(tmp_path / "rec.csv", {"scenario": cfg.scenario.name,
                                           "scenario_toml": cfg.text})
@@ -61,7 +63,7 @@ def test_lockstep_servo_equals_run_pointwise(tmp_path: Path, name: str) -> None:
     rec, res = _recorded(tmp_path, scen)
     # a baseline that goes unstable (Adams-Hannaford with a delay) latches OVERSPEED:
     # the simulated safety layer latches at the same tick, so the runs still agree
-    assert res.ended == "duration"  # type: ignore[attr-defined]
+    assert res.ended == "duration"
     T = sc.sim.period
     fb, comp = sc.delay.samples(T)
     k = rec["tick"].astype(int)
@@ -83,7 +85,7 @@ def test_lockstep_iae_matches_run(tmp_path: Path, name: str) -> None:
     scen = _file(tmp_path, name, "\n[safety]\nramp_time = 0.0\n")
     m_run = compute_metrics(simulate(load_scenario(scen)))
     rec, _ = _recorded(tmp_path, scen)
-    trace, _ = recording_to_trace(rec)  # type: ignore[arg-type]
+    trace, _ = recording_to_trace(rec)
     assert compute_metrics(trace).iae == pytest.approx(m_run.iae, rel=1e-3)
 
 

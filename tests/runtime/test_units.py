@@ -11,25 +11,22 @@ import numpy as np
 import pytest
 
 import fuzzycoupling.runtime as rt
+from fuzzycoupling.coupling import Fault, SafetyError, SafetyLimits, parse_safety
+from fuzzycoupling.models import VirtualEnvironment
 from fuzzycoupling.runtime import (
-    Fault,
     Recorder,
-    SafetyError,
     SafetyLayer,
-    SafetyLimits,
     Sample,
-    VirtualEnvironment,
     load_servo_scenario,
     read_recording,
-    read_safety,
 )
 from fuzzycoupling.sim import load_scenario, simulate
 
 
 def test_all_lists_public_names() -> None:
     assert sorted(rt.__all__) == sorted(n for n in dir(rt) if not n.startswith("_")
-                                        and n not in {"config", "device", "environment",
-                                                      "packet", "physics", "recording",
+                                        and n not in {"config", "device", "packet",
+                                                      "physics", "recording",
                                                       "replay", "safety", "scheduler", "link",
                                                       "server", "servo"})
 
@@ -58,7 +55,7 @@ def _s(seq: int, x: float = 0.0, f: float = 0.0, t_ms: float | None = None) -> S
 
 def _layer(value: float, **kw: float) -> SafetyLayer:
     lim = SafetyLimits(**{"torque_limit": 1.0, "ramp_time": 0.0, **kw})  # type: ignore[arg-type]
-    return SafetyLayer(Echo(value), lim)  # type: ignore[arg-type]
+    return SafetyLayer(Echo(value), lim)
 
 
 def test_clamp_and_ramp() -> None:
@@ -102,11 +99,11 @@ def test_overspeed_brakes_with_damping() -> None:
 
 
 def test_safety_table_validation(tmp_path: Path) -> None:
-    assert read_safety({"torque_limit": 2}).torque_limit == 2.0
+    assert parse_safety({"torque_limit": 2}).torque_limit == 2.0
     with pytest.raises(SafetyError, match="unknown key 'torque'"):
-        read_safety({"torque": 1.0})
+        parse_safety({"torque": 1.0})
     with pytest.raises(SafetyError, match="watchdog_periods"):
-        read_safety({"watchdog_periods": 0})
+        parse_safety({"watchdog_periods": 0})
     p = tmp_path / "s.toml"
     p.write_text('[coupling]\ntype = "pid"\n[safety]\nramp_time = 0.5\n', encoding="utf-8")
     cfg = load_servo_scenario(p)

@@ -9,6 +9,8 @@ from typing import Annotated
 
 import typer
 
+from fuzzycoupling.cli.errors import fail
+
 __all__ = ["register"]
 
 stability_app = typer.Typer(help="Stability checks of a virtual coupling.",
@@ -31,8 +33,7 @@ def stability_wall(
     try:
         r = wall_passivity(stiffness, damping, period, device_damping)
     except (TypeError, ValueError) as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2) from None
+        fail(exc)
     if as_json:
         typer.echo(json_text(r.as_dict(), indent=None), nl=False)
         return
@@ -71,15 +72,13 @@ def stability_twoport(
                               causality=causality, proxy_mass=proxy_mass,
                               proxy_damping=proxy_damping)
     except (TypeError, ValueError) as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2) from None
+        fail(exc)
     try:
         r = llewellyn(net)
         if plot is not None:
             plot_llewellyn(r, str(plot))
     except (ArithmeticError, MemoryError, ValueError, OSError) as exc:
-        typer.echo(f"error: two-port check failed: {type(exc).__name__}: {exc}", err=True)
-        raise typer.Exit(1) from None
+        fail(f"two-port check failed: {type(exc).__name__}: {exc}", 1)
     d = {"parameters": net.kind, "absolutely_stable": r.absolutely_stable,
          "margin": r.margin,
          "omega_worst": r.omega_worst, "min_re_p11": r.min_re_p11,
@@ -112,22 +111,18 @@ def zwidth(
     from fuzzycoupling.analysis import MAX_POINTS, plot_zwidth, zwidth_map, zwidth_scenario
 
     if not 1 <= n <= math.isqrt(MAX_POINTS):
-        typer.echo(f"error: --n {n}: must be 1 to {math.isqrt(MAX_POINTS)} (a map has at "
-                   f"most {MAX_POINTS} points)", err=True)
-        raise typer.Exit(2)
+        fail(f"--n {n}: must be 1 to {math.isqrt(MAX_POINTS)} (a map has at "
+             f"most {MAX_POINTS} points)")
     if not 0 < k_max < math.inf:
-        typer.echo(f"error: --k-max {k_max!r}: must be finite and > 0", err=True)
-        raise typer.Exit(2)
+        fail(f"--k-max {k_max!r}: must be finite and > 0")
     if not 0 <= b_max < math.inf:
-        typer.echo(f"error: --b-max {b_max!r}: must be finite and >= 0", err=True)
-        raise typer.Exit(2)
+        fail(f"--b-max {b_max!r}: must be finite and >= 0")
     _check_workers(workers, scheduler)
     try:
         base = zwidth_scenario(period=period, duration=duration,
                                device_damping=device_damping, feedback_delay=delay)
     except (TypeError, ValueError) as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2) from None
+        fail(exc)
     try:
         z = zwidth_map(base, np.linspace(k_max / n, k_max, n), np.linspace(0.0, b_max, n),
                        scheduler=scheduler, workers=workers)
@@ -135,11 +130,9 @@ def zwidth(
         z.to_csv(out / "zwidth.csv")
         plot_zwidth(z, out / "zwidth.png")
     except ValueError as exc:  # a --scheduler address that does not parse, a bad point
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2) from None
+        fail(exc)
     except (ArithmeticError, MemoryError, OSError) as exc:
-        typer.echo(f"error: z-width map failed: {type(exc).__name__}: {exc}", err=True)
-        raise typer.Exit(1) from None
+        fail(f"z-width map failed: {type(exc).__name__}: {exc}", 1)
     typer.echo(f"{int(z.stable.sum())} of {z.stable.size} points renderable; wrote "
                f"{out / 'zwidth.csv'} and {out / 'zwidth.png'}")
 
@@ -166,11 +159,9 @@ def tune(
         sc = load_scenario(scenario)
         r = tune_scenario(sc, starts=starts, seed=seed, workers=workers)
     except (ScenarioError, ValueError) as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2) from None
+        fail(exc)
     except (ArithmeticError, MemoryError) as exc:
-        typer.echo(f"error: tuning failed: {type(exc).__name__}: {exc}", err=True)
-        raise typer.Exit(1) from None
+        fail(f"tuning failed: {type(exc).__name__}: {exc}", 1)
     table = Table(title=f"{sc.name}: {sc.coupling.type} coupling tuned for IAE")
     for col in ("parameter", "given", "Ziegler–Nichols", "tuned"):
         table.add_column(col, justify="right")
@@ -194,8 +185,7 @@ def tune(
     try:
         write_text(path, scenario_to_toml(tuned))
     except OSError as exc:
-        typer.echo(f"error: cannot write {str(path)!r}: {exc.strerror or exc}", err=True)
-        raise typer.Exit(1) from None
+        fail(f"cannot write {str(path)!r}: {exc.strerror or exc}", 1)
     typer.echo(f"wrote {path}")
 
 
@@ -218,11 +208,9 @@ def sweep(
         spec = load_sweep(sweep_file)
         r = run_sweep(spec, out, scheduler=scheduler, workers=workers, progress=progress)
     except (SweepError, ScenarioError, ValueError) as exc:  # ValueError: bad --scheduler
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2) from None
+        fail(exc)
     except (ArithmeticError, MemoryError, OSError) as exc:
-        typer.echo(f"error: sweep failed: {type(exc).__name__}: {exc}", err=True)
-        raise typer.Exit(1) from None
+        fail(f"sweep failed: {type(exc).__name__}: {exc}", 1)
     damaged = f", {r.recomputed_chunks} damaged and recomputed" if r.recomputed_chunks else ""
     typer.echo(f"{r.n_points} points in {r.n_chunks} chunks ({r.resumed_chunks} resumed"
                f"{damaged}); "
@@ -231,10 +219,9 @@ def sweep(
 
 def _check_workers(workers: int | None, scheduler: str | None) -> None:
     if workers is not None and scheduler is not None:
-        typer.echo(f"error: --workers {workers} with --scheduler {scheduler}: --workers "
-                   "sizes the local pool; a Dask cluster brings its own workers and "
-                   "'sync' runs in this process, so give one or the other", err=True)
-        raise typer.Exit(2)
+        fail(f"--workers {workers} with --scheduler {scheduler}: --workers "
+             "sizes the local pool; a Dask cluster brings its own workers and "
+             "'sync' runs in this process, so give one or the other")
 
 
 def register(app: typer.Typer) -> None:

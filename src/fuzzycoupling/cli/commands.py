@@ -7,11 +7,12 @@ from __future__ import annotations
 import inspect
 import re
 from pathlib import Path
-from typing import Annotated, NoReturn
+from typing import Annotated
 
 import typer
 
 from fuzzycoupling import __version__
+from fuzzycoupling.cli.errors import fail
 
 app = typer.Typer(
     name="fuzzycoupling",
@@ -30,13 +31,6 @@ def version() -> None:
 # --------------------------------------------------------------------------- simulation
 scenarios_app = typer.Typer(help="Shipped example scenarios.", no_args_is_help=True)
 app.add_typer(scenarios_app, name="scenarios")
-
-
-def _fail(message: str, code: int) -> NoReturn:
-    """Print ``error: message`` to stderr and exit with ``code`` (2: bad input or usage;
-    1: a failure during the run)."""
-    typer.echo(f"error: {message}", err=True)
-    raise typer.Exit(code)
 
 
 @app.command()
@@ -62,18 +56,18 @@ def run(
     try:
         sc = load_scenario(scenario)
     except ScenarioError as exc:
-        _fail(str(exc), 2)
+        fail(exc)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        _fail(f"--out {str(out)!r}: cannot create the folder: {exc.strerror or exc}", 1)
+        fail(f"--out {str(out)!r}: cannot create the folder: {exc.strerror or exc}", 1)
     try:
         trace = simulate(sc)
         metrics = compute_metrics(trace)
         trace.to_csv(out / "trace.csv")
         write_json(out / "metrics.json", metrics.as_dict())
     except (ArithmeticError, MemoryError, ValueError, OSError) as exc:
-        _fail(f"run of {sc.name!r} failed: {type(exc).__name__}: {exc}", 1)
+        fail(f"run of {sc.name!r} failed: {type(exc).__name__}: {exc}", 1)
     table = Table(title=f"{sc.name}: {sc.coupling.type} coupling, {sc.sim.duration:g} s")
     table.add_column("metric")
     table.add_column("value", justify="right")
@@ -100,8 +94,7 @@ def scenarios_show(name: Annotated[str, typer.Argument(help="A shipped scenario.
     try:
         typer.echo(scenario_text(name))
     except ScenarioError as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2) from None
+        fail(exc)
 
 
 def _register_areas() -> None:

@@ -9,6 +9,8 @@ from typing import Annotated
 
 import typer
 
+from fuzzycoupling.cli.errors import fail
+
 __all__ = ["register"]
 
 
@@ -29,8 +31,7 @@ def _reproduce(
     from fuzzycoupling.sim import ScenarioError
 
     if duration is not None and not math.isfinite(duration):
-        typer.echo(f"error: --duration {duration!r}: must be finite", err=True)
-        raise typer.Exit(2)
+        fail(f"--duration {duration!r}: must be finite")
     console = Console()
     t0 = time.perf_counter()
     with Progress(SpinnerColumn(), TextColumn("{task.description}"), BarColumn(),
@@ -44,8 +45,7 @@ def _reproduce(
             res = reproduce(out, duration=duration, progress=progress)
         except (ArithmeticError, MemoryError, ValueError, ScenarioError, OSError) as exc:
             bar.stop()
-            typer.echo(f"error: reproduce failed: {type(exc).__name__}: {exc}", err=True)
-            raise typer.Exit(1) from None
+            fail(f"reproduce failed: {type(exc).__name__}: {exc}", 1)
     table = Table(title="Table 2: IAE (rad·s), paper vs. simulated test bed")
     table.caption = "a = adaptive, c = constant; ratio = a/c"
     for col in ("exp.", "paper a", "paper c", "ratio", "ours a", "ours c", "ratio",
@@ -108,8 +108,7 @@ def _calibrate(
         for fname, text in baseline_files(cal, workers=workers).items():
             write_text(out / fname, text)
     except (ArithmeticError, MemoryError, ValueError, OSError) as exc:
-        typer.echo(f"error: calibration failed: {type(exc).__name__}: {exc}", err=True)
-        raise typer.Exit(1) from None
+        fail(f"calibration failed: {type(exc).__name__}: {exc}", 1)
     console.print(f"actuator_gain = {cal.actuator_gain:.6g} N·m/unit, coulomb_friction = "
                   f"{cal.coulomb_friction:.6g} N·m, Ki = {cal.Ki:g}, error_scale = "
                   f"{cal.error_scale:.6g} rad, rate_scale = {cal.rate_scale:.6g} rad/s, "

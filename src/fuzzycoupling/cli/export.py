@@ -8,6 +8,8 @@ from typing import Annotated
 
 import typer
 
+from fuzzycoupling.cli.errors import fail
+
 __all__ = ["register"]
 
 export_app = typer.Typer(help="Export a tuned controller or a fuzzy system.",
@@ -31,12 +33,10 @@ def export_c_command(
     try:
         paths = export_c(source, out, prefix=prefix, default_safety=SERVO_DEFAULT_SAFETY)
     except (ExportError, ScenarioError, ValueError) as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2) from None
+        fail(exc)
     except OSError as exc:  # reading SOURCE: bad input (2); writing into --out: 1
         unread = exc.filename is not None and Path(exc.filename) == Path(source)
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2 if unread else 1) from None
+        fail(exc, 2 if unread else 1)
     typer.echo("wrote " + ", ".join(str(p) for p in paths))
 
 

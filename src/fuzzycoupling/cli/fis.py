@@ -15,6 +15,8 @@ from typing import Annotated
 
 import typer
 
+from fuzzycoupling.cli.errors import fail
+
 __all__ = ["PointsError", "register"]
 
 fis_app = typer.Typer(help="Fuzzy systems: MATLAB .fis, fuzzylite .fll, IEC 61131-7 .fcl.",
@@ -97,13 +99,6 @@ def _read_points(path: Path, names: list[str]) -> tuple[list[str], list[list[flo
     return header, rows
 
 
-def _fail(exc: BaseException, code: int = 2) -> typer.Exit:
-    """``error: exc`` on stderr; exit ``code`` (2: bad input or usage, 1: a failure
-    while evaluating or writing the output)."""
-    typer.echo(f"error: {exc}", err=True)
-    return typer.Exit(code=code)
-
-
 @fis_app.command("eval")
 def fis_eval(
     fis_file: Annotated[Path, typer.Argument(metavar="FILE",
@@ -136,7 +131,7 @@ def fis_eval(
         X = np.array([[row[col[n]] for n in names] for row in rows], dtype=float)
         X = X.reshape(len(rows), len(names))
     except (OSError, ValueError) as exc:
-        raise _fail(exc) from None
+        fail(exc)
     try:
         Y = engine.evaluate_rows(X)
         if out.suffix.lower() == ".fld":
@@ -148,7 +143,7 @@ def fis_eval(
                 for row, y in zip(rows, Y, strict=True):
                     writer.writerow([repr(v) for v in row] + [repr(float(v)) for v in y])
     except (OSError, ArithmeticError, MemoryError, ValueError) as exc:
-        raise _fail(exc, 1) from None
+        fail(exc, 1)
     typer.echo(f"wrote {len(rows)} rows to {out}")
 
 
@@ -166,13 +161,13 @@ def fis_convert(
     try:
         system = read_system(source)
     except (OSError, ValueError) as exc:
-        raise _fail(exc) from None
+        fail(exc)
     try:
         write_system(system, target)
     except ValueError as exc:  # what the target format cannot hold, or its extension
-        raise _fail(exc) from None
+        fail(exc)
     except OSError as exc:
-        raise _fail(exc, 1) from None
+        fail(exc, 1)
     typer.echo(f"wrote {target}")
 
 

@@ -3,11 +3,12 @@
 A thin layer: parse options, call the library, print.  Exit codes of ``servo``: 0 the
 run completed without a fault latched at its end (faults cleared by SIGUSR1 are listed
 in the summary's ``fault_resets``); 2 bad input or usage; 1 a failure during the run;
-3 a fault latched; 4 the device was
-lost or never answered; 128 + signal number after SIGINT/SIGTERM (E-stop).
+3 a fault latched; 4 the device was lost or never answered; 128 + signal number after
+SIGINT/SIGTERM (E-stop).
 
-Signals of ``servo``: SIGINT/SIGTERM end the run with an E-stop; SIGUSR1 resets a
-latched fault (``kill -USR1 PID``): the torque ramps up from zero again.
+Signals (:mod:`.signals`): SIGINT/SIGTERM end a ``servo`` run with an E-stop and stop
+``device serve``; SIGUSR1 resets a latched fault of ``servo`` (``kill -USR1 PID``): the
+torque ramps up from zero again.
 """
 
 from __future__ import annotations
@@ -16,21 +17,14 @@ import signal
 import sys
 import threading
 from pathlib import Path
-from types import FrameType
 from typing import Annotated, Any
 
 import typer
 
+from fuzzycoupling.cli.errors import echo_error, fail
+from fuzzycoupling.cli.signals import RunSignals, servo_signals
+
 __all__ = ["register"]
-
-
-def _on_signals(stop: threading.Event, seen: list[int]) -> None:
-    def handler(signum: int, frame: FrameType | None) -> None:
-        seen.append(signum)
-        stop.set()
-
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, handler)
 
 
 _REALTIME_HELP = ("Run the loop SCHED_FIFO (needs root or CAP_SYS_NICE; falls back to "
@@ -87,8 +81,7 @@ def serve(
     from fuzzycoupling.sim import ScenarioError
 
     if (udp is None) == (serial is None):
-        typer.echo("error: give exactly one of --udp PORT or --serial PATH", err=True)
-        raise typer.Exit(2)
+        fail("give exactly one of --udp PORT or --serial PATH")
     try:
         sc = load_servo_scenario(scenario).scenario
         imp = Impairments(delay=delay, jitter=jitter, loss=loss, spike_at=spike_at,
@@ -102,16 +95,15 @@ def serve(
         else:
             server = DeviceServer.udp(sc, udp or 0, host, allow_remote=allow_remote, **kw)
     except (ScenarioError, ValueError, OSError) as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2) from None
-    stop = threading.Event()
-    _on_signals(stop, [])
+        fail(exc)
+    sigs = RunSignals()
+    sigs.install(reset=False)
     kind = "udp" if udp is not None else "serial"
     typer.echo(f"listening {kind} {server.address}")
     sys.stdout.flush()
     error = None
     try:
-        server.serve(duration=duration, should_stop=stop.is_set, realtime=realtime,
+        server.serve(duration=duration, should_stop=sigs.stop.is_set, realtime=realtime,
                      cpu=cpu)
     except (OSError, ValueError) as exc:
         error = f"the device server failed: {type(exc).__name__}: {exc}"
@@ -123,8 +115,7 @@ def serve(
             except OSError as exc:
                 error = error or f"--stats {str(stats)!r}: cannot write: {exc.strerror or exc}"
     if error is not None:
-        typer.echo(f"error: {error}", err=True)
-        raise typer.Exit(1)
+        fail(error, 1)
 
 
 def servo(
@@ -153,14 +144,12 @@ def servo(
     servo run equal to `run`, state the [safety] table. Prints "running" on stdout
     when tick 0 starts.
     """
-    from fuzzycoupling.cli.signals import servo_signals
-
     sigs = servo_signals()  # already installed by main(), before the slow imports
     from rich.console import Console
 
+    from fuzzycoupling.coupling import SafetyError
     from fuzzycoupling.runtime import (
         Recorder,
-        SafetyError,
         ServoStatus,
         device_opener,
         load_servo_scenario,
@@ -173,8 +162,7 @@ def servo(
         eff_rate = rate if rate is not None else 1.0 / cfg.scenario.sim.period
         connect = device_opener(device, cfg.scenario, period=1.0 / eff_rate)
     except (ScenarioError, SafetyError, ValueError, OSError) as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2) from None
+        fail(exc)
     recorder = None
     if record is not None:
         try:
@@ -182,9 +170,7 @@ def servo(
                                          "device": device, "safety": cfg.safety.as_dict(),
                                          "scenario_toml": cfg.text})
         except OSError as exc:
-            typer.echo(f"error: --record {str(record)!r}: cannot write: "
-                       f"{exc.strerror or exc}", err=True)
-            raise typer.Exit(1) from None
+            fail(f"--record {str(record)!r}: cannot write: {exc.strerror or exc}", 1)
     console = Console(stderr=True)
     status = ServoStatus()
     live_stop = threading.Event()
@@ -203,8 +189,7 @@ def servo(
                            stop=sigs.stop, status=status, reset=sigs.reset,
                            realtime=realtime, cpu=cpu, on_start=ready)
     except (ValueError, OSError) as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(1) from None
+        fail(exc, 1)
     finally:
         live_stop.set()
         if live_thread is not None:
@@ -234,8 +219,7 @@ def _finish(console: Any, name: str, result: Any, seen: list[int], recorder: Any
         try:
             write_json(out, summary, default=str)
         except OSError as exc:
-            typer.echo(f"error: {str(out)!r}: cannot write the summary: "
-                       f"{exc.strerror or exc}", err=True)
+            echo_error(f"{str(out)!r}: cannot write the summary: {exc.strerror or exc}")
             unwritten = True
     if seen:
         raise typer.Exit(128 + seen[0])
@@ -313,16 +297,14 @@ def replay(
         rec = read_recording(recording)
         trace, filled = recording_to_trace(rec)
     except (OSError, ValueError, ScenarioError) as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2) from None
+        fail(exc)
     metrics_path = recording.with_suffix(".metrics.json")
     try:
         metrics = compute_metrics(trace)
         png = plot_recording(rec, out if out is not None else recording.with_suffix(".png"))
         write_json(metrics_path, metrics.as_dict())
     except (ArithmeticError, MemoryError, ValueError, OSError) as exc:
-        typer.echo(f"error: replay failed: {type(exc).__name__}: {exc}", err=True)
-        raise typer.Exit(1) from None
+        fail(f"replay failed: {type(exc).__name__}: {exc}", 1)
     table = Table(title=f"{trace.scenario.name}: replay of {recording.name} "
                         f"({len(rec)} ticks, {filled} filled)")
     table.add_column("metric")

@@ -9,6 +9,8 @@ from typing import Annotated
 
 import typer
 
+from fuzzycoupling.cli.errors import fail
+
 __all__ = ["register"]
 
 _INSTALL = 'the studio needs Dash: pip install "fuzzycoupling[studio]" (or ".[studio]" ' \
@@ -18,7 +20,7 @@ _INSTALL = 'the studio needs Dash: pip install "fuzzycoupling[studio]" (or ".[st
 def _single_threaded_blas() -> None:
     """One BLAS thread, unless the user chose otherwise: the studio's linear algebra is
     on 3×3 matrices (each run's exact discretization), where waking BLAS threads costs
-    more than the work (a run took 23 ms instead of 5 ms on a busy 2-core machine).
+    more than the work (several times the run itself on a busy 2-core machine).
     Must run before numpy loads."""
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")
@@ -45,18 +47,15 @@ def studio(
     try:
         bind = check_host(host, allow_remote)
     except ValueError as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2) from None
+        fail(exc)
     try:
         from fuzzycoupling.studio.app import create_app
     except ImportError as exc:
-        typer.echo(f"error: {_INSTALL} ({exc})", err=True)
-        raise typer.Exit(2) from None
+        fail(f"{_INSTALL} ({exc})")
     try:
         app = create_app(scenario)
     except ScenarioError as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2) from None
+        fail(exc)
 
     def ready(url: str) -> None:
         typer.echo(f"fuzzycoupling studio: {url}  (Ctrl-C stops it)")
@@ -65,8 +64,7 @@ def studio(
     try:
         serve(app.server, bind, port, open_browser=not no_browser, on_ready=ready)
     except OSError as exc:
-        typer.echo(f"error: cannot listen on {bind}:{port}: {exc}", err=True)
-        raise typer.Exit(2) from None
+        fail(f"cannot listen on {bind}:{port}: {exc}")
     typer.echo("studio stopped")
 
 

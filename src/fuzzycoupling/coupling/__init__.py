@@ -18,7 +18,7 @@ from fuzzycoupling.coupling.pid import (
     ziegler_nichols,
 )
 from fuzzycoupling.coupling.protocol import Coupling
-from fuzzycoupling.coupling.safety import Fault, SafetyError, SafetyLimits, read_safety
+from fuzzycoupling.coupling.safety import Fault, SafetyError, SafetyLimits, parse_safety
 from fuzzycoupling.coupling.spring_damper import (
     AdamsHannafordCoupling,
     SpringDamperComponents,
@@ -48,6 +48,6 @@ __all__ = [
     "VirtualCouplingDesign",
     "adams_hannaford_design",
     "colgate_design",
-    "read_safety",
+    "parse_safety",
     "ziegler_nichols",
 ]

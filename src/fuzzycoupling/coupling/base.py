@@ -9,12 +9,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 
-def step_input(value: object) -> float:
+def step_input(value: float) -> float:
     """A measurement as the kernels take it: ``float(value)``, except that a number too
     large for a float (an ``int`` beyond ±1.8e308) becomes NaN, so the kernel latches
     a fault instead of the caller seeing ``OverflowError``."""
     try:
-        return float(value)  # type: ignore[arg-type]
+        return float(value)
     except OverflowError:
         return math.nan
 

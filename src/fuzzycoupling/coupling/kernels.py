@@ -307,6 +307,20 @@ def _sd_fault(params: np.ndarray, state: np.ndarray, admittance: bool) -> float:
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
+def _sd_commit(state: np.ndarray, dx: float, dv: float, p: float, d: float, force: float,
+               out: float) -> float:
+    """Store a tick's checked values (either causality) and return the command."""
+    state[SpringDamperState.DX] = dx
+    state[SpringDamperState.DV] = dv
+    state[SpringDamperState.P] = p
+    state[SpringDamperState.D] = d
+    state[SpringDamperState.FORCE] = force
+    state[SpringDamperState.OUT] = out
+    state[SpringDamperState.STARTED] = 1.0
+    return float(out)
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
 def spring_damper_step(params: np.ndarray, state: np.ndarray, a: float, b: float) -> float:
     """Impedance causality: ports ``a`` (VE side) and ``b`` (device side) in, force out.
 
@@ -331,14 +345,7 @@ def spring_damper_step(params: np.ndarray, state: np.ndarray, a: float, b: float
     if not (math.isfinite(dx) and math.isfinite(dv) and math.isfinite(p)
             and math.isfinite(d) and math.isfinite(force)):
         return _sd_fault(params, state, False)
-    state[SpringDamperState.DX] = dx
-    state[SpringDamperState.DV] = dv
-    state[SpringDamperState.P] = p
-    state[SpringDamperState.D] = d
-    state[SpringDamperState.FORCE] = force
-    state[SpringDamperState.OUT] = force
-    state[SpringDamperState.STARTED] = 1.0
-    return float(force)
+    return _sd_commit(state, dx, dv, p, d, force, force)
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
@@ -367,14 +374,7 @@ def spring_damper_admittance_step(params: np.ndarray, state: np.ndarray, f: floa
     if not (math.isfinite(out) and math.isfinite(dx) and math.isfinite(dv)
             and math.isfinite(p) and math.isfinite(d)):
         return _sd_fault(params, state, True)
-    state[SpringDamperState.DX] = dx
-    state[SpringDamperState.DV] = dv
-    state[SpringDamperState.P] = p
-    state[SpringDamperState.D] = d
-    state[SpringDamperState.FORCE] = f
-    state[SpringDamperState.OUT] = out
-    state[SpringDamperState.STARTED] = 1.0
-    return float(out)
+    return _sd_commit(state, dx, dv, p, d, f, out)
 
 
 # --------------------------------------------------------------------------- passivity
@@ -407,6 +407,14 @@ PC_STATE_SIZE = len(PassivityState)
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
+def _pc_fault(state: np.ndarray) -> float:
+    """Latch the fault and give the safe command (0 force)."""
+    state[PassivityState.FAULT] = 1.0
+    state[PassivityState.OUT] = 0.0
+    return 0.0
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
 def passivity_step(params: np.ndarray, state: np.ndarray, f: float, a: float,
                    b: float) -> float:
     """Passivity observer and controller (Hannaford & Ryu 2002) at one port.
@@ -419,9 +427,7 @@ def passivity_step(params: np.ndarray, state: np.ndarray, f: float, a: float,
     """
     if state[PassivityState.FAULT] != 0.0 or not (math.isfinite(f) and math.isfinite(a)
                                       and math.isfinite(b)):
-        state[PassivityState.FAULT] = 1.0
-        state[PassivityState.OUT] = 0.0
-        return 0.0
+        return _pc_fault(state)
     T = params[PassivityParam.T]
     x = a - b
     if params[PassivityParam.VELOCITY_PORTS] != 0.0:
@@ -444,9 +450,7 @@ def passivity_step(params: np.ndarray, state: np.ndarray, f: float, a: float,
     out = f + alpha * v
     if not (math.isfinite(v) and math.isfinite(observed) and math.isfinite(alpha)
             and math.isfinite(out) and math.isfinite(energy)):
-        state[PassivityState.FAULT] = 1.0
-        state[PassivityState.OUT] = 0.0
-        return 0.0
+        return _pc_fault(state)
     if params[PassivityParam.VELOCITY_PORTS] == 0.0:
         state[PassivityState.X_PREV] = x
     state[PassivityState.ENERGY] = energy

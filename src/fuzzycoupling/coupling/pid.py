@@ -143,11 +143,12 @@ class PIDCoupling(KernelCoupling):
 # --------------------------------------------------------------------------- tuning
 @dataclass(frozen=True)
 class PIDGains:
-    """Gains in the paper's notation: K (proportional), Ki (integral), B (derivative)."""
+    """Gains in the paper's notation and in :class:`PIDCoupling`'s order: K
+    (proportional, N·m/rad), B (derivative, N·m·s/rad), Ki (integral, N·m/(rad·s))."""
 
     K: float
-    Ki: float
     B: float
+    Ki: float
 
 
 #: rule -> (Kp/Ku, Ti/Tu, Td/Tu); Ti = inf means no integral action.
@@ -189,4 +190,4 @@ def ziegler_nichols(ultimate_gain: float, ultimate_period: float,
     kp, ti, td = ZIEGLER_NICHOLS_RULES[name]
     K = kp * Ku
     Ki = 0.0 if ti == float("inf") else K / (ti * Tu)
-    return PIDGains(K=K, Ki=Ki, B=K * td * Tu)
+    return PIDGains(K=K, B=K * td * Tu, Ki=Ki)

@@ -43,7 +43,7 @@ __all__ = [
     "SafetyLimits",
     "SafetyParam",
     "SafetyState",
-    "read_safety",
+    "parse_safety",
     "safety_check",
     "safety_hold",
     "safety_latch",
@@ -206,7 +206,7 @@ class SafetyLimits:
         return p
 
 
-def read_safety(table: Mapping[str, Any]) -> SafetyLimits:
+def parse_safety(table: Mapping[str, Any]) -> SafetyLimits:
     """Validate a ``[safety]`` table into :class:`SafetyLimits`; errors name the key."""
     allowed = tuple(f.name for f in fields(SafetyLimits))
     unknown = [k for k in table if k not in allowed]

@@ -46,6 +46,7 @@ def _borrowed(typingctx: object, array: types.Type) -> object:
 
     def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
         aryty = signature.args[0]
+        # numba's array helpers carry no annotations: a stub gap, so the calls are untyped
         src = make_array(aryty)(context, builder, value=args[0])  # type: ignore[no-untyped-call]
         dst = make_array(aryty)(context, builder)  # type: ignore[no-untyped-call]
         populate_array(dst, data=src.data, shape=src.shape,  # type: ignore[no-untyped-call]
@@ -55,7 +56,9 @@ def _borrowed(typingctx: object, array: types.Type) -> object:
     return array(array), codegen
 
 
-#: ``borrowed(a)``: see :func:`_borrowed` (typed for the checker as the identity)
+#: ``borrowed(a)``: see :func:`_borrowed`.  Typed for the checker as the identity:
+#: numba types an ``@intrinsic`` as its typing function (typingctx, argument types),
+#: not as the call compiled code makes, a gap no annotation of ours can close
 borrowed: Callable[[_A], _A] = _borrowed  # type: ignore[assignment]
 
 

@@ -107,11 +107,3 @@ class Sensors:
         if self.velocity_cutoff <= 0.0:
             return 0.0
         return math.exp(-2.0 * math.pi * self.velocity_cutoff * period)
-
-    def read_angle(self, x: ArrayLike) -> NDArray[np.float64]:
-        """The encoder reading of joint angles ``x`` (rad)."""
-        return quantize_array(x, self.encoder_resolution)
-
-    def read_force(self, force: ArrayLike) -> NDArray[np.float64]:
-        """The noise-free force-sensor reading of tangential forces (N)."""
-        return quantize_array(force, self.force_resolution)

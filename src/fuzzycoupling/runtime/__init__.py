@@ -1,8 +1,11 @@
 """Running a coupling against a haptic device in real time: devices (simulated,
 UDP, serial), the packet format, the device server, the fixed-rate servo loop, the
-safety layer, recording and replay."""
+safety layer, recording and replay.
 
-from fuzzycoupling.models import VirtualEnvironment
+The safety limits and fault bits are :mod:`fuzzycoupling.coupling`'s
+(:class:`~fuzzycoupling.coupling.SafetyLimits`, :class:`~fuzzycoupling.coupling.Fault`),
+the virtual environment :mod:`fuzzycoupling.models`' (``VirtualEnvironment``)."""
+
 from fuzzycoupling.runtime.config import (
     SERVO_DEFAULT_SAFETY,
     ServoScenario,
@@ -10,7 +13,7 @@ from fuzzycoupling.runtime.config import (
     parse_servo_scenario,
 )
 from fuzzycoupling.runtime.device import (
-    Device,
+    DeviceIO,
     LockstepDevice,
     SerialDevice,
     SimulatedDevice,
@@ -38,13 +41,7 @@ from fuzzycoupling.runtime.recording import (
     read_recording,
 )
 from fuzzycoupling.runtime.replay import plot_recording, recording_to_trace
-from fuzzycoupling.runtime.safety import (
-    Fault,
-    SafetyError,
-    SafetyLayer,
-    SafetyLimits,
-    read_safety,
-)
+from fuzzycoupling.runtime.safety import SafetyLayer
 from fuzzycoupling.runtime.scheduler import FixedRateScheduler, TimingStats
 from fuzzycoupling.runtime.server import DeviceServer, ServerStats
 from fuzzycoupling.runtime.servo import ServoResult, ServoStatus, run_servo
@@ -54,11 +51,10 @@ __all__ = [
     "RECORDING_MAX_BYTES",
     "SERVO_DEFAULT_SAFETY",
     "Command",
-    "Device",
+    "DeviceIO",
     "DevicePhysics",
     "DeviceServer",
     "DropCounts",
-    "Fault",
     "FixedRateScheduler",
     "ImpairedLink",
     "Impairments",
@@ -68,9 +64,7 @@ __all__ = [
     "Recorder",
     "Recording",
     "RecordingError",
-    "SafetyError",
     "SafetyLayer",
-    "SafetyLimits",
     "Sample",
     "SerialDevice",
     "ServerStats",
@@ -81,7 +75,6 @@ __all__ = [
     "StreamDecoder",
     "TimingStats",
     "UdpDevice",
-    "VirtualEnvironment",
     "device_opener",
     "encode_command",
     "encode_sample",
@@ -90,7 +83,6 @@ __all__ = [
     "parse_servo_scenario",
     "plot_recording",
     "read_recording",
-    "read_safety",
     "recording_to_trace",
     "run_servo",
 ]

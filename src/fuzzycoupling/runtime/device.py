@@ -1,4 +1,4 @@
-"""Haptic devices the servo loop drives: the :class:`Device` protocol, the in-process
+"""Haptic devices the servo loop drives: the :class:`DeviceIO` protocol, the in-process
 :class:`SimulatedDevice`, and the :class:`UdpDevice` and :class:`SerialDevice`
 clients of a device bridge speaking :mod:`fuzzycoupling.runtime.packet`.
 
@@ -13,7 +13,7 @@ import math
 import socket
 import time
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Iterator
 from typing import Protocol, runtime_checkable
 from urllib.parse import parse_qs, urlsplit
 
@@ -30,13 +30,14 @@ from fuzzycoupling.runtime.physics import DevicePhysics, RealTimePhysics
 from fuzzycoupling.sim import Scenario
 from fuzzycoupling.validate import invalid
 
-__all__ = ["Device", "LockstepDevice", "SerialDevice", "SimulatedDevice", "UdpDevice",
+__all__ = ["DeviceIO", "LockstepDevice", "SerialDevice", "SimulatedDevice", "UdpDevice",
            "device_opener", "open_device"]
 
 
 @runtime_checkable
-class Device(Protocol):
-    """A 1-DOF haptic device.
+class DeviceIO(Protocol):
+    """The servo loop's I/O with a 1-DOF haptic device (its physical model is
+    :class:`fuzzycoupling.models.Device`).
 
     ``read()`` returns the latest sample received (None before the first); a sample
     is fresh when its ``seq`` differs from the previous read's.  ``write(torque)``
@@ -157,7 +158,8 @@ def _keep(last: Sample | None, new: Sample, first_in_read: bool) -> Sample:
 
 
 class _PacketClient:
-    """Shared command numbering for the packet clients."""
+    """What the packet clients share: command numbering, and what a read keeps of the
+    packets it decoded."""
 
     def __init__(self) -> None:
         self._cmd_seq = 0
@@ -169,6 +171,17 @@ class _PacketClient:
         self._cmd_seq += 1
         return encode_command(Command(self._cmd_seq, time.perf_counter_ns(), float(torque),
                                       flags))
+
+    def _take(self, packets: Iterable[Sample | Command | None]) -> Sample | None:
+        """Count the samples among one read's ``packets`` and keep the one
+        :func:`_keep` chooses; returns the sample the read gives."""
+        first = True
+        for pkt in packets:
+            if isinstance(pkt, Sample):
+                self._last = _keep(self._last, pkt, first)
+                first = False
+                self.received += 1
+        return self._last
 
 
 class UdpDevice(_PacketClient):
@@ -206,22 +219,20 @@ class UdpDevice(_PacketClient):
         self.write(0.0)
 
     def read(self) -> Sample | None:
+        return self._take(self._datagrams())
+
+    def _datagrams(self) -> Iterator[Sample | Command | None]:
+        """Each datagram waiting, decoded (None: dropped), until the socket is empty."""
         view = memoryview(self._rx)
-        first = True
         while True:
             try:
                 n = self._sock.recv_into(self._rx)
             except BlockingIOError:
-                break
+                return
             except OSError:  # e.g. ECONNREFUSED after the bridge went away
                 self.errors += 1
-                break
-            pkt = self._decoder.decode(view[:n])
-            if isinstance(pkt, Sample):
-                self._last = _keep(self._last, pkt, first)
-                first = False
-                self.received += 1
-        return self._last
+                return
+            yield self._decoder.decode(view[:n])
 
     def write(self, torque: float, flags: int = 0) -> None:
         try:
@@ -252,14 +263,7 @@ class SerialDevice(_PacketClient):
         except OSError:
             self.errors += 1
             return self._last
-        if data:
-            first = True
-            for pkt in self._decoder.feed(data):
-                if isinstance(pkt, Sample):
-                    self._last = _keep(self._last, pkt, first)
-                    first = False
-                    self.received += 1
-        return self._last
+        return self._take(self._decoder.feed(data)) if data else self._last
 
     def write(self, torque: float, flags: int = 0) -> None:
         try:
@@ -275,7 +279,7 @@ class SerialDevice(_PacketClient):
 
 
 def device_opener(url: str, scenario: Scenario | None = None, *,
-                  period: float | None = None) -> Callable[[], Device]:
+                  period: float | None = None) -> Callable[[], DeviceIO]:
     """A callable that opens the device of ``url`` (see :func:`open_device`); the URL
     and its options are checked now, so that a bad one fails before any set-up, and
     the connection is made only when the callable is called."""
@@ -303,7 +307,7 @@ def device_opener(url: str, scenario: Scenario | None = None, *,
 
 
 def _sim_opener(url: str, query: dict[str, list[str]], scenario: Scenario | None,
-                period: float | None) -> Callable[[], Device]:
+                period: float | None) -> Callable[[], DeviceIO]:
     if scenario is None:
         raise invalid("device sim:// scenario", None, "a scenario")
     sc = scenario
@@ -329,7 +333,7 @@ def _sim_opener(url: str, query: dict[str, list[str]], scenario: Scenario | None
 
 
 def open_device(url: str, scenario: Scenario | None = None, *,
-                period: float | None = None) -> Device:
+                period: float | None = None) -> DeviceIO:
     """A device from a URL: ``udp://HOST:PORT``, ``serial:///dev/ttyX?baud=115200``
     (or ``serial:/dev/ttyX``), or ``sim://`` (the scenario's :class:`SimulatedDevice`,
     ``sim://?rate=20000`` for its physics rate; ``sim://?lockstep=1`` for the

@@ -1,35 +1,16 @@
 """The wire format between the servo loop and a device (UDP datagrams or a serial byte
-stream); the byte layout is documented in ``docs/packet-format.md``.
+stream): fixed-size little-endian packets, a sample (device -> host, position and force
+as f32) or a command (host -> device, torque as f32), each with a header, a sequence
+number, a timestamp and a CRC-32.
 
-Every packet is a little-endian struct::
-
-    offset size type  field
-    0      4    4s    magic  b"FZCP"
-    4      1    u8    version (1)
-    5      1    u8    kind: 1 = sample (device -> host), 2 = command (host -> device)
-    6      2    u16   flags (sample: none defined, all 16 bits reserved = 0;
-                               command: bit 0 = E-stop, bits 1-15 reserved = 0)
-    8      4    u32   sequence number (per direction, wraps at 2**32)
-    12     8    u64   timestamp (ns, the sender's monotonic clock)
-    20     ...        payload: sample = position f32 (rad), force f32 (N·m);
-                               command = torque f32 (N·m)
-    end-4  4    u32   CRC-32 (zlib.crc32) of every byte before it
-
-Payloads are 32-bit floats so that an 8-bit microcontroller (whose ``double`` is 32
-bits) can build the packets; f32 resolves 1.2e-7 rad at the paper's 1.744 rad, far
-below the encoder's 3.9e-5 rad.
+``docs/packet-format.md`` is the specification: the byte layout, the flags, the
+receiving rules and the resynchronization of sequence numbers.  This module
+implements it; the layout constants below (:data:`MAGIC`, the structs, the sizes)
+are the code's side of the same table.
 
 Decoding never raises: a malformed or stale packet, or one with a reserved flag bit
 set, is dropped and counted in :class:`DropCounts` under the reason it failed.
 Encoding a reserved flag bit raises ``ValueError``.
-
-Sequence numbers must increase (serial-number arithmetic, RFC 1982).  Resynchronization:
-after :data:`RESYNC_AFTER` consecutive stale packets, each more than
-:data:`RESYNC_MAX_GAP` behind the newest accepted and 1 to :data:`RESYNC_MAX_GAP` newer
-than the stale one before (a sender that restarted its numbering, or a stray packet
-that pushed the receiver's count far ahead), the receiver accepts the last of them
-and follows the new numbering; the earlier ones count as ``out_of_order``.  Packets
-reordered by less than :data:`RESYNC_MAX_GAP` (network jitter) never resynchronize.
 """
 
 from __future__ import annotations
@@ -272,7 +253,7 @@ class PacketDecoder:
 
     @property
     def resyncs(self) -> int:
-        """Times the sequence numbering was resynchronized (see the module docstring)."""
+        """Times the sequence numbering was resynchronized (``docs/packet-format.md``)."""
         return self._seq.resyncs
 
 

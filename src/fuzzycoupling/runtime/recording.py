@@ -5,7 +5,7 @@ when the queue is full, because the disk stalls, the record is dropped and count
 ``close()`` drains the queue before returning, so nothing pushed is lost on a normal
 exit, an E-stop, or a lost device.
 
-Formatting rows is Python work that holds the GIL (~4 µs a row); done by the writer
+Formatting rows is Python work that holds the GIL (microseconds a row); done by the writer
 thread it would take the GIL from the servo loop at random moments.  So the servo
 loop formats rows itself in its slack, between the end of a tick's work and the
 next deadline (:meth:`Recorder.service`), and hands the text over in chunks; the

@@ -18,10 +18,8 @@ from fuzzycoupling.coupling.safety import (
     RESET_SLOTS,
     SAFETY_STATE_SIZE,
     Fault,
-    SafetyError,
     SafetyLimits,
     SafetyState,
-    read_safety,
     safety_check,
     safety_hold,
     safety_latch,
@@ -30,7 +28,7 @@ from fuzzycoupling.coupling.safety import (
 from fuzzycoupling.runtime.packet import Sample
 from fuzzycoupling.validate import invalid
 
-__all__ = ["Fault", "SafetyError", "SafetyLayer", "SafetyLimits", "read_safety"]
+__all__ = ["SafetyLayer"]
 
 
 class SafetyLayer:

@@ -122,6 +122,10 @@ class FixedRateScheduler:
             j = abs(now - self._starts[-1] - P)
             if j > self.window_max_jitter_ns:
                 self.window_max_jitter_ns = j
+        return self._begin(k, now, deadline)
+
+    def _begin(self, k: int, now: int, deadline: int) -> int:
+        """Tick ``k`` starts at ``now`` for ``deadline`` (ns): log it, make it current."""
         self._starts.append(now)
         self._late.append(now - deadline)
         self.tick = k
@@ -178,13 +182,7 @@ class LockstepScheduler(FixedRateScheduler):
 
     def wait(self) -> int:
         now = time.perf_counter_ns()
-        k = self.tick + 1
-        self._starts.append(now)
-        self._late.append(0)
-        self.tick = k
-        self._deadline = now
-        self._tick_start = now
-        return k
+        return self._begin(self.tick + 1, now, now)
 
     @property
     def next_deadline_ns(self) -> int:

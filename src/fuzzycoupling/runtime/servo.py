@@ -30,11 +30,11 @@ loop does not sleep: each tick is one period of the device's own time, and the r
 is the simulation of the same file (timing figures then measure only the loop's work).
 
 Timing.  While the loop runs, the garbage collector is off (everything alive is
-frozen first, ``gc.freeze``; a full collection of the ~65 000 objects numba and numpy
-leave behind takes 25-35 ms); the recorder's rows are formatted in the loop's own
-slack (:meth:`~fuzzycoupling.runtime.recording.Recorder.service`), so the writer
-thread does not take the GIL from the loop; the timer slack is 1 ns; and, when asked,
-the loop's thread is pinned to one CPU (``cpu``) and runs ``SCHED_FIFO``
+frozen first, ``gc.freeze``: a full collection of the tens of thousands of objects
+numba and numpy leave behind lasts many periods); the recorder's rows are formatted in
+the loop's own slack (:meth:`~fuzzycoupling.runtime.recording.Recorder.service`), so
+the writer thread does not take the GIL from the loop; the timer slack is 1 ns; and,
+when asked, the loop's thread is pinned to one CPU (``cpu``) and runs ``SCHED_FIFO``
 (``realtime``), falling back to normal scheduling with a note in ``extra["realtime"]``
 where that is not permitted.
 """
@@ -50,14 +50,14 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
-from fuzzycoupling.coupling import Coupling, FuzzyCoupling, PIDCoupling
+from fuzzycoupling.coupling import Coupling, Fault, FuzzyCoupling, PIDCoupling
 from fuzzycoupling.coupling import kernels as ck
 from fuzzycoupling.models import VirtualEnvironment
 from fuzzycoupling.runtime.config import ServoScenario
-from fuzzycoupling.runtime.device import Device
+from fuzzycoupling.runtime.device import DeviceIO
 from fuzzycoupling.runtime.packet import FLAG_ESTOP, DropCounts, Sample
 from fuzzycoupling.runtime.recording import Recorder
-from fuzzycoupling.runtime.safety import Fault, SafetyLayer
+from fuzzycoupling.runtime.safety import SafetyLayer
 from fuzzycoupling.runtime.scheduler import (
     FixedRateScheduler,
     LockstepScheduler,
@@ -128,7 +128,7 @@ def _components(coupling: object) -> Callable[[], tuple[float, float, float, flo
     return lambda: (0.0, 0.0, 0.0, 1.0)
 
 
-def wait_first_sample(device: Device, timeout: float,
+def wait_first_sample(device: DeviceIO, timeout: float,
                       check: Callable[[Sample], object] | None = None) -> Sample | None:
     """Poll ``device`` until it has produced a sample (the bridge may be delayed);
     ``check`` sees every distinct sample read on the way."""
@@ -196,7 +196,7 @@ def _startup_check(loop: _Loop, where: str) -> Callable[[Sample], object]:
     return check
 
 
-def run_servo(device: Device | Callable[[], Device], config: ServoScenario, *,
+def run_servo(device: DeviceIO | Callable[[], DeviceIO], config: ServoScenario, *,
               rate: float | None = None, duration: float | None = None,
               recorder: Recorder | None = None, stop: threading.Event | None = None,
               status: ServoStatus | None = None, start_timeout: float = 2.0,
@@ -208,7 +208,7 @@ def run_servo(device: Device | Callable[[], Device], config: ServoScenario, *,
     Parameters
     ----------
     device
-        An open :class:`~fuzzycoupling.runtime.device.Device`, or a callable that opens
+        An open :class:`~fuzzycoupling.runtime.device.DeviceIO`, or a callable that opens
         one: it is called after the slow set-up, and the device it returns is closed
         when the run ends.
     config
@@ -239,8 +239,8 @@ def run_servo(device: Device | Callable[[], Device], config: ServoScenario, *,
     """
     loop = _prepare(config, rate, duration, recorder, stop, reset, status)
     connect_ns = time.perf_counter_ns()
-    owned = not isinstance(device, Device)
-    dev = device if isinstance(device, Device) else device()
+    owned = not isinstance(device, DeviceIO)
+    dev = device if isinstance(device, DeviceIO) else device()
     lockstep = bool(getattr(dev, "lockstep", False))
     sched = (LockstepScheduler if lockstep else FixedRateScheduler)(1.0 / loop.T)
     old_switch = sys.getswitchinterval()
@@ -256,7 +256,7 @@ def run_servo(device: Device | Callable[[], Device], config: ServoScenario, *,
     return _result(loop, dev, sched, loop.rt_settings)
 
 
-def _start_and_run(loop: _Loop, dev: Device, sched: FixedRateScheduler, connect_ns: int, *,
+def _start_and_run(loop: _Loop, dev: DeviceIO, sched: FixedRateScheduler, connect_ns: int, *,
                    start_timeout: float, realtime: bool, cpu: int | None,
                    on_start: Callable[[], object] | None) -> None:
     """Wait for the first sample, enter the loop's timing regime, run the ticks."""
@@ -289,7 +289,7 @@ def _start_and_run(loop: _Loop, dev: Device, sched: FixedRateScheduler, connect_
     _ticks(loop, dev, sched)
 
 
-def _shut_down(loop: _Loop, dev: Device, *, owned: bool, switch_interval: float,
+def _shut_down(loop: _Loop, dev: DeviceIO, *, owned: bool, switch_interval: float,
                gc_was_enabled: bool) -> None:
     """However the run ended: the E-stop, then the process's settings as they were."""
     # zero torque goes out in three copies, so a lossy link loses all of them with
@@ -307,7 +307,7 @@ def _shut_down(loop: _Loop, dev: Device, *, owned: bool, switch_interval: float,
         dev.close()
 
 
-def _result(loop: _Loop, dev: Device, sched: FixedRateScheduler,
+def _result(loop: _Loop, dev: DeviceIO, sched: FixedRateScheduler,
             rt_settings: RealtimeSettings) -> ServoResult:
     drops = getattr(dev, "drops", None)
     safety = loop.safety
@@ -329,7 +329,7 @@ def _result(loop: _Loop, dev: Device, sched: FixedRateScheduler,
         fault_resets=loop.resets)
 
 
-def _ticks(loop: _Loop, dev: Device, sched: FixedRateScheduler) -> None:
+def _ticks(loop: _Loop, dev: DeviceIO, sched: FixedRateScheduler) -> None:
     """The fixed-rate loop itself, until the duration, a stop request or device loss."""
     safety, env, T = loop.safety, loop.env, loop.T
     comps = _components(loop.coupling)
@@ -396,7 +396,7 @@ def _reset(loop: _Loop, k: int) -> None:
     safety.reset()
 
 
-def _refresh_status(loop: _Loop, dev: Device, sched: FixedRateScheduler, k: int, now: int,
+def _refresh_status(loop: _Loop, dev: DeviceIO, sched: FixedRateScheduler, k: int, now: int,
                     window: list[int]) -> None:
     status = loop.status
     if status is None:

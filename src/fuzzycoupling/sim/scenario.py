@@ -47,7 +47,7 @@ from fuzzycoupling.coupling import (
     SafetyLimits,
     adams_hannaford_design,
     colgate_design,
-    read_safety,
+    parse_safety,
 )
 from fuzzycoupling.files import parse_toml, read_text
 from fuzzycoupling.models import (
@@ -314,7 +314,7 @@ def parse_scenario(data: Mapping[str, Any], *, name: str = "scenario") -> Scenar
     safety = None
     if "safety" in data:
         try:
-            safety = read_safety(_table(data, "safety"))
+            safety = parse_safety(_table(data, "safety"))
         except SafetyError as exc:
             raise ScenarioError(str(exc)) from None
     nm = data.get("name", name)
