@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 from hypothesis import strategies as st
 
@@ -35,6 +36,9 @@ from fuzzycoupling.fuzzy import (
     Triangle,
     ZShape,
 )
+
+if TYPE_CHECKING:
+    from fuzzycoupling.runtime.packet import Command, Sample
 
 # --------------------------------------------------------------------------- .fis engines
 # Names as real files have them: spaces, TeX braces, '=', '+', ';', non-ASCII.  A single
@@ -308,6 +312,30 @@ def fuzzylite_engines(draw: st.DrawFn, resolution: bool = True) -> Engine:
         defuzzifier="wtaver" if kind == "sugeno" else draw(st.sampled_from(
             ["centroid", "bisector", "mom", "som", "lom"])),
     )
+
+
+# --------------------------------------------------------------------------- runtime packets
+# (the runtime package loads only for the tests that draw packets)
+_F32 = st.floats(width=32, allow_nan=False)
+
+
+def packet_samples() -> st.SearchStrategy[Sample]:
+    """Device samples: any sequence number and timestamp, f32 position and force, no
+    flag (every sample flag bit is reserved)."""
+    from fuzzycoupling.runtime.packet import Sample
+
+    return st.builds(Sample, seq=st.integers(0, 2**32 - 1),
+                     timestamp_ns=st.integers(0, 2**64 - 1), position=_F32, force=_F32,
+                     flags=st.just(0))
+
+
+def packet_commands() -> st.SearchStrategy[Command]:
+    """Torque commands: any sequence number and timestamp, f32 torque, E-stop or not."""
+    from fuzzycoupling.runtime.packet import FLAG_ESTOP, Command
+
+    return st.builds(Command, seq=st.integers(0, 2**32 - 1),
+                     timestamp_ns=st.integers(0, 2**64 - 1), torque=_F32,
+                     flags=st.sampled_from([0, FLAG_ESTOP]))
 
 
 # --------------------------------------------------------------------------- hostile inputs

@@ -8,32 +8,9 @@ from collections.abc import Callable
 from pathlib import Path
 
 import pytest
-import typer
-from typer.testing import CliRunner
+from cli_helpers import GROUPS, LEAVES, invoke
 
-from fuzzycoupling.cli import app
-
-runner = CliRunner()
 Args = Callable[[Path], list[object]]
-
-
-def _leaves(cmd: object, path: tuple[str, ...] = ()) -> set[tuple[str, ...]]:
-    subs = getattr(cmd, "commands", None)
-    if not subs:
-        return {path}
-    return set().union(*(_leaves(s, (*path, n)) for n, s in subs.items()))
-
-
-def _groups(cmd: object, path: tuple[str, ...] = ()) -> list[tuple[str, ...]]:
-    subs = getattr(cmd, "commands", None) or {}
-    out = [path] if subs else []
-    for n, s in sorted(subs.items()):
-        out += _groups(s, (*path, n))
-    return out
-
-
-ROOT = typer.main.get_command(app)
-LEAVES = _leaves(ROOT)
 
 
 def _fis(t: Path) -> Path:
@@ -107,38 +84,29 @@ BAD_INPUT: dict[tuple[str, ...], list[Args]] = {
 CASES = [(path, i) for path in sorted(BAD_INPUT) for i in range(len(BAD_INPUT[path]))]
 
 
-def _invoke(args: list[object]) -> tuple[int, str]:
-    r = runner.invoke(app, [str(a) for a in args])
-    text = r.output + (getattr(r, "stderr", "") or "")
-    if r.exit_code != 0:  # an exit code, not an exception typer turned into 1
-        assert isinstance(r.exception, SystemExit), (args, r.exception, text)
-    assert "Traceback" not in text, text
-    return r.exit_code, text
-
-
 def test_every_command_has_a_bad_input_case() -> None:
     assert set(BAD_INPUT) == LEAVES
 
 
 @pytest.mark.parametrize(("path", "i"), CASES, ids=[f"{' '.join(p)}-{i}" for p, i in CASES])
 def test_bad_input_exits_2(path: tuple[str, ...], i: int, tmp_path: Path) -> None:
-    code, text = _invoke(BAD_INPUT[path][i](tmp_path))
+    code, text = invoke(*BAD_INPUT[path][i](tmp_path))
     assert code == 2, text
     assert "error:" in text or "Usage:" in text, text
 
 
-@pytest.mark.parametrize("group", _groups(ROOT), ids=lambda g: " ".join(g) or "(top)")
+@pytest.mark.parametrize("group", GROUPS, ids=lambda g: " ".join(g) or "(top)")
 def test_unknown_or_missing_subcommand_exits_2(group: tuple[str, ...]) -> None:
-    code, text = _invoke([*group, "no-such-command"])
+    code, text = invoke(*group, "no-such-command")
     assert code == 2 and "No such command" in text, text
-    code, text = _invoke(list(group))  # no command: the group's help, as a usage error
+    code, text = invoke(*group)  # no command: the group's help, as a usage error
     assert code == 2 and "Usage:" in text, text
 
 
 # ---------------------------------------------------------------- failures during a run
 def _servo_recording(t: Path) -> Path:
     rec = t / "rec.csv"
-    code, text = _invoke(["servo", "paper_exp1_pid", *LOCKSTEP, "--record", rec])
+    code, text = invoke("servo", "paper_exp1_pid", *LOCKSTEP, "--record", rec)
     assert code == 0 and rec.is_file(), text
     return rec
 
@@ -170,7 +138,7 @@ RUN_FAILURE: dict[str, Args] = {
 
 @pytest.mark.parametrize("case", list(RUN_FAILURE))
 def test_failure_during_a_run_exits_1(case: str, tmp_path: Path) -> None:
-    code, text = _invoke(RUN_FAILURE[case](tmp_path))
+    code, text = invoke(*RUN_FAILURE[case](tmp_path))
     assert code == 1, text
     assert "error:" in text, text
 
@@ -199,6 +167,6 @@ def test_a_library_failure_exits_1(module: str, name: str, args: list[str], tmp_
                      encoding="utf-8")
     full = [str(sweep) if a == "SWEEP" else str(tmp_path / a) if a in ("t.toml", "cal", "o")
             else a for a in args]
-    code, text = _invoke(full)
+    code, text = invoke(*full)
     assert code == 1, text
     assert "error:" in text and "overflow in the run" in text, text

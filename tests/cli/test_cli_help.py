@@ -8,23 +8,9 @@ import re
 from typing import Any
 
 import pytest
-import typer
-from typer.testing import CliRunner
+from cli_helpers import COMMANDS, invoke
 
-from fuzzycoupling.cli import app
-
-runner = CliRunner()
 WIDE = {"COLUMNS": "500"}  # wide enough that no text needs wrapping
-
-
-def _commands(cmd: Any, path: tuple[str, ...] = ()) -> list[tuple[tuple[str, ...], Any]]:
-    out = [(path, cmd)]
-    for name, sub in sorted(getattr(cmd, "commands", {}).items()):
-        out += _commands(sub, (*path, name))
-    return out
-
-
-COMMANDS = _commands(typer.main.get_command(app))
 IDS = [" ".join(p) or "(top)" for p, _ in COMMANDS]
 
 
@@ -60,9 +46,8 @@ def test_every_command_is_walked() -> None:
 
 @pytest.mark.parametrize(("path", "cmd"), COMMANDS, ids=IDS)
 def test_help_prints_texts_whole(path: tuple[str, ...], cmd: Any) -> None:
-    r = runner.invoke(app, [*path, "--help"], env=WIDE)
-    assert r.exit_code == 0, r.output
-    out = r.output
+    code, out = invoke(*path, "--help", env=WIDE)
+    assert code == 0, out
     assert "``" not in out, out
     lines = _lines(out)
     for text in _texts(cmd):
@@ -77,7 +62,7 @@ def test_help_prints_texts_whole(path: tuple[str, ...], cmd: Any) -> None:
 
 
 def test_servo_help_names_the_safety_table() -> None:
-    r = runner.invoke(app, ["servo", "--help"], env=WIDE)
-    assert "Scenario TOML (with an optional [safety] table) or shipped name." in r.output
-    assert "a file without a [safety] table runs with the default limits" in r.output.replace(
+    _, out = invoke("servo", "--help", env=WIDE)
+    assert "Scenario TOML (with an optional [safety] table) or shipped name." in out
+    assert "a file without a [safety] table runs with the default limits" in out.replace(
         "A file", "a file")

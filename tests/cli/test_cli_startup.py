@@ -10,9 +10,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-import typer
-
-from fuzzycoupling.cli import app
+from cli_helpers import COMMANDS
 
 # Run each argument list through the console-script entry point, then print the
 # modules loaded.
@@ -52,15 +50,8 @@ def _library(modules: set[str]) -> set[str]:
             and m.count(".") >= 1} & set(LIBRARY)
 
 
-def _command_paths(cmd: object, path: tuple[str, ...] = ()) -> list[list[str]]:
-    out = [list(path)]
-    for name, sub in sorted(getattr(cmd, "commands", {}).items()):
-        out += _command_paths(sub, (*path, name))
-    return out
-
-
 def test_help_of_every_command_and_version_import_no_numerical_code() -> None:
-    paths = _command_paths(typer.main.get_command(app))
+    paths = [list(p) for p, _ in COMMANDS]
     assert len(paths) >= 20
     calls = [[*p, "--help"] for p in paths] + [["version"]]
     mods = _modules(*calls)

@@ -2,22 +2,22 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 import pytest
 
 from fuzzycoupling.coupling import AdamsHannafordCoupling, PIDCoupling, SpringDamperCoupling
 
+if TYPE_CHECKING:
+    from conftest import Walks
+
 T = 1e-3
 Kc, Bc = 200.0, 0.5
 
 
-def _signals(seed: int, n: int = 1000) -> tuple[np.ndarray, np.ndarray]:
-    rng = np.random.default_rng(seed)
-    return np.cumsum(rng.normal(0, 0.01, n)), np.cumsum(rng.normal(0, 0.01, n))
-
-
-def test_spring_damper_impedance_recurrence() -> None:
-    x_r, x_i = _signals(0)
+def test_spring_damper_impedance_recurrence(random_walks: Walks) -> None:
+    x_r, x_i = random_walks(0, 1000)
     c = SpringDamperCoupling(Kc, Bc, T)
     got = np.array([c.step(a, b) for a, b in zip(x_r, x_i, strict=True)])
     e = x_r - x_i
@@ -28,8 +28,9 @@ def test_spring_damper_impedance_recurrence() -> None:
 
 
 @pytest.mark.parametrize("cls", [SpringDamperCoupling, AdamsHannafordCoupling])
-def test_admittance_inverts_impedance(cls: type[SpringDamperCoupling]) -> None:
-    a_sig, b_sig = _signals(1)
+def test_admittance_inverts_impedance(cls: type[SpringDamperCoupling],
+                                      random_walks: Walks) -> None:
+    a_sig, b_sig = random_walks(1, 1000)
     imp = cls(Kc, Bc, T)
     adm = cls(Kc, Bc, T, causality="admittance")
     for a, b in zip(a_sig, b_sig, strict=True):
@@ -38,8 +39,8 @@ def test_admittance_inverts_impedance(cls: type[SpringDamperCoupling]) -> None:
     assert adm.components.force == imp.components.force
 
 
-def test_adams_hannaford_velocity_recurrence() -> None:
-    v_r, v_i = _signals(2)
+def test_adams_hannaford_velocity_recurrence(random_walks: Walks) -> None:
+    v_r, v_i = random_walks(2, 1000)
     c = AdamsHannafordCoupling(Kc, Bc, T)
     got = np.array([c.step(a, b) for a, b in zip(v_r, v_i, strict=True)])
     dv = v_r - v_i
@@ -51,8 +52,8 @@ def test_adams_hannaford_velocity_recurrence() -> None:
     assert np.max(np.abs(got - (Bc * dv + Kc * dx))) <= 1e-12
 
 
-def test_adams_hannaford_equals_spring_damper_on_positions() -> None:
-    x_r, x_i = _signals(3)
+def test_adams_hannaford_equals_spring_damper_on_positions(random_walks: Walks) -> None:
+    x_r, x_i = random_walks(3, 1000)
     sd = SpringDamperCoupling(Kc, Bc, T)
     ah = AdamsHannafordCoupling(Kc, Bc, T)
     pr = pi = 0.0

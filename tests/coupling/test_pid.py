@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import control
 import numpy as np
@@ -11,15 +12,11 @@ from scipy import signal
 
 from fuzzycoupling.coupling import ZIEGLER_NICHOLS_RULES, PIDCoupling, ziegler_nichols
 
+if TYPE_CHECKING:
+    from conftest import Walks
+
 T = 1e-3
 GAINS = [(3.5, 0.12, 1.0), (0.5, 0.12, 0.0), (2.0, 0.0, 5.0), (0.0, 0.01, 0.0)]
-
-
-def _signals(seed: int, n: int = 2000) -> tuple[np.ndarray, np.ndarray]:
-    rng = np.random.default_rng(seed)
-    x_r = np.cumsum(rng.normal(0.0, 0.01, n))
-    x_i = np.cumsum(rng.normal(0.0, 0.01, n))
-    return x_r, x_i
 
 
 def _hand(K: float, B: float, Ki: float, e: np.ndarray, e_init: float) -> np.ndarray:
@@ -36,17 +33,18 @@ def _hand(K: float, B: float, Ki: float, e: np.ndarray, e_init: float) -> np.nda
 
 @pytest.mark.parametrize("gains", GAINS)
 @pytest.mark.parametrize("seed", [0, 1])
-def test_recurrence(gains: tuple[float, float, float], seed: int) -> None:
+def test_recurrence(gains: tuple[float, float, float], seed: int,
+                    random_walks: Walks) -> None:
     K, B, Ki = gains
-    x_r, x_i = _signals(seed)
+    x_r, x_i = random_walks(seed, 2000)
     c = PIDCoupling(K, B, Ki, T)
     got = np.array([c.step(a, b) for a, b in zip(x_r, x_i, strict=True)])
     want = _hand(K, B, Ki, x_r - x_i, 0.0)
     assert np.max(np.abs(got - want)) <= 1e-12
 
 
-def test_bumpless_first_sample() -> None:
-    x_r, x_i = _signals(3)
+def test_bumpless_first_sample(random_walks: Walks) -> None:
+    x_r, x_i = random_walks(3, 2000)
     x_r += 0.5  # engage with an existing error
     c = PIDCoupling(3.5, 0.12, 1.0, T, first_sample="bumpless")
     got = np.array([c.step(a, b) for a, b in zip(x_r, x_i, strict=True)])
@@ -58,9 +56,9 @@ def test_bumpless_first_sample() -> None:
     assert c.components.d == 0.0
 
 
-def test_components_sum_to_output() -> None:
+def test_components_sum_to_output(random_walks: Walks) -> None:
     c = PIDCoupling(3.5, 0.12, 1.0, T)
-    for a, b in zip(*_signals(4, 50), strict=True):
+    for a, b in zip(*random_walks(4, 50), strict=True):
         f = c.step(a, b)
         comp = c.components
         assert f == comp.output == comp.p + comp.i + comp.d
@@ -84,7 +82,8 @@ def test_impulse_and_step_equal_dlti(gains: tuple[float, float, float]) -> None:
 
 
 @pytest.mark.parametrize("gains", GAINS)
-def test_transfer_function_matches_eq3(gains: tuple[float, float, float]) -> None:
+def test_transfer_function_matches_eq3(gains: tuple[float, float, float],
+                                       random_walks: Walks) -> None:
     K, B, Ki = gains
     c = PIDCoupling(K, B, Ki, T)
     tf = c.to_transfer_function()
@@ -99,7 +98,7 @@ def test_transfer_function_matches_eq3(gains: tuple[float, float, float]) -> Non
     resp = np.asarray(tf(np.exp(1j * w * T))).ravel()
     np.testing.assert_allclose(resp, eq3, rtol=1e-10)
     # time response of the python-control system to a random input
-    x_r, x_i = _signals(5, 300)
+    x_r, x_i = random_walks(5, 300)
     e = x_r - x_i
     ref = np.asarray(control.forced_response(tf, U=e).outputs).ravel()
     got = np.array([c.step(a, b) for a, b in zip(x_r, x_i, strict=True)])

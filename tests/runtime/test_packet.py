@@ -8,7 +8,6 @@ import struct
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-from runtime_strategies import commands, samples
 
 from fuzzycoupling.runtime import (
     Command,
@@ -19,23 +18,24 @@ from fuzzycoupling.runtime import (
     encode_sample,
 )
 from fuzzycoupling.runtime.packet import COMMAND_SIZE, KIND_COMMAND, KIND_SAMPLE, SAMPLE_SIZE
+from strategies import packet_commands, packet_samples
 
 
-@given(samples())
+@given(packet_samples())
 def test_sample_round_trip(s: Sample) -> None:
     data = encode_sample(s)
     assert len(data) == SAMPLE_SIZE == 32
     assert PacketDecoder(KIND_SAMPLE).decode(data) == s
 
 
-@given(commands())
+@given(packet_commands())
 def test_command_round_trip(c: Command) -> None:
     data = encode_command(c)
     assert len(data) == COMMAND_SIZE == 28
     assert PacketDecoder(KIND_COMMAND).decode(data) == c
 
 
-@given(st.lists(samples(), max_size=20), st.lists(st.integers(1, 40), max_size=20))
+@given(st.lists(packet_samples(), max_size=20), st.lists(st.integers(1, 40), max_size=20))
 def test_stream_round_trip_any_chunking(ss: list[Sample], cuts: list[int]) -> None:
     # strictly increasing sequence numbers, so none is dropped as stale
     ss = [Sample(i + 1, s.timestamp_ns, s.position, s.force, s.flags) for i, s in enumerate(ss)]

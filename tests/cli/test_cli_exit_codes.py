@@ -6,11 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from typer.testing import CliRunner
-
-from fuzzycoupling.cli import app
-
-runner = CliRunner()
+from cli_helpers import invoke
 
 
 def _utf16(tmp: Path) -> Path:
@@ -57,12 +53,8 @@ def _write(tmp: Path, text: str) -> Path:
 
 @pytest.mark.parametrize("case", list(BAD_INPUT))
 def test_bad_input_exits_2(case: str, tmp_path: Path) -> None:
-    args = [str(a) for a in BAD_INPUT[case](tmp_path)]
-    r = runner.invoke(app, args)
-    text = r.output + (getattr(r, "stderr", "") or "")
-    assert r.exit_code == 2, text
-    assert isinstance(r.exception, SystemExit), r.exception
-    assert "Traceback" not in text
+    code, text = invoke(*BAD_INPUT[case](tmp_path))
+    assert code == 2, text
 
 
 def test_sweep_failure_during_run_exits_1(tmp_path: Path,
@@ -76,8 +68,8 @@ def test_sweep_failure_during_run_exits_1(tmp_path: Path,
     sw = tmp_path / "sw.toml"
     sw.write_text('scenario = "paper_exp1_pid"\n[parameters]\n"coupling.K" = [1.0]\n',
                   encoding="utf-8")
-    r = runner.invoke(app, ["sweep", str(sw), "--out", str(tmp_path / "o"), "--no-progress"])
-    assert r.exit_code == 1 and isinstance(r.exception, SystemExit)
+    code, text = invoke("sweep", sw, "--out", tmp_path / "o", "--no-progress")
+    assert code == 1, text
 
 
 def test_zwidth_map_refuses_a_huge_grid_up_front() -> None:

@@ -8,22 +8,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from typer.testing import CliRunner
+from cli_helpers import invoke as run
 
-from fuzzycoupling.cli import app
 from fuzzycoupling.fuzzy import read_fis, read_system
 
-runner = CliRunner()
 TIPPER = "01_tipper_mathworks_old.fis"
-
-
-def run(*args: str | Path) -> tuple[int, str]:
-    result = runner.invoke(app, [str(a) for a in args])
-    text = result.output + (getattr(result, "stderr", "") or "")
-    if result.exit_code != 0:  # failures are messages, not tracebacks
-        assert isinstance(result.exception, SystemExit), result.exception
-        assert "Traceback" not in text
-    return result.exit_code, text
 
 
 def write_csv(path: Path, rows: list[list[str]]) -> Path:
