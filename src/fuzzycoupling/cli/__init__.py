@@ -3,7 +3,8 @@
 This package's ``__init__`` imports nothing heavy, so that :func:`main` can install
 ``servo``'s signal handlers before numpy, numba or any kernel loads; the commands
 live in :mod:`.commands` (the app, simulation) and one sibling module
-per area (``fis``, ``runtime``, ``analysis``, ``experiments``).
+per area (``fis``, ``runtime``, ``analysis``, ``experiments``, ``export``, ``studio``);
+every command reports an error through :func:`.errors.fail`.
 
 Exit codes of every command: 0 success; 2 bad input or usage (a file that does not
 load, a value out of range, an unknown option), with a one-line ``error:`` message

@@ -33,6 +33,7 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzycoupling.coupling.kernels import Layout
 from fuzzycoupling.validate import check_int, check_real, invalid
 
 __all__ = [
@@ -68,7 +69,7 @@ class Fault(enum.IntFlag):
         return "|".join(n for n in names if n) or "none"
 
 
-class SafetyParam(enum.IntEnum):
+class SafetyParam(Layout):
     """Slots of the safety kernel's parameter array."""
 
     TORQUE_LIMIT = 0      #: clamp (N·m), > 0
@@ -78,7 +79,7 @@ class SafetyParam(enum.IntEnum):
     WATCHDOG_PERIODS = 4  #: ticks without a fresh sample that latch WATCHDOG
 
 
-class SafetyState(enum.IntEnum):
+class SafetyState(Layout):
     """Slots of the safety kernel's state array (all zero at the start)."""
 
     FAULT = 0          #: latched Fault bits
@@ -197,13 +198,10 @@ class SafetyLimits:
         if self.torque_limit is None:
             raise invalid("SafetyLimits.torque_limit", None, "a number: call "
                           "resolved(device.torque_limit) first")
-        p = np.empty(SAFETY_NPARAMS)
-        p[SafetyParam.TORQUE_LIMIT] = self.torque_limit
-        p[SafetyParam.RAMP_TIME] = self.ramp_time
-        p[SafetyParam.VELOCITY_LIMIT] = self.velocity_limit
-        p[SafetyParam.BRAKE_DAMPING] = self.brake_damping
-        p[SafetyParam.WATCHDOG_PERIODS] = self.watchdog_periods
-        return p
+        return SafetyParam.pack(torque_limit=self.torque_limit, ramp_time=self.ramp_time,
+                                velocity_limit=self.velocity_limit,
+                                brake_damping=self.brake_damping,
+                                watchdog_periods=self.watchdog_periods)
 
 
 def parse_safety(table: Mapping[str, Any]) -> SafetyLimits:

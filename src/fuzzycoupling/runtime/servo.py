@@ -18,10 +18,10 @@ whose cause persists (still no fresh samples, still over-speed) latches again at
 
 Start-up.  Everything slow (building the coupling and its engines, loading the
 compiled kernels, opening the recorder) happens before the device is connected, when
-:func:`run_servo` is given a ``connect`` callable; connecting, the first sample and
-tick 0 then follow within a few periods (``extra["connect_to_tick0_s"]``).  Every
-sample read before tick 0 (the first one, and what the drain discards) passes the
-same non-finite check as in the loop: a NaN/inf one latches ``SAMPLE_NOT_FINITE``
+:func:`run_servo` is given a callable that opens the device; connecting, the first
+sample and tick 0 then follow within a few periods (``extra["connect_to_tick0_s"]``).
+Every sample read before tick 0 (the first one, and what the drain discards) passes
+the same non-finite check as in the loop: a NaN/inf one latches ``SAMPLE_NOT_FINITE``
 at tick 0 (``extra["startup_fault"]`` says which read saw it).
 
 Lockstep.  Against a device whose ``lockstep`` attribute is true
