@@ -3,20 +3,13 @@ seeded random-walk test signals."""
 
 from __future__ import annotations
 
-import os
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def fis_testdata_dir() -> Path:
-    """``../shared/testdata/fis`` beside the checkout, or ``$FUZZYCOUPLING_FIS_TESTDATA``."""
-    env = os.environ.get("FUZZYCOUPLING_FIS_TESTDATA")
-    return Path(env) if env else ROOT.parent / "shared" / "testdata" / "fis"
+from testdata_paths import fis_testdata_dir, fuzzylite_testdata_dir
 
 
 @pytest.fixture(scope="session")
@@ -26,13 +19,6 @@ def fis_dir() -> Path:
         pytest.skip(f"MATLAB .fis corpus not found at {d} (it ships beside the project's "
                     "development checkout, not with the package)")
     return d
-
-
-def fuzzylite_testdata_dir() -> Path:
-    """``../shared/testdata/fuzzylite`` beside the checkout, or
-    ``$FUZZYCOUPLING_FUZZYLITE_TESTDATA``."""
-    env = os.environ.get("FUZZYCOUPLING_FUZZYLITE_TESTDATA")
-    return Path(env) if env else ROOT.parent / "shared" / "testdata" / "fuzzylite"
 
 
 @pytest.fixture(scope="session")

@@ -28,7 +28,6 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import fuzzylite_testdata_dir
 from fuzzycoupling.fuzzy import (
     Engine,
     FisFormatError,
@@ -42,6 +41,7 @@ from fuzzycoupling.fuzzy import (
     read_fll,
 )
 from strategies import fuzzylite_engines
+from testdata_paths import fuzzylite_testdata_dir
 
 SYSTEMS = sorted(str(p.relative_to(fuzzylite_testdata_dir()).with_suffix(""))
                  for p in fuzzylite_testdata_dir().glob("**/*.fll"))

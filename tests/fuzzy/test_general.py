@@ -45,8 +45,11 @@ def test_hedges_map_degrees_to_degrees(x: float, h: str) -> None:
     if h == "somewhat":
         assert y >= x - 1e-15  # a dilation
     if h in ("extremely", "seldom"):  # contrast intensification and its inverse
-        # abs: sqrt near 0 magnifies the rounding of 1 - x (slope ~ 1/sqrt(x))
-        assert g.hedge(h, np.array([1.0 - x]))[0] == pytest.approx(1.0 - y, abs=1e-9)
+        # 1 - x is rounded by up to u = 2**-53; seldom is 1 - sqrt((1 - v) / 2) near v = 1,
+        # so that rounding moves it by up to sqrt(u / 2) ~ 7.5e-9 (extremely: by 4u)
+        u = 2.0**-53
+        tol = np.sqrt(u / 2) + 8 * u
+        assert g.hedge(h, np.array([1.0 - x]))[0] == pytest.approx(1.0 - y, abs=tol)
 
 
 def _centroid_by_quad(engine: Engine, x: np.ndarray) -> float:
