@@ -28,36 +28,6 @@ from numpy.typing import ArrayLike, NDArray
 from fuzzycoupling.fuzzy import kernel as k
 from fuzzycoupling.validate import check_real, invalid
 
-__all__ = [
-    "TERMS",
-    "Bell",
-    "Binary",
-    "Concave",
-    "Constant",
-    "Cosine",
-    "DeadZone",
-    "DiffSigmoid",
-    "Discrete",
-    "Gaussian",
-    "Gaussian2",
-    "Linear",
-    "PiShape",
-    "ProdSigmoid",
-    "Ramp",
-    "Rectangle",
-    "SShape",
-    "SemiEllipse",
-    "Sigmoid",
-    "Spike",
-    "Term",
-    "Trapezoid",
-    "Triangle",
-    "ZShape",
-    "param",
-    "param_names",
-    "term_membership",
-]
-
 
 def _finite(owner: str, field_name: str, value: float) -> float:
     try:

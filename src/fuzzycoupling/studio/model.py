@@ -45,24 +45,6 @@ from fuzzycoupling.sim import (
     simulate,
 )
 
-__all__ = [
-    "PARAMETERS",
-    "EditableParameter",
-    "Stability",
-    "StudioRun",
-    "ZWidth",
-    "adaptive_and_constant",
-    "engine_in_use",
-    "fired_rules",
-    "fuzzy_surface",
-    "parse_values",
-    "run_pair",
-    "scenario_values",
-    "stability",
-    "trajectory",
-    "zwidth",
-]
-
 Array = NDArray[np.float64]
 
 
