@@ -1,10 +1,11 @@
 """The fuzzy kernel against the kernel of an earlier commit, bit for bit.
 
 ``python -m benchmarks.kernel_compare [COMMIT] [--systems N] [--points M]``
-(default 54082dc, the kernel before the one-pass centroid).  The old
-``fuzzy/kernel.py`` is read with ``git show COMMIT:...`` into a temporary module
-(nothing is copied into the source tree); each system is compiled by both
-kernels' ``pack`` and evaluated by both kernels' ``evaluate_into``.
+(default 54082dc, the kernel before the one-pass centroid).  The old kernel
+(``fuzzy/kernel.py``, or the package ``fuzzy/kernel/`` of later commits) is read with
+``git show COMMIT:...`` into a temporary package (nothing is copied into the source
+tree); each system is compiled by both kernels' ``pack`` and evaluated by both
+kernels' ``evaluate_into``.
 
 Systems: the paper's (random dead zones, both rule tables) and random Mamdani
 systems of triangles and trapezoids (1-3 inputs, NOT and don't-care entries,
@@ -38,17 +39,32 @@ from fuzzycoupling.fuzzy import kernel as k
 from fuzzycoupling.fuzzy.membership import Trapezoid, Triangle
 
 ROOT = Path(__file__).resolve().parents[1]
+KERNEL = "src/fuzzycoupling/fuzzy/kernel"
+
+
+def _git(*args: str) -> str:
+    return subprocess.run(["git", *args], cwd=ROOT, check=True, capture_output=True,
+                          text=True).stdout
 
 
 def old_kernel(commit: str, where: Path) -> ModuleType:
-    """The kernel module of ``commit``, compiled without numba's on-disk cache."""
-    text = subprocess.run(["git", "show", f"{commit}:src/fuzzycoupling/fuzzy/kernel.py"],
-                          cwd=ROOT, check=True, capture_output=True, text=True).stdout
-    path = where / f"kernel_{commit}.py"
-    path.write_text(text.replace("cache=True", "cache=False"))
-    spec = importlib.util.spec_from_file_location(f"kernel_{commit}", path)
+    """The kernel of ``commit`` as a package ``kernel_COMMIT`` under ``where``, its
+    imports of itself renamed, compiled without numba's on-disk cache."""
+    name = f"kernel_{commit}"
+    pkg = where / name
+    pkg.mkdir()
+    files = [f for f in _git("ls-tree", "-r", "--name-only", commit, "--", f"{KERNEL}/")
+             .split() if f.endswith(".py")]
+    sources = {Path(f).name: f for f in files} or {"__init__.py": f"{KERNEL}.py"}
+    for fname, path in sources.items():
+        text = _git("show", f"{commit}:{path}")
+        text = text.replace("cache=True", "cache=False")
+        (pkg / fname).write_text(text.replace("fuzzycoupling.fuzzy.kernel", name))
+    spec = importlib.util.spec_from_file_location(name, pkg / "__init__.py",
+                                                  submodule_search_locations=[str(pkg)])
     assert spec is not None and spec.loader is not None
     mod = importlib.util.module_from_spec(spec)
+    sys.modules[name] = mod  # the package's modules import each other by name
     spec.loader.exec_module(mod)
     return mod
 

@@ -1,11 +1,11 @@
-"""The kernel's fused grid front end (:func:`fuzzycoupling.fuzzy.kernel._fire_grid`).
+"""The kernel's fused grid front end (:func:`fuzzycoupling.fuzzy.kernel._grid._fire_grid`).
 
 Two inputs whose terms overlap only with their neighbours and a complete AND grid
 rule base: only the <= 2 terms per input that can be nonzero are evaluated, by the
 same membership code, and only the <= 4 rules they fire.  Every skipped rule has
 strength exactly 0, so the results must be the same doubles as the unfused path
-(:func:`fuzzycoupling.fuzzy.kernel._read_inputs` and ``_fire_rules``), compared bit
-for bit here on points chosen to hit every branch: range ends, every term
+(``_read_inputs`` and ``_fire_rules`` of :mod:`fuzzycoupling.fuzzy.kernel._firing`),
+compared bit for bit here on points chosen to hit every branch: range ends, every term
 breakpoint exactly (and one ulp either side), out-of-range (clamped) inputs, +0.0
 and -0.0 (the dead zone), and uniform random points.
 """

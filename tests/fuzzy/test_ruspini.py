@@ -31,6 +31,8 @@ import pytest
 
 from fuzzycoupling.fuzzy import Engine, InputVariable, OutputVariable, Rule, paper_engine
 from fuzzycoupling.fuzzy import kernel as k
+from fuzzycoupling.fuzzy.kernel._firing import _fire_rules, _read_inputs
+from fuzzycoupling.fuzzy.kernel._implied import _implied_sets
 from fuzzycoupling.fuzzy.membership import Trapezoid, Triangle
 
 EPS = float(np.finfo(float).eps)
@@ -166,9 +168,9 @@ def _levels(engine: Engine, x: np.ndarray) -> list[float]:
     f, i = engine.spec.fspec, engine.spec.ispec
     fw, iw = k.make_work(i)
     X = np.array([x])
-    k._read_inputs.py_func(X, 0, f, i, fw)
-    nfired = k._fire_rules.py_func(f, i, fw, iw)
-    nset = k._implied_sets.py_func(i[k.H_NIN], nfired, f, i, fw, iw)
+    _read_inputs.py_func(X, 0, f, i, fw)
+    nfired = _fire_rules.py_func(f, i, fw, iw)
+    nset = _implied_sets.py_func(i[k.H_NIN], nfired, f, i, fw, iw)
     kmax = int(i[k.H_KMAX])
     lv = {int(iw[2 * kmax + j]): float(fw[j]) for j in range(nset)}
     terms = engine.outputs[0].terms
