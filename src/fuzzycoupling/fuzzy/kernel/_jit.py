@@ -1,10 +1,9 @@
 """The numba decorators of every compiled stage.
 
-The kernel runs without numba's reference counting (``_nrt=False``): the counts of the
-work arrays, taken and dropped at every call between the stages, were more than half
-of an evaluation's time.  It allocates nothing; the few functions that allocate (the
-work arrays, the quadrature's stack, the tables built at compile time) use
-:data:`jit_alloc`, which keeps it.  Both cache their machine code on disk
+The kernel runs without numba's reference counting (``_nrt=False``), so that the calls
+between its stages take and drop no counts of the work arrays.  It allocates nothing;
+the few functions that allocate (the work arrays, the quadrature's stack, the tables
+built at compile time) use :data:`jit_alloc`, which keeps it.  Both cache their machine code on disk
 (``cache=True``), per defining module.
 """
 

@@ -4,7 +4,7 @@ A smooth piece is split where the aggregate changes its formula -- under max whe
 the top set changes (two sets cross) or the top set meets its clip level, under
 sum/probor where a set meets its clip level -- so that the adaptive quadrature only
 ever sees a smooth integrand (an interior kink can fool the Gauss-Kronrod error
-estimate by 1e-8).
+estimate).
 """
 
 from __future__ import annotations

@@ -28,8 +28,8 @@ TYPE_MAMDANI, TYPE_SUGENO = 0, 1
 
 # ``ispec`` header layout (int64).  A compiled system is two flat arrays, ``fspec``
 # (float64) and ``ispec`` (int64), and its scratch space two more, ``fwork`` and
-# ``iwork``: numba reference-counts every array argument of every call, so a hot
-# kernel that takes four arrays instead of twenty is several times faster.
+# ``iwork``: numba reference-counts every array argument of every call, so the kernel
+# takes four arrays, not one per table.
 H_NIN, H_NOUT, H_NVAR, H_TMAX, H_PMAX, H_KMAX = range(6)
 H_AND, H_OR, H_IMP, H_AGG, H_DEFUZZ, H_TYPE, H_MATLAB, H_NSAMP, H_CLAMP = range(6, 15)
 H_ONEPASS = 15  # 1: the one-pass centroid where it applies; 0: always the general path
