@@ -15,9 +15,7 @@ The submodules are private to :mod:`fuzzycoupling.fuzzy`; every name used outsid
 is imported from here.
 """
 
-from fuzzycoupling.fuzzy.kernel._grid import (
-    grid_table,
-)
+from fuzzycoupling.fuzzy.kernel._grid import grid_table
 from fuzzycoupling.fuzzy.kernel._infer import (
     evaluate_into,
     evaluate_scalars,
@@ -28,9 +26,7 @@ from fuzzycoupling.fuzzy.kernel._jit import (
     jit,
     jit_alloc,
 )
-from fuzzycoupling.fuzzy.kernel._kinks import (
-    KINK_CELLS,
-)
+from fuzzycoupling.fuzzy.kernel._kinks import KINK_CELLS
 from fuzzycoupling.fuzzy.kernel._layout import (
     AGG_MAX,
     AGG_PROBOR,
@@ -126,9 +122,7 @@ from fuzzycoupling.fuzzy.kernel._membership import (
     mf_value,
     pl_piece_value,
 )
-from fuzzycoupling.fuzzy.kernel._one_pass import (
-    one_pass_centroid,
-)
+from fuzzycoupling.fuzzy.kernel._one_pass import one_pass_centroid
 from fuzzycoupling.fuzzy.kernel._pack import (
     GRID_DEFAULT,
     RUSPINI_DEFAULT,

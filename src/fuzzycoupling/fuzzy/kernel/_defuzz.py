@@ -170,18 +170,6 @@ def _max_level(npc: int, nset: int, imp: int, agg: int, fw: np.ndarray, iw: np.n
 
 
 @jit
-def _maximal_point(x: float, lo_pt: float, hi_pt: float, pt_sum: float, pt_n: int,
-                   last_pt: float) -> tuple[float, float, float, int, float]:
-    """Add the point ``x`` where a linear piece reaches the maximum to the running
-    summary (once, when the previous piece ended on it)."""
-    if x != last_pt:
-        pt_sum += x
-        pt_n += 1
-        last_pt = x
-    return min(lo_pt, x), max(hi_pt, x), pt_sum, pt_n, last_pt
-
-
-@jit
 def _maximal_linear(u: float, v: float, atu: bool, atv: bool, lo_pt: float, hi_pt: float,
                     plate_len: float, plate_mean: float, pt_sum: float, pt_n: int,
                     last_pt: float) -> tuple[float, float, float, float, float, int, float]:
@@ -191,11 +179,19 @@ def _maximal_linear(u: float, v: float, atu: bool, atv: bool, lo_pt: float, hi_p
         plate_len, plate_mean = _plateau_add(plate_len, plate_mean, u, v)
         return min(lo_pt, u), max(hi_pt, v), plate_len, plate_mean, pt_sum, pt_n, last_pt
     if atu:
-        lo_pt, hi_pt, pt_sum, pt_n, last_pt = _maximal_point(u, lo_pt, hi_pt, pt_sum, pt_n,
-                                                             last_pt)
+        lo_pt = min(lo_pt, u)
+        hi_pt = max(hi_pt, u)
+        if u != last_pt:
+            pt_sum += u
+            pt_n += 1
+            last_pt = u
     if atv:
-        lo_pt, hi_pt, pt_sum, pt_n, last_pt = _maximal_point(v, lo_pt, hi_pt, pt_sum, pt_n,
-                                                             last_pt)
+        lo_pt = min(lo_pt, v)
+        hi_pt = max(hi_pt, v)
+        if v != last_pt:
+            pt_sum += v
+            pt_n += 1
+            last_pt = v
     return lo_pt, hi_pt, plate_len, plate_mean, pt_sum, pt_n, last_pt
 
 

@@ -46,74 +46,60 @@ def _agg_active(x: float, m: float, nact: int, imp: int, fw: np.ndarray, iw: np.
 
 
 @jit
-def _next_crossing(u: float, v: float, x0: float, j: int, nact: int, fw: np.ndarray,
-                   iw: np.ndarray, wfu: int, wfv: int, iact: int) -> tuple[float, int]:
-    """The earliest point at or after ``x0`` where a listed line overtakes line ``j``,
-    and that line (``v`` and -1 if none does); each crossing by the mirror-exact
-    formula on ``[u, v]``."""
-    bx = v
-    bq = -1
-    for k in range(nact):
-        q = iw[iact + k]
-        if q == j:
-            continue
-        du = fw[wfu + j] - fw[wfu + q]
-        dv = fw[wfv + j] - fw[wfv + q]
-        if dv < 0.0 < du or (du == 0.0 and dv < 0.0 and x0 == u):
-            x = (u * dv - v * du) / (dv - du)
-            if x0 <= x < bx or (x == bx and bq >= 0 and fw[wfv + q] > fw[wfv + bq]):
-                bx = x
-                bq = q
-    return bx, bq
+def _envelope_pieces(u: float, v: float, m: float, nact: int, nset: int, imp: int,
+                     fw: np.ndarray, iw: np.ndarray, K: int, sp: int, wfu: int, wfv: int,
+                     iact: int, out: int) -> int:
+    """The upper envelope on ``[u, v]`` (midpoint ``m``) of the ``nact`` listed lines of
+    the ``nset`` implied sets, as linear piece rows at ``fw[out:]``; returns their
+    number.
 
-
-@jit
-def _walk(u: float, v: float, m: float, ju: int, nact: int, nset: int, imp: int,
-          fw: np.ndarray, iw: np.ndarray, K: int, sp: int, wfu: int, wfv: int, iact: int,
-          wpc: int, npc: int) -> int:
-    """The envelope from the top line ``ju`` at ``u``: jump to the earliest line that
-    overtakes the current one, until none does; its pieces from ``npc`` on."""
+    A line on top at both ends is one piece.  Otherwise the walk starts at the top line
+    at ``u`` and jumps to the earliest line that overtakes it, until none does; each
+    crossing is the mirror-exact formula on ``[u, v]``.
+    """
+    ju = iw[iact]
     g0 = 0.0
     gv = 0.0
     for k in range(nact):
-        q = iw[iact + k]
-        if fw[wfu + q] > g0:
-            g0 = fw[wfu + q]
-        if fw[wfv + q] > gv:
-            gv = fw[wfv + q]
+        j = iw[iact + k]
+        if fw[wfu + j] > fw[wfu + ju] or (fw[wfu + j] == fw[wfu + ju]
+                                          and fw[wfv + j] > fw[wfv + ju]):
+            ju = j
+        g0 = fw[wfu + j] if fw[wfu + j] > g0 else g0
+        gv = fw[wfv + j] if fw[wfv + j] > gv else gv
+    dominated = True
+    for k in range(nact):
+        if fw[wfv + iw[iact + k]] > fw[wfv + ju]:
+            dominated = False
+            break
+    if dominated:
+        fu = fw[wfu + ju]
+        fv = fw[wfv + ju]
+        return _store_piece(fw, out, 0, u, v, fu if fu > 0.0 else 0.0,
+                            fv if fv > 0.0 else 0.0, PIECE_LINEAR)
+    npc = 0
     j = ju
     x0 = u
     for _ in range(nset):
-        bx, bq = _next_crossing(u, v, x0, j, nact, fw, iw, wfu, wfv, iact)
+        bx = v
+        bq = -1
+        for k in range(nact):
+            q = iw[iact + k]
+            if q == j:
+                continue
+            du = fw[wfu + j] - fw[wfu + q]
+            dv = fw[wfv + j] - fw[wfv + q]
+            if dv < 0.0 < du or (du == 0.0 and dv < 0.0 and x0 == u):
+                x = (u * dv - v * du) / (dv - du)
+                if x0 <= x < bx or (x == bx and bq >= 0 and fw[wfv + q] > fw[wfv + bq]):
+                    bx = x
+                    bq = q
         g1 = gv if bq < 0 else _agg_active(bx, m, nact, imp, fw, iw, K, sp, iact)
         if bx > x0:
-            npc = _store_piece(fw, wpc, npc, x0, bx, g0, g1, PIECE_LINEAR)
+            npc = _store_piece(fw, out, npc, x0, bx, g0, g1, PIECE_LINEAR)
         if bq < 0:
             break
         x0 = bx
         g0 = g1
         j = bq
     return npc
-
-
-@jit
-def _envelope_pieces(u: float, v: float, m: float, nact: int, nset: int, imp: int,
-                     fw: np.ndarray, iw: np.ndarray, K: int, sp: int, wfu: int, wfv: int,
-                     iact: int, wpc: int, npc: int) -> int:
-    """The upper envelope on ``[u, v]`` (midpoint ``m``) of the ``nact`` listed lines of
-    the ``nset`` implied sets, stored as linear pieces at ``fw[wpc:]`` from ``npc`` on;
-    returns the new count.  A line on top at both ends is one piece."""
-    ju = iw[iact]
-    for k in range(1, nact):
-        j = iw[iact + k]
-        if fw[wfu + j] > fw[wfu + ju] or (fw[wfu + j] == fw[wfu + ju]
-                                          and fw[wfv + j] > fw[wfv + ju]):
-            ju = j
-    for k in range(nact):
-        if fw[wfv + iw[iact + k]] > fw[wfv + ju]:
-            return _walk(u, v, m, ju, nact, nset, imp, fw, iw, K, sp, wfu, wfv, iact, wpc,
-                         npc)
-    fu = fw[wfu + ju]
-    fv = fw[wfv + ju]
-    return _store_piece(fw, wpc, npc, u, v, fu if fu > 0.0 else 0.0, fv if fv > 0.0 else 0.0,
-                        PIECE_LINEAR)

@@ -45,16 +45,6 @@ def _clamp_input(xi: float, i: int, fspec: np.ndarray, o_var: int, clamp: bool) 
 
 
 @jit
-def _list_fired(r: int, a: float, fw: np.ndarray, iw: np.ndarray, wfired: int, ifired: int,
-                nfired: int) -> int:
-    """Rule ``r`` with strength ``a`` as the next fired rule, kept (the count grows) only
-    if ``a > 0``: nothing else can contribute; returns the count."""
-    iw[ifired + nfired] = r
-    fw[wfired + nfired] = a
-    return nfired + 1 if a > 0.0 else nfired
-
-
-@jit
 def _read_inputs(X: np.ndarray, n: int, fspec: np.ndarray, ispec: np.ndarray,
                  fw: np.ndarray) -> bool:
     """Row ``n``'s inputs (clamped when the system clamps) into ``fw[wxin:]``, and each
@@ -149,5 +139,9 @@ def _fire_rules(fspec: np.ndarray, ispec: np.ndarray, fw: np.ndarray, iw: np.nda
                 for i in range(n_in):
                     m = fw[wmu + ispec[col + i]]
                     acc = (acc if acc < m else m) if and_min else acc * m
-            nfired = _list_fired(r, acc * fspec[o_rulew + r], fw, iw, wfired, ifired, nfired)
+            a = acc * fspec[o_rulew + r]
+            iw[ifired + nfired] = r
+            fw[wfired + nfired] = a
+            if a > 0.0:
+                nfired += 1
     return nfired

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from fuzzycoupling.fuzzy.kernel._firing import _clamp_input, _list_fired
+from fuzzycoupling.fuzzy.kernel._firing import _clamp_input
 from fuzzycoupling.fuzzy.kernel._jit import jit
 from fuzzycoupling.fuzzy.kernel._layout import (
     AND_MIN,
@@ -108,7 +108,11 @@ def _fire_grid(X: np.ndarray, n: int, fspec: np.ndarray, ispec: np.ndarray, fw: 
             acc = 1.0
             acc = acc if acc < ma else ma
             acc = acc if acc < mb else mb
-            nfired = _list_fired(r, acc * fspec[o_rulew + r], fw, iw, wfired, ifired, nfired)
+            a = acc * fspec[o_rulew + r]
+            iw[ifired + nfired] = r
+            fw[wfired + nfired] = a
+            if a > 0.0:
+                nfired += 1
     return nfired
 
 

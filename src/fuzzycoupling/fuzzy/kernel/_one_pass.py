@@ -198,8 +198,7 @@ def _sweep(i0: int, step: int, nb_: int, nset: int, imp: int, fw: np.ndarray, iw
         nact = _end_values(u, v, m, fwd, nset, imp, fw, iw, K, sp, wfu, wfv, wsc, iseg, iact)
         if nact == 0:
             continue  # the aggregate is 0 here: a piece that adds exactly 0
-        npc = _envelope_pieces(u, v, m, nact, nset, imp, fw, iw, K, sp, wfu, wfv, iact, wbuf,
-                               0)
+        npc = _envelope_pieces(u, v, m, nact, nset, imp, fw, iw, K, sp, wfu, wfv, iact, wbuf)
         for p in range(npc):
             o = wbuf + 5 * (p if fwd else npc - 1 - p)
             a0, a1 = _area_moment(fw[o], fw[o + 1], fw[o + 2], fw[o + 3])

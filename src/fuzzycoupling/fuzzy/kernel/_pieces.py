@@ -136,29 +136,6 @@ def piece_capacity(nbp: int, kmax: int, agg: int) -> int:
 
 
 @jit
-def _interval_lines(u: float, v: float, m: float, nset: int, imp: int, fw: np.ndarray,
-                    iw: np.ndarray, K: int, sp: int, wfu: int, wfv: int, iact: int) -> None:
-    """Every implied set's values at both ends of the elementary interval ``[u, v]``
-    (midpoint ``m``) into ``fw[wfu + j]``, ``fw[wfv + j]``, and the list of all sets,
-    in order, into ``iw[iact:]`` (for :func:`_envelope_pieces`)."""
-    for j in range(nset):
-        q = sp + 4 * j
-        ng = iw[K + j] != 0
-        right = fw[q + 2] if iw[j] == TRI else fw[q + 3]
-        if not ng and (v <= fw[q] or u >= right):
-            fu = 0.0  # [u, v] lies outside the set's support
-            fv = 0.0
-        else:
-            fu = _set_value_pl(iw[j], fw[q], fw[q + 1], fw[q + 2], fw[q + 3], ng, fw[j],
-                               imp, u, m)
-            fv = _set_value_pl(iw[j], fw[q], fw[q + 1], fw[q + 2], fw[q + 3], ng, fw[j],
-                               imp, v, m)
-        fw[wfu + j] = fu
-        fw[wfv + j] = fv
-        iw[iact + j] = j
-
-
-@jit
 def build_pieces(lo: float, hi: float, nset: int, imp: int, agg: int, fw: np.ndarray,
                  iw: np.ndarray, K: int, sp: int, wfu: int, wfv: int, wbp: int,
                  wpc: int, iact: int, kinks: bool) -> int:
@@ -167,7 +144,8 @@ def build_pieces(lo: float, hi: float, nset: int, imp: int, agg: int, fw: np.nda
     Writes rows ``(u, v, f(u), f(v), kind)`` at ``fw[wpc + 5i]``, left to right, with 0
     always a boundary when ``lo < 0 < hi``; returns their number.  ``kinks``: split
     smooth pieces at the aggregate's kinks (for the integrals; the maxima need not).
-    ``wfu``, ``wfv``, ``iact``: the scratch of :func:`_interval_lines`.
+    ``wfu``, ``wfv``, ``iact``: scratch for each set's values at an interval's ends and
+    for the list of sets (:func:`_envelope_pieces`).
     """
     all_pl = True
     # kinks to locate: under max the crossings; otherwise only clip points that
@@ -201,7 +179,20 @@ def build_pieces(lo: float, hi: float, nset: int, imp: int, agg: int, fw: np.nda
             npc = _store_piece(fw, wpc, npc, u, v, _agg_piece(u, m, nset, imp, agg, fw, iw, K, sp),
                                _agg_piece(v, m, nset, imp, agg, fw, iw, K, sp), PIECE_LINEAR)
             continue
-        _interval_lines(u, v, m, nset, imp, fw, iw, K, sp, wfu, wfv, iact)
-        npc = _envelope_pieces(u, v, m, nset, nset, imp, fw, iw, K, sp, wfu, wfv, iact, wpc,
-                               npc)
+        # each set's line on [u, v] (0 outside its support), and the list of all sets
+        for j in range(nset):
+            q = sp + 4 * j
+            ng = iw[K + j] != 0
+            fu = 0.0
+            fv = 0.0
+            if ng or not (v <= fw[q] or u >= (fw[q + 2] if iw[j] == TRI else fw[q + 3])):
+                fu = _set_value_pl(iw[j], fw[q], fw[q + 1], fw[q + 2], fw[q + 3], ng, fw[j],
+                                   imp, u, m)
+                fv = _set_value_pl(iw[j], fw[q], fw[q + 1], fw[q + 2], fw[q + 3], ng, fw[j],
+                                   imp, v, m)
+            fw[wfu + j] = fu
+            fw[wfv + j] = fv
+            iw[iact + j] = j
+        npc += _envelope_pieces(u, v, m, nset, nset, imp, fw, iw, K, sp, wfu, wfv, iact,
+                                wpc + 5 * npc)
     return npc
