@@ -45,7 +45,8 @@ H_WSPAR, H_WFU, H_WFV, H_WBP, H_WPC, H_WMU, H_WXIN, H_WFIRED = range(28, 36)
 H_IFIRED, H_FWORK, H_IWORK = 36, 37, 38
 # one-pass work: each set's breakpoints (6 per set), its cached end value, the
 # pieces of one interval; iwork: each set's breakpoint count, merge cursor, linear
-# piece on the last interval, and the list of sets active on an interval
+# piece on the last interval, and the list of sets on an interval (the general
+# path's envelope uses it too)
 H_WPTS, H_WSC, H_WBUF, H_INPTS, H_ICUR, H_ISEG, H_IACT = range(39, 46)
 # Ruspini path (:func:`ruspini_centroid`): 1 where it applies and is switched on; the
 # ispec table of each output's flag (0: not on the path; else 1 + the index of its
