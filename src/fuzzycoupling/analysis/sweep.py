@@ -24,8 +24,8 @@ An interrupted sweep restarted on the same ``OUT`` reuses only the chunks that
 validate against the manifest (footer, checksum, columns, row count, indices, every
 value parses) and recomputes the others (missing, emptied, cut short, half-written,
 edited).  Then ``OUT/results.csv`` (one tidy row per point, values written with
-``repr`` so they read back exactly) and maps ``OUT/map_<x>__<y>.png`` of the first two
-parameters.
+``repr`` so they read back exactly) and maps of the first two parameters: stability
+``OUT/map_<x>__<y>.png`` and IAE ``OUT/map_iae_<x>__<y>.png``.
 
 Budget, checked when the file is read, before anything is allocated: at most
 :data:`MAX_POINTS` points (the product of the grid's axis lengths, or ``samples``),
@@ -79,7 +79,8 @@ from fuzzycoupling.sim import (
 from fuzzycoupling.validate import invalid
 
 __all__ = ["AnalyticBoundary", "SweepError", "SweepResult", "SweepSpec", "analytic_boundary",
-           "load_sweep", "parse_sweep", "plot_sweep_map", "read_results", "run_sweep"]
+           "load_sweep", "parse_sweep", "plot_iae_map", "plot_sweep_map", "read_results",
+           "run_sweep"]
 
 METHODS = ("grid", "monte_carlo")
 #: Largest number of points a sweep may have (grid product or Monte Carlo samples).
@@ -417,7 +418,7 @@ def _open_manifest(out: Path, spec: SweepSpec, fp: str, columns: list[str]) -> N
 def _merge(spec: SweepSpec, columns: list[str], chunk_path: Callable[[int], Path],
            fp: str, results: Path) -> list[Row]:
     """Write ``results.csv`` chunk by chunk; returns the map's columns of every row."""
-    keep = [*spec.keys[:2], "stable"]
+    keep = [*spec.keys[:2], "stable", "iae"]
     map_rows: list[Row] = []
     with atomic_write(results) as fh:
         fh.write(_csv_text(columns, []))
@@ -488,7 +489,7 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, scheduler: Scheduler = None,
     map_rows = _merge(spec, columns, chunk_path, fp, results)
     paths: tuple[Path, ...] = ()
     if maps and len(spec.keys) >= 2:
-        paths = (plot_sweep_map(spec, map_rows, out),)
+        paths = (plot_sweep_map(spec, map_rows, out), plot_iae_map(spec, map_rows, out))
     return SweepResult(results=results, maps=paths, n_points=len(map_rows),
                        n_chunks=spec.n_chunks, resumed_chunks=resumed,
                        recomputed_chunks=damaged)
@@ -525,6 +526,52 @@ def analytic_boundary(spec: SweepSpec, n: int = 200) -> AnalyticBoundary | None:
     return AnalyticBoundary(x=x, y=y, label=label, exact=direct)
 
 
+#: colour-blind-safe colours of the maps: the fraction stable on cividis, the IAE on
+#: viridis (both perceptually uniform and readable with any colour-vision deficiency);
+#: two-valued maps (unstable, renderable) in Okabe & Ito's orange and sky blue
+FRACTION_CMAP = "cividis"
+IAE_CMAP = "viridis"
+STABILITY_COLORS = ("#E69F00", "#56B4E9")
+
+
+def _cell_grid(x: np.ndarray, y: np.ndarray, v: np.ndarray, *, median: bool
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per grid cell (unique x, unique y) the mean of ``v`` (or the median of its
+    finite values; NaN where none), over the other swept parameters."""
+    xs, ys = np.unique(x), np.unique(y)
+    flat = np.searchsorted(ys, y) * xs.size + np.searchsorted(xs, x)
+    out = np.full(ys.size * xs.size, np.nan)
+    if not median:
+        count = np.bincount(flat, minlength=out.size)
+        total = np.bincount(flat, weights=v, minlength=out.size)
+        np.divide(total, count, out=out, where=count > 0)
+    else:
+        fin = np.isfinite(v)
+        order = np.lexsort((v[fin], flat[fin]))
+        f, vv = flat[fin][order], v[fin][order]
+        cells, start, n = np.unique(f, return_index=True, return_counts=True)
+        out[cells] = 0.5 * (vv[start + (n - 1) // 2] + vv[start + n // 2])
+    return xs, ys, out.reshape(ys.size, xs.size)
+
+
+def _finish_map(ax: Any, spec: SweepSpec, x: np.ndarray, y: np.ndarray, title: str,
+                handles: list[Any]) -> None:
+    """The analytic edge (where the keys admit one), labels, the legend below."""
+    edge = analytic_boundary(spec)
+    if edge is not None:
+        (line,) = ax.plot(edge.x, edge.y, "k-" if edge.exact else "k--", lw=1.5,
+                          label=edge.label)
+        handles.append(line)
+        ax.set_xlim(float(x.min()), float(x.max()))
+        ax.set_ylim(float(y.min()), float(y.max()))
+    ax.set_xlabel(spec.keys[0])
+    ax.set_ylabel(spec.keys[1])
+    ax.set_title(title)
+    if handles:
+        ax.figure.legend(handles=handles, loc="outside lower center", ncol=2,
+                         fontsize=8, frameon=False)
+
+
 def plot_sweep_map(spec: SweepSpec, rows: list[Row], out: Path) -> Path:
     """Stability map over the first two parameters: for a grid, the fraction of stable
     runs over the other parameters per cell; for Monte Carlo, a scatter; with
@@ -533,35 +580,73 @@ def plot_sweep_map(spec: SweepSpec, rows: list[Row], out: Path) -> Path:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
 
     kx, ky = spec.keys[0], spec.keys[1]
     x = np.array([r[kx] for r in rows])
     y = np.array([r[ky] for r in rows])
     ok = np.array([r["stable"] for r in rows], dtype=float)
-    fig, ax = plt.subplots(figsize=(6.0, 4.5))
+    fig, ax = plt.subplots(figsize=(7.5, 6.0), layout="constrained")
+    handles: list[Any] = []
     if spec.method == "grid":
-        xs, ys = np.unique(x), np.unique(y)
-        frac = np.zeros((ys.size, xs.size))
-        cnt = np.zeros_like(frac)
-        np.add.at(frac, (np.searchsorted(ys, y), np.searchsorted(xs, x)), ok)
-        np.add.at(cnt, (np.searchsorted(ys, y), np.searchsorted(xs, x)), 1.0)
-        mesh = ax.pcolormesh(xs, ys, frac / np.maximum(cnt, 1), shading="nearest",
-                             vmin=0, vmax=1, cmap="RdYlGn")
-        fig.colorbar(mesh, ax=ax, label="fraction stable")
+        xs, ys, frac = _cell_grid(x, y, ok, median=False)
+        mesh = ax.pcolormesh(xs, ys, frac, shading="nearest", vmin=0, vmax=1,
+                             cmap=FRACTION_CMAP)
+        fig.colorbar(mesh, ax=ax, label="fraction of runs stable (over the other "
+                     "parameters)" if len(spec.keys) > 2 else "stable (1) or not (0)")
     else:
-        ax.scatter(x, y, c=ok, cmap="RdYlGn", vmin=0, vmax=1, s=12)
-    edge = analytic_boundary(spec)
-    if edge is not None:
-        ax.plot(edge.x, edge.y, "k-" if edge.exact else "k--", lw=1.5, label=edge.label)
-        ax.set_xlim(float(x.min()), float(x.max()))
-        ax.set_ylim(float(y.min()), float(y.max()))
-        ax.legend(loc="upper right", fontsize=8)
-    ax.set_xlabel(kx)
-    ax.set_ylabel(ky)
-    ax.set_title(f"{spec.scenario.name}: stability ({len(rows)} runs)")
-    fig.tight_layout()
+        ax.scatter(x, y, c=ok, cmap=ListedColormap(STABILITY_COLORS), vmin=0, vmax=1,
+                   s=14)
+        handles += [Patch(color=STABILITY_COLORS[1], label="stable run"),
+                    Patch(color=STABILITY_COLORS[0], label="unstable run")]
+    _finish_map(ax, spec, x, y, f"{spec.scenario.name}: stability ({len(rows)} runs)",
+                handles)
     path = out / f"map_{kx}__{ky}.png"
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return path
 
+
+def plot_iae_map(spec: SweepSpec, rows: list[Row], out: Path) -> Path:
+    """IAE map over the first two parameters (rad·s, the stable runs only: an unstable
+    run's IAE measures its growth, not its tracking): for a grid, the median over the
+    other parameters per cell, grey where no run is stable; for Monte Carlo, a
+    scatter with the unstable runs as grey crosses.  Log colours when the IAE spans
+    more than a decade."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import LogNorm, Normalize
+
+    kx, ky = spec.keys[0], spec.keys[1]
+    x = np.array([r[kx] for r in rows])
+    y = np.array([r[ky] for r in rows])
+    ok = np.array([r["stable"] for r in rows], dtype=bool)
+    v = np.where(ok, np.array([r["iae"] for r in rows], dtype=float), np.nan)
+    good = v[np.isfinite(v) & (v > 0)]
+    lo, hi = (float(good.min()), float(good.max())) if good.size else (1.0, 1.0)
+    norm = LogNorm(lo, hi) if hi > 10.0 * lo else Normalize(lo, hi)
+    cmap = matplotlib.colormaps[IAE_CMAP].with_extremes(bad="0.8")
+    fig, ax = plt.subplots(figsize=(7.5, 6.0), layout="constrained")
+    if spec.method == "grid":
+        xs, ys, z = _cell_grid(x, y, v, median=True)
+        im = ax.pcolormesh(xs, ys, np.ma.masked_invalid(z), shading="nearest", norm=norm,
+                           cmap=cmap)
+    else:
+        im = ax.scatter(x[ok], y[ok], c=v[ok], cmap=cmap, norm=norm, s=14)
+        ax.scatter(x[~ok], y[~ok], c="0.6", marker="x", s=14)
+    label = "IAE (rad·s)" + (", median over the other parameters"
+                             if spec.method == "grid" and len(spec.keys) > 2 else "")
+    fig.colorbar(im, ax=ax, label=label)
+    from matplotlib.patches import Patch
+
+    handles: list[Any] = [Patch(color="0.8" if spec.method == "grid" else "0.6",
+                                label="no stable run (IAE not shown)")]
+    _finish_map(ax, spec, x, y, f"{spec.scenario.name}: IAE of the stable runs "
+                f"({int(ok.sum())} of {len(rows)})", handles)
+    path = out / f"map_iae_{kx}__{ky}.png"
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path

@@ -6,17 +6,19 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING, Any
 
-from fuzzycoupling.experiments.protocol import FIXED, PAPER_TABLE2, Calibration
+from fuzzycoupling.experiments.names import (
+    COUPLING_NAMES,
+    EXPERIMENT_NAMES,
+    PLANT_NAMES,
+    TABLE2_ROWS,
+    experiment_label,
+)
+from fuzzycoupling.experiments.protocol import FIXED, PAPER_TABLE2, Calibration, experiment
 
 if TYPE_CHECKING:
     from fuzzycoupling.experiments.runs import ExperimentRun
 
 __all__ = ["report_markdown", "table2_markdown"]
-
-_ROW_TITLE = {"no_delay": "Haptic display with no time delay",
-              "feedback_delay_0.1s": "Haptic display with 0.1s delay (feedback signal)",
-              "computation_delay": "Haptic display with 0.1s computational delay"}
-
 
 def _f(v: float | None, fmt: str = ".3f") -> str:
     return "–" if v is None or not math.isfinite(v) else format(v, fmt)
@@ -46,7 +48,7 @@ def table2_markdown(runs: tuple[ExperimentRun, ...], doc: dict[str, Any]) -> str
         pa = _f(p["adaptive"]) if p else "–"
         pc = _f(p["constant"]) if p else "–"
         pr = _f(p["adaptive"] / p["constant"]) if p else "–"
-        lines.append(f"| {_ROW_TITLE[k]} | {pa} | {pc} | {pr} | "
+        lines.append(f"| {TABLE2_ROWS[k]} | {pa} | {pc} | {pr} | "
                      f"{_f(r.metrics['adaptive'].iae)} | {_f(r.metrics['constant'].iae)} | "
                      f"{_f(r.ratio)} | {doc[k]['status'].split(' (')[0]} |")
     lines += [
@@ -88,14 +90,14 @@ def _baselines_md(doc: dict[str, Any]) -> list[str]:
     L = ["## Beyond the paper: the baselines it cites", "",
          "Each baseline's parameters come from its own published design rule or from "
          "`tune`, never from the result (`fuzzycoupling.experiments.baselines`):", ""]
-    L += [f"- **{k}**: {v}" for k, v in SOURCES.items()]
+    L += [f"- **{COUPLING_NAMES[k]}**: {v}" for k, v in SOURCES.items()]
     for key, rows in doc.get("baselines", {}).items():
-        L += ["", f"### {key}", "",
+        L += ["", f"### {experiment_label(experiment(key))}", "",
               "| coupling | K | B | IAE (rad·s) | overshoot | settling (s) | peak force "
               "(N·m) | display energy (J) |", "|---|---|---|---|---|---|---|---|"]
         for k, r in rows.items():
             p = r["parameters"]
-            L.append(f"| {k} | {p['K']:.4g} | {p['B']:.4g} | {_f(r['iae'])} | "
+            L.append(f"| {COUPLING_NAMES[k]} | {p['K']:.4g} | {p['B']:.4g} | {_f(r['iae'])} | "
                      f"{_f(r['overshoot'], '.1%')} | {_settle(r['settling_time'])} | "
                      f"{_f(r['peak_force'], '.3g')} | {_f(r['display_energy_J'], '.3g')} |")
     L += ["", "K and B are in the scenario's units (coupling output per rad); the joint-"
@@ -126,7 +128,7 @@ def _robustness_md(rob: dict[str, Any]) -> list[str]:
     for p, per in fab.items():
         for e, frac in per.items():
             lo, hi = rob["plants"][p]["ratio_range"][e]
-            L.append(f"| {p} | {e} | {frac:.0%} | {lo:.3f} – {hi:.3f} | "
+            L.append(f"| {PLANT_NAMES[p]} | {EXPERIMENT_NAMES[e]} | {frac:.0%} | {lo:.3f} – {hi:.3f} | "
                      f"{rob['both_ratios_within_0.1'][p]} |")
     L += ["", "Without delay the adaptive coupling beats the constant one wherever its "
           "scalings lie in the bounds.  With the 0.1 s feedback delay it wins only on "

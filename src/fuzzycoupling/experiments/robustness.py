@@ -13,13 +13,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from fuzzycoupling.experiments.calibration import FUZZY_BOUNDS
-from fuzzycoupling.experiments.figures import save_figure
+from fuzzycoupling.experiments.figures import plain_log_axes, save_figure
+from fuzzycoupling.experiments.names import PLANT_NAMES, experiment_label
 from fuzzycoupling.experiments.protocol import (
     PAPER_TABLE2,
     Calibration,
@@ -29,8 +30,11 @@ from fuzzycoupling.experiments.protocol import (
 )
 from fuzzycoupling.sim import simulate_signals
 
-__all__ = ["SECOND_SOLUTION", "RobustnessMap", "claim_robustness", "plant_solutions",
-           "plot_robustness"]
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = ["RATIO_CMAP", "SECOND_SOLUTION", "RobustnessMap", "claim_robustness",
+           "plant_solutions", "plot_robustness", "robustness_figure"]
 
 #: (actuator_gain, coulomb_friction) of the plant equations' second exact solution,
 #: found by the exploratory multi-start the report describes
@@ -116,39 +120,68 @@ def _ratio_map(exp: Experiment, g: float, tc: float, cal: Calibration,
     return (iae[1:] / iae[0]).reshape(rs.size, es.size), float(iae[0])
 
 
-def plot_robustness(m: RobustnessMap, cal: Calibration, stem: Path) -> list[Path]:
-    """``fig_robustness`` (.png, .svg): log₂ ratio maps, rows plants, columns
-    experiments; the contour where both couplings tie, and the calibrated point."""
+#: the maps' colours: blue where the adaptive coupling wins, red where it loses
+#: (ColorBrewer's RdBu, a diverging map safe for the common colour-vision deficiencies)
+RATIO_CMAP = "RdBu_r"
+_RC = {"svg.hashsalt": "fuzzycoupling", "font.size": 9}
+
+
+def _ratio_panel(ax: Any, m: RobustnessMap, plant: str, key: str, cal: Calibration) -> Any:
+    """One map: log₂ ratio, the tie contour, the calibrated point; returns the mesh."""
+    z = np.log2(m.ratio[plant][key])
+    im = ax.pcolormesh(m.error_scale, m.rate_scale, z, cmap=RATIO_CMAP, vmin=-2.0,
+                       vmax=2.0, shading="nearest")
+    if z.min() < 0.0 < z.max():
+        ax.contour(m.error_scale, m.rate_scale, z, levels=[0.0], colors="k",
+                   linewidths=1.2)
+    ax.plot(cal.error_scale, cal.rate_scale, "k*", ms=11, mec="w", mew=0.8)
+    plain_log_axes(ax)
+    better = float(np.mean(m.ratio[plant][key] < 1.0))
+    ax.set_title(f"{experiment_label(experiment(key))}\n"
+                 f"adaptive better on {better:.0%} of the grid", fontsize=9)
+    return im
+
+
+def robustness_figure(m: RobustnessMap, cal: Calibration) -> Figure:
+    """``fig_robustness``: ratio maps on a log₂ colour scale, rows plants, columns
+    experiments; the contour where both couplings tie and the calibrated point, both
+    in the legend."""
     import matplotlib as mpl
     from matplotlib.figure import Figure
-    from matplotlib.ticker import NullFormatter
+    from matplotlib.lines import Line2D
+    from matplotlib.ticker import FuncFormatter
 
-    with mpl.rc_context({"svg.hashsalt": "fuzzycoupling", "font.size": 9}):
-        fig = Figure(figsize=(9.5, 7.8), layout="constrained")
+    with mpl.rc_context(_RC):
+        fig = Figure(figsize=(10.0, 8.4), layout="constrained")
         axes = fig.subplots(len(m.plants), len(_EXPERIMENTS), sharex=True, sharey=True,
                             squeeze=False)
         im = None
         for i, (p, (g, tc)) in enumerate(m.plants.items()):
             for j, e in enumerate(_EXPERIMENTS):
-                ax = axes[i, j]
-                z = np.log2(m.ratio[p][e])
-                im = ax.pcolormesh(m.error_scale, m.rate_scale, z, cmap="RdBu_r",
-                                   vmin=-2.0, vmax=2.0, shading="nearest")
-                if z.min() < 0.0 < z.max():
-                    ax.contour(m.error_scale, m.rate_scale, z, levels=[0.0], colors="k",
-                               linewidths=1.0)
-                ax.plot(cal.error_scale, cal.rate_scale, "k*", ms=9, label="calibrated")
-                ax.set_xscale("log")
-                ax.set_yscale("log")
-                ax.xaxis.set_minor_formatter(NullFormatter())
-                better = float(np.mean(m.ratio[p][e] < 1.0))
-                ax.set_title(f"{e}; plant {p} (g = {g:.3g}, τc = {tc:.3g} N·m)\n"
-                             f"adaptive better at {better:.0%} of the grid", fontsize=9)
-                if i == len(m.plants) - 1:
-                    ax.set_xlabel("error_scale (rad)")
-                if j == 0:
-                    ax.set_ylabel("rate_scale (rad/s)")
-        axes[0, 0].legend(loc="lower left", fontsize=8)
-        label = "log₂(IAE adaptive / IAE constant); blue: adaptive better"
-        fig.colorbar(im, ax=axes, label=label)  # type: ignore[arg-type]
-        return save_figure(fig, stem, dpi=110)
+                im = _ratio_panel(axes[i, j], m, p, e, cal)
+            axes[i, 0].set_ylabel(f"{PLANT_NAMES[p]}\ng = {g:.3g} N·m/unit, "
+                                  f"τc = {tc:.3g} N·m\nrate scale (rad/s)")
+        for ax in axes[-1]:
+            ax.set_xlabel("error scale (rad)")
+        fig.suptitle("IAE of the adaptive coupling over the constant one, across the "
+                     f"fuzzy scalings (weight gain {m.weight_gain:.3g})", fontsize=10)
+        fig.legend(handles=[
+            Line2D([], [], color="k", lw=1.2,
+                   label="ratio = 1: both couplings have the same IAE"),
+            Line2D([], [], color="k", marker="*", ms=11, ls="none",
+                   label=f"calibrated scalings ({cal.error_scale:.3g} rad, "
+                         f"{cal.rate_scale:.3g} rad/s)")],
+            loc="outside lower center", ncol=2, frameon=False)
+        cb = fig.colorbar(im, ax=axes, ticks=[-2.0, -1.0, 0.0, 1.0, 2.0],  # type: ignore[arg-type]
+                          format=FuncFormatter(lambda v, _: f"{2.0 ** v:g}"))
+        cb.set_label("IAE adaptive / IAE constant (log scale)\n"
+                     "blue: adaptive better · red: constant better")
+    return fig
+
+
+def plot_robustness(m: RobustnessMap, cal: Calibration, stem: Path) -> list[Path]:
+    """Write :func:`robustness_figure` as ``stem.png`` and ``stem.svg``."""
+    import matplotlib as mpl
+
+    with mpl.rc_context(_RC):
+        return save_figure(robustness_figure(m, cal), stem, dpi=110)
