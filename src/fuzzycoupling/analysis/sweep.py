@@ -619,6 +619,8 @@ def plot_iae_map(spec: SweepSpec, rows: list[Row], out: Path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.colors import LogNorm, Normalize
+    from matplotlib.patches import Patch
+    from matplotlib.ticker import FuncFormatter, NullFormatter
 
     kx, ky = spec.keys[0], spec.keys[1]
     x = np.array([r[kx] for r in rows])
@@ -632,18 +634,21 @@ def plot_iae_map(spec: SweepSpec, rows: list[Row], out: Path) -> Path:
     fig, ax = plt.subplots(figsize=(7.5, 6.0), layout="constrained")
     if spec.method == "grid":
         xs, ys, z = _cell_grid(x, y, v, median=True)
-        im = ax.pcolormesh(xs, ys, np.ma.masked_invalid(z), shading="nearest", norm=norm,
-                           cmap=cmap)
+        im: Any = ax.pcolormesh(xs, ys, np.ma.masked_invalid(z), shading="nearest",
+                                norm=norm, cmap=cmap)
     else:
         im = ax.scatter(x[ok], y[ok], c=v[ok], cmap=cmap, norm=norm, s=14)
         ax.scatter(x[~ok], y[~ok], c="0.6", marker="x", s=14)
     label = "IAE (rad·s)" + (", median over the other parameters"
                              if spec.method == "grid" and len(spec.keys) > 2 else "")
-    fig.colorbar(im, ax=ax, label=label)
-    from matplotlib.patches import Patch
-
-    handles: list[Any] = [Patch(color="0.8" if spec.method == "grid" else "0.6",
-                                label="no stable run (IAE not shown)")]
+    cb = fig.colorbar(im, ax=ax, label=label)
+    plain = FuncFormatter(lambda v, _: f"{v:g}")
+    cb.ax.yaxis.set_major_formatter(plain)
+    cb.ax.yaxis.set_minor_formatter(plain if isinstance(norm, LogNorm) else NullFormatter())
+    handles: list[Any] = []
+    if not ok.all():
+        handles.append(Patch(color="0.8" if spec.method == "grid" else "0.6",
+                             label="no stable run (IAE not shown)"))
     _finish_map(ax, spec, x, y, f"{spec.scenario.name}: IAE of the stable runs "
                 f"({int(ok.sum())} of {len(rows)})", handles)
     path = out / f"map_iae_{kx}__{ky}.png"

@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 from fuzzycoupling.analysis._evaluate import evaluate_points
 from fuzzycoupling.analysis._execute import Scheduler, check_scheduler, execute
 from fuzzycoupling.analysis.criterion import STATUSES, StabilityCriterion
-from fuzzycoupling.analysis.sweep import MAX_POINTS
+from fuzzycoupling.analysis.sweep import MAX_POINTS, STABILITY_COLORS
 from fuzzycoupling.analysis.wall import device_damping_of, passivity_boundary_stiffness
 from fuzzycoupling.files import atomic_write
 from fuzzycoupling.models import Delays, Device, NoOperator, Sensors, Step
@@ -150,26 +150,31 @@ def zwidth_map(base: Scenario, stiffness: Array, damping: Array, *,
 
 
 def plot_zwidth(zmap: ZWidthMap, path: str | Path | None = None) -> object:
-    """The renderable region (green) with the analytic boundary (line); saves a PNG
-    if ``path`` is given; returns the figure (Agg)."""
+    """The renderable region with the analytic boundaries (lines), in Okabe & Ito's
+    colour-blind-safe sky blue (renderable) and orange (unstable), the legend below
+    the map; saves a PNG if ``path`` is given; returns the figure (Agg)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
 
-    fig, ax = plt.subplots(figsize=(6.0, 4.5))
+    unstable, renderable = STABILITY_COLORS
+    fig, ax = plt.subplots(figsize=(8.0, 6.5), layout="constrained")
     ax.pcolormesh(zmap.damping, zmap.stiffness, zmap.stable.astype(float),
-                  shading="nearest", cmap="RdYlGn", vmin=0, vmax=1)
-    ax.plot(zmap.damping, zmap.boundary, "k-", lw=1.5,
-            label="Colgate–Schenkel: b = KT/2 + |B|")
-    ax.plot(zmap.damping, zmap.isolated_boundary, "k--", lw=1.0,
-            label="device alone: K = 2(b + B)/T")
+                  shading="nearest", cmap=ListedColormap(STABILITY_COLORS), vmin=0, vmax=1)
+    (edge,) = ax.plot(zmap.damping, zmap.boundary, "k-", lw=1.8,
+                      label="passivity boundary (Colgate–Schenkel): b = gKT/2 + g|B|")
+    (alone,) = ax.plot(zmap.damping, zmap.isolated_boundary, "k--", lw=1.2,
+                       label="device alone stable up to K = 2(b + gB)/(gT)")
     ax.set_ylim(zmap.stiffness[0], zmap.stiffness[-1])
     ax.set_xlabel(f"{zmap.damping_key} (N·m·s/rad)")
     ax.set_ylabel(f"{zmap.stiffness_key} (N·m/rad)")
-    ax.set_title(f"Z-width, T = {zmap.scenario.sim.period:g} s (green: renderable)")
-    ax.legend(loc="upper right", fontsize=8)
-    fig.tight_layout()
+    ax.set_title(f"Z-width of a sampled wall, T = {zmap.scenario.sim.period:g} s")
+    fig.legend(handles=[Patch(color=renderable, label="renderable (simulated stable)"),
+                        Patch(color=unstable, label="unstable"), edge, alone],
+               loc="outside lower center", ncol=2, frameon=False)
     if path is not None:
         fig.savefig(path, dpi=100)
     return fig

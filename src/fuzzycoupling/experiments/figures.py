@@ -22,8 +22,9 @@ if TYPE_CHECKING:
     from fuzzycoupling.experiments.runs import ExperimentRun
     from fuzzycoupling.sim import Trace
 
-__all__ = ["COUPLING_STYLES", "OKABE_ITO", "baseline_labels", "baselines_figure", "log_tick_label", "plain_log_axes",
-           "plot_baselines", "plot_experiment", "same_curve", "save_figure"]
+__all__ = ["COUPLING_STYLES", "OKABE_ITO", "baseline_labels", "baselines_figure",
+           "log_tick_label", "plain_log_axes", "plot_baselines", "plot_experiment",
+           "same_curve", "save_figure"]
 
 #: Okabe & Ito's colour-blind-safe palette for categories (Color Universal Design)
 OKABE_ITO = {"orange": "#E69F00", "sky blue": "#56B4E9", "bluish green": "#009E73",
@@ -39,7 +40,6 @@ COUPLING_STYLES: dict[str, tuple[str, object]] = {
     "passivity": (OKABE_ITO["black"], (0, (1, 3))),
     "tuned": (OKABE_ITO["orange"], (0, (6, 2, 1, 2, 1, 2))),
 }
-_BASELINES_RC = {"svg.hashsalt": "fuzzycoupling", "font.size": 10}
 #: two curves closer than this fraction of the step everywhere look like one
 _SAME = 5e-3
 
@@ -136,7 +136,7 @@ def baselines_figure(runs: tuple[BaselineRun, ...]) -> Figure:
     import matplotlib as mpl
     from matplotlib.figure import Figure
 
-    with mpl.rc_context(_BASELINES_RC):
+    with mpl.rc_context({"svg.hashsalt": "fuzzycoupling", "font.size": 10}):
         fig = Figure(figsize=(10.5, 3.0 * len(runs)), layout="constrained")
         axes = fig.subplots(len(runs), 1, sharex=True, squeeze=False)[:, 0]
         for ax, run in zip(axes, runs, strict=True):
@@ -165,5 +165,5 @@ def plot_baselines(runs: tuple[BaselineRun, ...], stem: Path) -> list[Path]:
     """Write :func:`baselines_figure` as ``stem.png`` and ``stem.svg``."""
     import matplotlib as mpl
 
-    with mpl.rc_context(_BASELINES_RC):
+    with mpl.rc_context({"svg.hashsalt": "fuzzycoupling", "font.size": 10}):
         return save_figure(baselines_figure(runs), stem, dpi=130)

@@ -128,8 +128,8 @@ def _robustness_md(rob: dict[str, Any]) -> list[str]:
     for p, per in fab.items():
         for e, frac in per.items():
             lo, hi = rob["plants"][p]["ratio_range"][e]
-            L.append(f"| {PLANT_NAMES[p]} | {EXPERIMENT_NAMES[e]} | {frac:.0%} | {lo:.3f} – {hi:.3f} | "
-                     f"{rob['both_ratios_within_0.1'][p]} |")
+            L.append(f"| {PLANT_NAMES[p]} | {EXPERIMENT_NAMES[e]} | {frac:.0%} | "
+                     f"{lo:.3f} – {hi:.3f} | {rob['both_ratios_within_0.1'][p]} |")
     L += ["", "Without delay the adaptive coupling beats the constant one wherever its "
           "scalings lie in the bounds.  With the 0.1 s feedback delay it wins only on "
           "part of the grid (small error scales); elsewhere it is worse.  For a user "

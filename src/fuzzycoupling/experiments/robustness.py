@@ -123,7 +123,6 @@ def _ratio_map(exp: Experiment, g: float, tc: float, cal: Calibration,
 #: the maps' colours: blue where the adaptive coupling wins, red where it loses
 #: (ColorBrewer's RdBu, a diverging map safe for the common colour-vision deficiencies)
 RATIO_CMAP = "RdBu_r"
-_RC = {"svg.hashsalt": "fuzzycoupling", "font.size": 9}
 
 
 def _ratio_panel(ax: Any, m: RobustnessMap, plant: str, key: str, cal: Calibration) -> Any:
@@ -151,7 +150,7 @@ def robustness_figure(m: RobustnessMap, cal: Calibration) -> Figure:
     from matplotlib.lines import Line2D
     from matplotlib.ticker import FuncFormatter
 
-    with mpl.rc_context(_RC):
+    with mpl.rc_context({"svg.hashsalt": "fuzzycoupling", "font.size": 9}):
         fig = Figure(figsize=(10.0, 8.4), layout="constrained")
         axes = fig.subplots(len(m.plants), len(_EXPERIMENTS), sharex=True, sharey=True,
                             squeeze=False)
@@ -183,5 +182,5 @@ def plot_robustness(m: RobustnessMap, cal: Calibration, stem: Path) -> list[Path
     """Write :func:`robustness_figure` as ``stem.png`` and ``stem.svg``."""
     import matplotlib as mpl
 
-    with mpl.rc_context(_RC):
+    with mpl.rc_context({"svg.hashsalt": "fuzzycoupling", "font.size": 9}):
         return save_figure(robustness_figure(m, cal), stem, dpi=110)

@@ -39,6 +39,9 @@ _FIELD_INPUTS = [Input(f"param-{k}", "value") for k in _KEYS]
 _METRIC_LABELS = {"iae": "IAE (rad·s)", "ise": "ISE (rad²·s)", "itae": "ITAE (rad·s²)",
                   "overshoot": "overshoot (fraction)", "settling_time": "settling time (s)",
                   "peak_force": "peak force (N·m)"}
+_FIELD_MARKS = [o for k in _KEYS for o in (Output(f"param-{k}", "className"),
+                                            Output(f"param-error-{k}", "children"))]
+_JOINT_OUTPUTS = [Output(f"joint-{k}", "children") for k in m.JOINT_UNITS]
 _BAD = (ScenarioError, ValueError, TypeError)
 
 
@@ -54,12 +57,25 @@ def _fmt(v: float) -> str:
     return f"{v:.6g}"
 
 
+def _error_view(errors: dict[str, str]) -> list[Any]:
+    """The ``#error`` list (every message at once) and, per field, its class (``invalid``
+    marks a bad one) and its own message: the outputs of :data:`_FIELD_MARKS`."""
+    box: Any = html.Ul([html.Li(e) for e in errors.values()]) if errors else ""
+    marks: list[Any] = []
+    for k in _KEYS:
+        marks += ["param-input invalid" if k in errors else "param-input", errors.get(k, "")]
+    return [box, *marks]
+
+
 def _field(p: m.EditableParameter, value: float) -> html.Div:
     children: list[Any] = [
         html.Label(p.label, htmlFor=f"param-{p.key}", className="param-label"),
         dcc.Input(id=f"param-{p.key}", type="text", debounce=True,
-                  value=repr(value), className="param-input", autoComplete="off"),
+                  value=m.field_text(value), className="param-input", autoComplete="off"),
+        html.Div(id=f"param-error-{p.key}", className="field-error"),
     ]
+    if p.key in m.JOINT_UNITS:
+        children.append(html.Div(id=f"joint-{p.key}", className="joint"))
     if p.slider is not None:
         lo, hi = p.slider
         children.append(dcc.Slider(id=f"slider-{p.key}", min=lo, max=hi, step=(hi - lo) / 200,
@@ -182,7 +198,7 @@ def _register(app: dash.Dash) -> None:
                     const t = dash_clientside.callback_context.triggered;
                     const nu = dash_clientside.no_update;
                     if (t.length && t[0].prop_id.startsWith('slider-')) {
-                        return [String(slider), nu];
+                        return [String(Number(slider.toPrecision(4))), nu];
                     }
                     const v = Number(text);
                     return [nu, Number.isFinite(v) ? v : nu];
@@ -230,23 +246,30 @@ def _register_scenario(app: dash.Dash) -> None:
         except ScenarioError as exc:
             return [*keep, str(exc)]
         values = m.scenario_values(s)
-        return [*(repr(values[k]) for k in _KEYS), dumps_scenario(s), ""]
+        return [*(m.field_text(values[k]) for k in _KEYS), dumps_scenario(s), ""]
 
 
 def _register_update(app: dash.Dash) -> None:
     @app.callback(
         Output("step-graph", "figure"), Output("metrics", "children"),
         Output("current", "data"), Output("trajectory", "data"),
-        Output("error", "children"), *_FIELD_INPUTS, Input("base", "data"))
+        Output("error", "children"), *_FIELD_MARKS, *_JOINT_OUTPUTS, *_FIELD_INPUTS,
+        Input("base", "data"))
     def update(*args: Any) -> list[Any]:
         *texts, base = args
+        values = dict(zip(_KEYS, texts, strict=True))
         try:
-            s = m.parse_values(_scenario(base), dict(zip(_KEYS, texts, strict=True)))
+            s = m.parse_values(_scenario(base), values)
             run = m.run_pair(s)
         except _BAD as exc:
-            return [dash.no_update] * 4 + [str(exc)]
+            errors = m.field_errors(_scenario(base), values) or {"": str(exc)}
+            return [dash.no_update] * 4 + _error_view(errors) + \
+                [dash.no_update] * len(_JOINT_OUTPUTS)
+        joint = m.joint_gains(s)
         return [figures.step_figure(run), _metrics_table(run), dumps_scenario(run.adaptive),
-                figures.trajectory_data(run), ""]
+                figures.trajectory_data(run), *_error_view({}),
+                *(f"at the joint: g·{k} = {joint[k]:.4g} {u}"
+                  for k, u in m.JOINT_UNITS.items())]
 
     # after the step plot: the surface follows the stored trajectory, and only a new
     # dead zone or rule table sends the heat map again
@@ -261,20 +284,24 @@ def _register_update(app: dash.Dash) -> None:
         return [figures.surface_figure(s, traj), key]
 
 
-def _stability_view(st: m.Stability, K: float) -> html.Div:
+def _stability_view(s: Scenario) -> html.Div:
     def verdict(ok: bool, yes: str, no: str) -> html.Span:
         return html.Span(yes if ok else no, className="ok" if ok else "bad")
 
+    st, K = m.stability(s), s.coupling.K
+    colgate, llewellyn = m.stability_notes(s, st)
     return html.Div([
         html.P([html.B("Colgate passivity "), "(b > g·K·T/2 + g·|B|): ",
                 verdict(st.passive, "passive", "not passive"),
                 f", margin {st.passivity_margin:.4g} N·m·s/rad; largest passive K at this "
-                f"B: {st.max_passive_K:.4g} N·m/rad (now {K:.4g})"], id="passivity"),
+                f"B: {st.max_passive_K:.4g} (now {K:.4g})"], id="passivity"),
+        html.P(colgate, id="passivity-note", className="note"),
         html.P([html.B("Llewellyn two-port "), "(impedance causality, δ = 1): ",
                 verdict(st.absolutely_stable, "absolutely stable",
                         "not absolutely stable"),
                 f", worst slack {st.llewellyn_margin:.4g} at ω = {st.omega_worst:.4g} rad/s"],
                id="llewellyn"),
+        html.P(llewellyn, id="llewellyn-note", className="note"),
     ])
 
 
@@ -290,7 +317,7 @@ def _register_panels(app: dash.Dash) -> None:
         patch["data"][0]["x"] = [s.coupling.B]
         patch["data"][0]["y"] = [s.coupling.K]
         try:
-            view: Any = _stability_view(m.stability(s), s.coupling.K)
+            view: Any = _stability_view(s)
         except _BAD as exc:
             view = html.P(f"stability: {exc}", className="bad")
         return [view, patch, export.cli_command(s)]

@@ -32,6 +32,8 @@ ADAPTIVE = "#1f6fb4"
 CONSTANT = "#d9731c"
 DELTA = "#2a9d5c"
 REFERENCE = "#444444"
+#: where, in paper coordinates, the z-width hint sits: below the star at mid-height
+NOTE_Y = 0.12
 _MAX_POINTS = 700  # per trace: enough for the eye, small enough for a fast redraw
 _GRID = "#e6e9ef"
 #: f < 0 blue (δ < 1, a softer set point), f > 0 red, white at f = 0 (the dead zone)
@@ -166,7 +168,8 @@ def zwidth_figure(z: ZWidth | None, K: float, B: float,
         "marker": {"color": ADAPTIVE, "size": 15, "symbol": "star",
                    "line": {"color": "white", "width": 1}}}]
     notes: list[dict[str, Any]] = []
-    yaxis = _axis("K (N·m/rad)")
+    yaxis = _axis("K (coupling output per rad)")
+    xaxis = _axis("B (coupling output per rad/s)")
     if z is not None:
         KK, BB = np.meshgrid(z.K, z.B, indexing="ij")
         ok = z.stable
@@ -178,8 +181,10 @@ def zwidth_figure(z: ZWidth | None, K: float, B: float,
         data.append(_line(z.boundary_B.tolist(), z.boundary_K.tolist(), z.label, "black"))
         yaxis["range"] = [0.0, float(z.K[-1]) * 1.05]
     else:
-        notes.append({"text": note, "showarrow": False,
-                      "x": 0.5, "y": 0.5, "xref": "paper", "yref": "paper"})
-    layout = _layout(340, xaxis=_axis("B (N·m·s/rad)"), yaxis=yaxis, annotations=notes,
+        # alone, the star sits mid-plot (autorange centres one point): the hint goes
+        # in the bottom band, clear of it
+        notes.append({"text": note, "showarrow": False, "x": 0.5, "y": NOTE_Y,
+                      "xref": "paper", "yref": "paper", "bgcolor": "white"})
+    layout = _layout(340, xaxis=xaxis, yaxis=yaxis, annotations=notes,
                      legend={"orientation": "h", "y": -0.3, "font": {"size": 10}})
     return {"data": data, "layout": layout}

@@ -13,6 +13,7 @@ and the figures from :func:`fuzzycoupling.sim.compute_metrics` — what
 from __future__ import annotations
 
 import dataclasses
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import lru_cache
@@ -46,6 +47,7 @@ from fuzzycoupling.sim import (
 )
 
 __all__ = [
+    "JOINT_UNITS",
     "PARAMETERS",
     "EditableParameter",
     "Stability",
@@ -53,12 +55,16 @@ __all__ = [
     "ZWidth",
     "adaptive_and_constant",
     "engine_in_use",
+    "field_errors",
+    "field_text",
     "fired_rules",
     "fuzzy_surface",
+    "joint_gains",
     "parse_values",
     "run_pair",
     "scenario_values",
     "stability",
+    "stability_notes",
     "trajectory",
     "zwidth",
 ]
@@ -77,23 +83,45 @@ class EditableParameter:
     slider: tuple[float, float] | None = None
 
 
+#: K, B and Ki are in the scenario's units: coupling output per rad, turned into joint
+#: torque by ``device.actuator_gain`` g (:mod:`fuzzycoupling.sim.controller`); the page
+#: shows the joint-side value g·K beside each (:func:`joint_gains`)
 PARAMETERS: tuple[EditableParameter, ...] = (
-    EditableParameter("coupling", "K", "K (N·m/rad)", (0.0, 10.0)),
-    EditableParameter("coupling", "B", "B (N·m·s/rad)", (0.0, 0.5)),
-    EditableParameter("coupling", "Ki", "Ki (N·m/(rad·s))", (0.0, 2.0)),
+    EditableParameter("coupling", "K", "K (coupling output per rad)", (0.0, 10.0)),
+    EditableParameter("coupling", "B", "B (coupling output per rad/s)", (0.0, 0.5)),
+    EditableParameter("coupling", "Ki", "Ki (coupling output per rad·s)", (0.0, 2.0)),
     EditableParameter("coupling", "dead_zone", "dead zone d (normalized)", (0.0, 0.95)),
     EditableParameter("coupling", "error_scale", "error scale (rad)"),
     EditableParameter("coupling", "rate_scale", "rate scale (rad/s)"),
     EditableParameter("coupling", "weight_gain", "weight gain g", (0.0, 2.0)),
     EditableParameter("delay", "feedback", "feedback delay (s)"),
     EditableParameter("delay", "computation", "computation delay (s)"),
-    EditableParameter("device", "actuator_gain", "actuator gain (N·m/unit)"),
+    EditableParameter("device", "actuator_gain",
+                      "actuator gain g (joint N·m per unit of coupling output)"),
     EditableParameter("device", "coulomb_friction", "Coulomb friction (N·m)"),
     EditableParameter("device", "viscous_friction", "viscous friction (N·m·s/rad)"),
     EditableParameter("device", "torque_limit", "torque limit (N·m)"),
 )
 
 _FUZZY_ONLY = ("dead_zone", "error_scale", "rate_scale", "weight_gain")
+#: the gains whose joint-side value g·value the page shows, and its unit
+JOINT_UNITS = {"K": "N·m/rad", "B": "N·m·s/rad", "Ki": "N·m/(rad·s)"}
+_BAD = (ScenarioError, ValueError, TypeError)
+_FIELD_OF = re.compile(r"^\[(\w+)\] (\w+) = ")
+
+
+def field_text(value: float) -> str:
+    """``value`` as its field shows it: rounded to 4 significant digits, in the
+    shortest text that reads back as that rounding (``3.5``, ``0.1235``, ``2.0``).
+    :func:`parse_values` keeps the full value of a field that still shows this."""
+    return repr(float(f"{value:.4g}"))
+
+
+def joint_gains(s: Scenario) -> dict[str, float]:
+    """K, B and Ki as the joint feels them: × ``device.actuator_gain`` (N·m/rad,
+    N·m·s/rad, N·m/(rad·s))."""
+    g = s.device.actuator_gain
+    return {k: g * float(getattr(s.coupling, k)) for k in JOINT_UNITS}
 
 
 def scenario_values(s: Scenario) -> dict[str, float]:
@@ -132,13 +160,35 @@ def parse_values(base: Scenario, values: Mapping[str, object]) -> Scenario:
     coupling["type"] = "fuzzy"
     data["coupling"] = coupling
     by_key = {p.key: p for p in PARAMETERS}
+    shown = {k: field_text(v) for k, v in scenario_values(base).items()}
     for key, text in values.items():
         p = by_key.get(key)
         if p is None:
             raise ScenarioError(f"unknown studio parameter {key!r}; allowed: "
                                 f"{', '.join(by_key)}")
+        if isinstance(text, str) and text.strip() == shown[key]:
+            continue  # the loaded value as the field rounds it: keep its full precision
         data.setdefault(p.section, {})[key] = _number(text)
     return parse_scenario(data, name=base.name)
+
+
+def field_errors(base: Scenario, values: Mapping[str, object]) -> dict[str, str]:
+    """Every bad value's message, by TOML key: each field is checked alone on
+    ``base``, then, if each is good alone, all together; a message of the joint check
+    that names no field is under the key ``""``.  Empty: the values are good."""
+    errors: dict[str, str] = {}
+    for key, text in values.items():
+        try:
+            parse_values(base, {key: text})
+        except _BAD as exc:
+            errors[key] = str(exc)
+    if not errors:
+        try:
+            parse_values(base, values)
+        except _BAD as exc:
+            hit = _FIELD_OF.match(str(exc))
+            errors[hit.group(2) if hit and hit.group(2) in values else ""] = str(exc)
+    return errors
 
 
 def adaptive_and_constant(s: Scenario) -> tuple[Scenario, Scenario]:
@@ -255,6 +305,53 @@ def stability(s: Scenario) -> Stability:
     return Stability(passive=w.passive, passivity_margin=w.margin,
                      max_passive_K=w.max_stiffness, absolutely_stable=r.absolutely_stable,
                      llewellyn_margin=r.margin, omega_worst=r.omega_worst)
+
+
+def _left_out(s: Scenario) -> str:
+    """What the linear tests leave out of ``s``, as a sentence (or "")."""
+    parts = []
+    if s.delay.feedback or s.delay.computation:
+        parts.append(f"the delays ({s.delay.feedback:g} s feedback, "
+                     f"{s.delay.computation:g} s computation)")
+    if s.device.coulomb_friction:
+        parts.append(f"the Coulomb friction ({s.device.coulomb_friction:.4g} N·m, which "
+                     "only dissipates)")
+    return f" It leaves out {' and '.join(parts)}." if parts else ""
+
+
+def stability_notes(s: Scenario, st: Stability) -> tuple[str, str]:
+    """What Colgate's and Llewellyn's verdicts of :func:`stability` mean for ``s``, a
+    sentence or three each: what the test asks, why it fails where it does, and that
+    a test for every passive operator says little about one operator's step."""
+    c, g, T = s.coupling, s.device.actuator_gain, s.sim.period
+    b = device_damping_of(s)
+    colgate = (f"Colgate & Schenkel ask whether the device, of damping b = {b:.4g} "
+               f"N·m·s/rad, feels the coupling as a passive sampled wall (stiffness g·K "
+               f"= {g * c.K:.4g} N·m/rad, damping g·B = {g * c.B:.4g} N·m·s/rad, held "
+               f"for T = {T * 1e3:.4g} ms), one that can never give energy back to any "
+               f"operator: b must exceed g·K·T/2 + g·|B| = "
+               f"{g * c.K * T / 2 + g * abs(c.B):.4g}.")
+    if not st.passive and st.max_passive_K <= 0.0:
+        colgate += (f" Here g·|B| = {g * abs(c.B):.4g} alone is at least b: in this "
+                    "bound the sampled damping counts against passivity, so no stiffness "
+                    "is passive at this B.")
+    elif not st.passive:
+        colgate += f" Here K is above {st.max_passive_K:.4g}, the largest passive K."
+    colgate += _left_out(s) + (" Passivity is sufficient for stability, not necessary: "
+                               "a well-behaved step response with this scenario's "
+                               "operator does not contradict it." if not st.passive else "")
+    llew = ("Llewellyn's test asks whether the device-plus-coupling two-port (the linear "
+            "device with the operator's inertia, the sampled coupling, δ = 1) stays "
+            "stable with every passive operator and every passive virtual environment "
+            "at once.")
+    if st.absolutely_stable:
+        llew += " It does, at every frequency up to Nyquist."
+    else:
+        llew += (f" It does not: at ω = {st.omega_worst:.4g} rad/s some passive operator "
+                 "and environment could make the loop unstable.  This scenario's operator "
+                 "and wall are one pair among all of them; the step response above is how "
+                 "that pair behaves.")
+    return colgate, llew + _left_out(s)
 
 
 @dataclass(frozen=True, eq=False)
