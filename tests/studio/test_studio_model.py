@@ -178,3 +178,80 @@ def test_an_upload_is_read_as_a_file_is(monkeypatch: pytest.MonkeyPatch, data: b
         studio_app._upload_text(url, "u.toml")
     ok = "data:application/toml;base64," + base64.b64encode(b"name = 1").decode()
     assert studio_app._upload_text(ok, "u.toml") == "name = 1"
+
+
+# ------------------------------------------------------------------ first-hour points
+def test_gain_labels_say_scenario_units_and_the_joint_value_is_times_g() -> None:
+    from fuzzycoupling.studio.model import JOINT_UNITS, joint_gains
+
+    labels = {p.key: p.label for p in PARAMETERS}
+    for k in JOINT_UNITS:
+        assert "N·m" not in labels[k] and "coupling output" in labels[k], labels[k]
+    s = load_scenario(BASE)
+    g = s.device.actuator_gain
+    assert joint_gains(s) == {"K": g * s.coupling.K, "B": g * s.coupling.B,
+                              "Ki": g * s.coupling.Ki}
+    assert JOINT_UNITS["K"] == "N·m/rad"
+
+
+@pytest.mark.parametrize(("value", "text"), [
+    (3.5, "3.5"), (0.30000000000000004, "0.3"), (0.123456789, "0.1235"), (2.0, "2.0"),
+    (1.0e-5, "1e-05"), (12345.678, "12350.0"), (0.0, "0.0")])
+def test_fields_show_four_significant_digits(value: float, text: str) -> None:
+    from fuzzycoupling.studio.model import field_text
+
+    assert field_text(value) == text
+
+
+def test_a_field_that_still_shows_the_rounded_value_keeps_full_precision() -> None:
+    from fuzzycoupling.studio.model import field_text
+
+    s = load_scenario(BASE)
+    values = scenario_values(s)
+    assert any(field_text(v) != repr(v) for v in values.values())  # some do get rounded
+    assert parse_values(s, {k: field_text(v) for k, v in values.items()}) == s
+    assert dumps_scenario(parse_values(s, {"K": field_text(s.coupling.K)})) == \
+        dumps_scenario(s)
+    assert parse_values(s, {"B": "0.1"}).coupling.B == 0.1  # a new value is taken as is
+
+
+def test_every_bad_field_gets_its_own_message() -> None:
+    from fuzzycoupling.studio.model import field_errors
+
+    s = load_scenario(BASE)
+    errors = field_errors(s, {"K": "inf", "B": "-1", "dead_zone": "0.2", "feedback": "x"})
+    expected = {"K": "[coupling] K = inf: must be finite",
+                "B": "[coupling] B = -1.0: must be >= 0",
+                "feedback": "[delay] feedback = 'x': must be a number"}
+    assert set(errors) == set(expected)  # dead_zone = 0.2 is good
+    for k, start in expected.items():
+        assert errors[k].startswith(start), errors[k]
+    assert field_errors(s, {"K": "2.0", "B": "0.1"}) == {}
+
+
+def test_the_stability_notes_say_what_the_verdicts_mean_here() -> None:
+    from fuzzycoupling.studio.model import stability_notes
+
+    s = load_scenario(BASE)
+    st = stability(s)
+    colgate, llewellyn = stability_notes(s, st)
+    assert not st.passive and st.max_passive_K == 0.0  # the case the user met
+    assert "no stiffness is passive at this B" in colgate
+    assert "sufficient for stability, not necessary" in colgate
+    assert "every passive operator and every passive virtual environment" in llewellyn
+    if not st.absolutely_stable:
+        assert "one pair among all of them" in llewellyn
+    delayed = s.with_values(delay__feedback=0.1)
+    assert "0.1 s feedback" in stability_notes(delayed, stability(delayed))[0]
+    soft = s.with_values(coupling__K=0.1, coupling__B=0.0)
+    note, _ = stability_notes(soft, stability(soft))
+    assert stability(soft).passive and "not necessary" not in note
+
+
+def test_the_zwidth_hint_is_clear_of_the_star() -> None:
+    from fuzzycoupling.studio.figures import zwidth_figure
+
+    fig = zwidth_figure(None, 3.5, 0.12)
+    note = fig["layout"]["annotations"][0]
+    assert note["yref"] == "paper" and abs(note["y"] - 0.5) >= 0.3  # the star: mid-plot
+    assert "range" not in fig["layout"]["yaxis"]  # autorange centres the lone star
