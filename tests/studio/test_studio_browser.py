@@ -86,6 +86,33 @@ def test_page_shows_the_iae_of_run(page: Any, tmp_path: Path) -> None:
         assert text == f"{ref['iae']:.6g}"
 
 
+def test_fields_show_four_digits_and_the_joint_side_gain(page: Any, tmp_path: Path) -> None:
+    """A field shows 4 significant digits; the exported TOML keeps every digit; K is
+    in coupling units, its joint-side value g·K beside it."""
+    import tomllib
+
+    from fuzzycoupling.studio.model import field_text
+
+    s = load_scenario(BASE)
+    es = s.coupling.error_scale
+    assert field_text(es) != repr(es)  # the calibrated value has more than 4 digits
+    assert page.locator("#param-error_scale").input_value() == field_text(es)
+    assert "coupling output" in page.locator("label[for=param-K]").inner_text()
+    joint = page.locator("#joint-K").inner_text()
+    assert joint == f"at the joint: g·K = {s.device.actuator_gain * s.coupling.K:.4g} N·m/rad"
+    with page.expect_download() as info:
+        page.click("#export-toml")
+    path = tmp_path / "full.toml"
+    info.value.save_as(path)
+    assert tomllib.loads(path.read_text())["coupling"]["error_scale"] == es
+
+
+def test_the_stability_verdicts_say_what_they_mean(page: Any) -> None:
+    note = page.locator("#passivity-note").inner_text()
+    assert "no stiffness is passive at this B" in note and "not necessary" in note
+    assert "every passive operator" in page.locator("#llewellyn-note").inner_text()
+
+
 def _shipped(name: str, tmp: Path) -> Path:
     path = tmp / f"{name}.toml"
     path.write_text(dumps_scenario(load_scenario(name)))
@@ -140,6 +167,27 @@ def test_bad_value_shows_the_error_and_the_server_survives(
                            timeout=WAIT)
     with urllib.request.urlopen(studio.url, timeout=30) as r:
         assert r.status == 200
+    assert "Traceback" not in studio.stderr()
+
+
+def test_every_bad_field_shows_at_once_and_is_marked(page: Any, studio: Studio) -> None:
+    goods = {k: page.locator(f"#param-{k}").input_value() for k in ("K", "B")}
+    set_field(page, "K", "inf")
+    page.wait_for_function("() => document.querySelector('#error').innerText"
+                           ".includes('K = inf')", timeout=WAIT)
+    set_field(page, "B", "-1")
+    page.wait_for_function("() => { const t = document.querySelector('#error').innerText;"
+                           " return t.includes('K = inf') && t.includes('B = -1.0'); }",
+                           timeout=WAIT)
+    assert page.locator("#error li").count() == 2
+    for k in ("K", "B"):
+        assert "invalid" in page.locator(f"#param-box-{k}").get_attribute("class")
+        assert f"{k} = " in page.locator(f"#param-error-{k}").inner_text()
+    assert "invalid" not in page.locator("#param-box-Ki").get_attribute("class")
+    for k, v in goods.items():
+        set_field(page, k, v)
+    page.wait_for_function("() => document.querySelector('#error').innerText === '' &&"
+                           " !document.querySelector('.param.invalid')", timeout=WAIT)
     assert "Traceback" not in studio.stderr()
 
 

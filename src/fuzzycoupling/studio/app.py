@@ -39,7 +39,7 @@ _FIELD_INPUTS = [Input(f"param-{k}", "value") for k in _KEYS]
 _METRIC_LABELS = {"iae": "IAE (rad·s)", "ise": "ISE (rad²·s)", "itae": "ITAE (rad·s²)",
                   "overshoot": "overshoot (fraction)", "settling_time": "settling time (s)",
                   "peak_force": "peak force (N·m)"}
-_FIELD_MARKS = [o for k in _KEYS for o in (Output(f"param-{k}", "className"),
+_FIELD_MARKS = [o for k in _KEYS for o in (Output(f"param-box-{k}", "className"),
                                             Output(f"param-error-{k}", "children"))]
 _JOINT_OUTPUTS = [Output(f"joint-{k}", "children") for k in m.JOINT_UNITS]
 _BAD = (ScenarioError, ValueError, TypeError)
@@ -58,12 +58,13 @@ def _fmt(v: float) -> str:
 
 
 def _error_view(errors: dict[str, str]) -> list[Any]:
-    """The ``#error`` list (every message at once) and, per field, its class (``invalid``
-    marks a bad one) and its own message: the outputs of :data:`_FIELD_MARKS`."""
+    """The ``#error`` list (every message at once) and, per field, its box's class
+    (``invalid`` marks a bad one) and its own message: the outputs of
+    :data:`_FIELD_MARKS`."""
     box: Any = html.Ul([html.Li(e) for e in errors.values()]) if errors else ""
     marks: list[Any] = []
     for k in _KEYS:
-        marks += ["param-input invalid" if k in errors else "param-input", errors.get(k, "")]
+        marks += ["param invalid" if k in errors else "param", errors.get(k, "")]
     return [box, *marks]
 
 
@@ -82,7 +83,7 @@ def _field(p: m.EditableParameter, value: float) -> html.Div:
                                    value=min(max(value, lo), hi), marks=None,
                                    allow_direct_input=False, updatemode="mouseup",
                                    className="param-slider"))
-    return html.Div(children, className="param")
+    return html.Div(children, id=f"param-box-{p.key}", className="param")
 
 
 def _parameters_panel(s: Scenario) -> html.Div:
