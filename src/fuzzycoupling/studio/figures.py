@@ -32,6 +32,9 @@ ADAPTIVE = "#1f6fb4"
 CONSTANT = "#d9731c"
 DELTA = "#2a9d5c"
 REFERENCE = "#444444"
+#: the z-width map's two classes in Okabe & Ito's colour-blind-safe sky blue and
+#: vermillion (and two marker shapes), not red against green
+RENDERABLE, UNSTABLE = "#56B4E9", "#D55E00"
 #: where, in paper coordinates, the z-width hint sits: below the star at mid-height
 NOTE_Y = 0.12
 _MAX_POINTS = 700  # per trace: enough for the eye, small enough for a fast redraw
@@ -160,12 +163,12 @@ def surface_figure(s: Scenario, traj: dict[str, Any]) -> Figure:
 
 def zwidth_figure(z: ZWidth | None, K: float, B: float,
                   note: str = "press “Compute z-width map”") -> Figure:
-    """Renderable (green) and unstable (red) grid points, Colgate's boundary, and the
+    """Renderable (sky blue squares) and unstable (vermillion crosses) grid points, Colgate's boundary, and the
     current (K, B); without a map, ``note`` instead (a hint, or why it failed)."""
     # first trace: the callback that follows the fields moves it by index
     data: list[dict[str, Any]] = [{
         "type": "scatter", "mode": "markers", "x": [B], "y": [K], "name": "current (K, B)",
-        "marker": {"color": ADAPTIVE, "size": 15, "symbol": "star",
+        "marker": {"color": "black", "size": 15, "symbol": "star",
                    "line": {"color": "white", "width": 1}}}]
     notes: list[dict[str, Any]] = []
     yaxis = _axis("K (coupling output per rad)")
@@ -173,8 +176,8 @@ def zwidth_figure(z: ZWidth | None, K: float, B: float,
     if z is not None:
         KK, BB = np.meshgrid(z.K, z.B, indexing="ij")
         ok = z.stable
-        for mask, name, color, symbol in ((ok, "renderable", DELTA, "square"),
-                                          (~ok, "unstable", "#c0392b", "x")):
+        for mask, name, color, symbol in ((ok, "renderable", RENDERABLE, "square"),
+                                          (~ok, "unstable", UNSTABLE, "x")):
             data.append({"type": "scatter", "mode": "markers", "x": BB[mask].tolist(),
                          "y": KK[mask].tolist(), "name": name,
                          "marker": {"color": color, "size": 9, "symbol": symbol}})
