@@ -164,7 +164,8 @@ def surface_figure(s: Scenario, traj: dict[str, Any]) -> Figure:
 def zwidth_figure(z: ZWidth | None, K: float, B: float,
                   note: str = "press “Compute z-width map”") -> Figure:
     """Renderable (sky blue squares) and unstable (vermillion crosses) grid points,
-    Colgate's boundary, and the current (K, B); without a map, ``note`` instead (a hint, or why it failed)."""
+    Colgate's boundary, and the current (K, B); without a map, ``note`` instead (a
+    hint, or why it failed)."""
     # first trace: the callback that follows the fields moves it by index
     data: list[dict[str, Any]] = [{
         "type": "scatter", "mode": "markers", "x": [B], "y": [K], "name": "current (K, B)",
