@@ -82,10 +82,12 @@ def baseline_scenario(exp: Experiment, kind: str, cal: Calibration, *,
     """The scenario of baseline ``kind`` (one of :data:`BASELINES`) on ``exp``."""
     if kind not in BASELINES:
         raise ValueError(f"baseline = {kind!r}: must be one of {list(BASELINES)}")
-    if kind in ("constant", "adaptive"):
-        return calibrated_scenario(exp, kind, cal, duration=duration)  # type: ignore[arg-type]
+    if kind == "constant":
+        return calibrated_scenario(exp, "constant", cal, duration=duration)
+    if kind == "adaptive":
+        return calibrated_scenario(exp, "adaptive", cal, duration=duration)
     base = calibrated_scenario(exp, "constant", cal, duration=duration)
-    name = scenario_name(exp, kind)  # type: ignore[arg-type]
+    name = scenario_name(exp, kind)
     what = f"Experiment {exp.number} ({exp.title}), {kind} baseline: {SOURCES[kind]}"
     if kind == "passivity":
         ad = calibrated_scenario(exp, "adaptive", cal, duration=duration).coupling
@@ -107,7 +109,7 @@ def tuned_scenario(exp: Experiment, cal: Calibration, *,
     ``reproduce_exp{n}_tuned``."""
     base = calibrated_scenario(exp, "constant", cal)
     spec = tune(base, workers=workers).scenario.coupling
-    name = scenario_name(exp, "tuned")  # type: ignore[arg-type]
+    name = scenario_name(exp, "tuned")
     return base.replace(name=name, coupling=spec, description=(
         f"Experiment {exp.number} ({exp.title}), tuned baseline: {SOURCES['tuned']}"))
 

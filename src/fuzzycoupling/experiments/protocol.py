@@ -261,7 +261,7 @@ def calibrated_scenario(exp: Experiment, coupling: CouplingKind, cal: Calibratio
                           weight_gain=cal.weight_gain, duration=duration)
 
 
-def scenario_name(exp: Experiment, coupling: CouplingKind) -> str:
+def scenario_name(exp: Experiment, coupling: str) -> str:
     """Shipped scenario name, e.g. ``reproduce_exp1_adaptive``."""
     return f"reproduce_exp{exp.number}_{coupling}"
 

@@ -11,6 +11,7 @@ once.  Every adaptive run of a plant and experiment goes through one
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -108,11 +109,11 @@ def claim_robustness(cal: Calibration, *, n: int = 25, duration: float | None = 
 def _ratio_map(exp: Experiment, g: float, tc: float, cal: Calibration,
                es: NDArray[np.float64], rs: NDArray[np.float64], duration: float | None
                ) -> tuple[NDArray[np.float64], float]:
-    common = {"actuator_gain": g, "coulomb_friction": tc, "Ki": cal.Ki, "duration": duration}
-    scen = [build_scenario(exp, "constant", **common)]  # type: ignore[arg-type]
-    scen += [build_scenario(exp, "adaptive", error_scale=float(e), rate_scale=float(r),
-                            weight_gain=cal.weight_gain, **common)  # type: ignore[arg-type]
-             for r in rs for e in es]
+    build = functools.partial(build_scenario, exp, actuator_gain=g, coulomb_friction=tc,
+                              Ki=cal.Ki, duration=duration)
+    scen = [build("constant")]
+    scen += [build("adaptive", error_scale=float(e), rate_scale=float(r),
+                   weight_gain=cal.weight_gain) for r in rs for e in es]
     batch = simulate_signals(scen, ("x_r", "x_i"))
     T = scen[0].sim.period
     # the IAE of compute_metrics: ∫|x_r − x_i| dt over [0, duration), left sums
