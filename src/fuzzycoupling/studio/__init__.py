@@ -9,6 +9,7 @@ first use so that this package imports without Dash.
 from typing import Any as _Any
 
 from fuzzycoupling.studio.model import (
+    JOINT_UNITS,
     PARAMETERS,
     EditableParameter,
     Stability,
@@ -16,18 +17,23 @@ from fuzzycoupling.studio.model import (
     ZWidth,
     adaptive_and_constant,
     engine_in_use,
+    field_errors,
+    field_text,
     fired_rules,
     fuzzy_surface,
+    joint_gains,
     parse_values,
     run_pair,
     scenario_values,
     stability,
+    stability_notes,
     trajectory,
     zwidth,
 )
 from fuzzycoupling.studio.server import check_host, serve
 
 __all__ = [
+    "JOINT_UNITS",
     "PARAMETERS",
     "EditableParameter",
     "Stability",
@@ -37,13 +43,17 @@ __all__ = [
     "check_host",
     "create_app",
     "engine_in_use",
+    "field_errors",
+    "field_text",
     "fired_rules",
     "fuzzy_surface",
+    "joint_gains",
     "parse_values",
     "run_pair",
     "scenario_values",
     "serve",
     "stability",
+    "stability_notes",
     "trajectory",
     "zwidth",
 ]

@@ -4,8 +4,11 @@ Data flow: the picker or an upload sets the fields and the ``base`` store (the l
 scenario's TOML); any field change re-runs :func:`.model.parse_values` and
 :func:`.model.run_pair` and redraws; the validated scenario goes to the ``current``
 store (TOML), from which the stability panel, the downloads and the CLI command are
-derived.  A bad value or file writes the schema's message to ``#error`` and leaves
-every figure as it was (``no_update``).
+derived.  Fields show 4 significant digits (:func:`.model.field_text`); one that still
+shows the loaded value keeps its full precision.  Bad values write every field's
+message to ``#error`` at once, mark each bad field's box (class ``invalid``) with its
+own message under it, and leave every figure as it was (``no_update``); a bad file
+writes the schema's message.
 """
 
 from __future__ import annotations
