@@ -35,19 +35,11 @@ PACKAGES = tuple(ALLOWED)
 
 
 def _imported_packages(package: str) -> set[str]:
-    found: set[str] = set()
-    for path in (SRC / package).rglob("*.py"):
-        tree = ast.parse(path.read_text(encoding="utf-8"))
-        for node in ast.walk(tree):
-            names: list[str] = []
-            if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-                names = [node.module]
-            elif isinstance(node, ast.Import):
-                names = [a.name for a in node.names]
-            for name in names:
-                parts = name.split(".")
-                if parts[0] == "fuzzycoupling" and len(parts) > 1:
-                    found.add(parts[1])
+    """The packages of ``fuzzycoupling`` that package ``package``'s modules import."""
+    graph = _module_graph()
+    found = {target.split(".")[1] for module, targets in graph.items()
+             if module.split(".")[1:2] == [package] for target in targets
+             if target.count(".") >= 1}
     found.discard(package)
     return found
 
