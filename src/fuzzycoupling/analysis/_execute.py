@@ -56,6 +56,7 @@ def execute(fn: Callable[..., Any], tasks: Sequence[tuple[int, tuple[Any, ...]]]
 
     own: list[Any] = []
     if isinstance(scheduler, str):
+        # dask.distributed has no annotations on these calls: a stub gap
         client = Client(scheduler)  # type: ignore[no-untyped-call]
         own = [client]
     else:

@@ -71,7 +71,7 @@ def dead_zone_design(scenario: Scenario, dead_zones: Array,
            for a in d for b in g]
     rows = _run(base, pts, criterion or StabilityCriterion(), scheduler)
     stable = np.array([bool(r["stable"]) for r in rows]).reshape(d.size, g.size)
-    J = np.array([float(r["iae"]) for r in rows]).reshape(d.size, g.size)  # type: ignore[arg-type]
+    J = np.array([r["iae"] for r in rows], dtype=float).reshape(d.size, g.size)
     amp = float(getattr(base.environment, "amplitude", np.nan))
     return DeadZoneDesign(dead_zone=d, weight_gain=g, stable=stable, iae=J,
                           delay=base.delay.feedback, ve_bound=amp)

@@ -61,21 +61,14 @@ from typing import Any
 
 import numpy as np
 
+from fuzzycoupling import sim
 from fuzzycoupling.analysis._evaluate import Row, evaluate_points
 from fuzzycoupling.analysis._execute import Scheduler, check_scheduler, execute
 from fuzzycoupling.analysis.criterion import STATUSES, StabilityCriterion
 from fuzzycoupling.analysis.parallel import WorkerPool
 from fuzzycoupling.analysis.wall import device_damping_of, passivity_boundary_stiffness
 from fuzzycoupling.files import atomic_write, read_text, read_toml, write_json
-from fuzzycoupling.sim import (
-    SUMMARY_METRICS,
-    Scenario,
-    load_scenario,
-    load_simulator,
-    memory_budget,
-    run_bytes,
-    scenario_source,
-)
+from fuzzycoupling.sim import Scenario
 from fuzzycoupling.validate import invalid
 
 __all__ = ["AnalyticBoundary", "SweepError", "SweepResult", "SweepSpec", "analytic_boundary",
@@ -206,8 +199,8 @@ def _check_budget(scenario: Scenario, n_points: int, chunk: int, max_points: int
         raise invalid("number of sweep points", n_points, f"<= {max_points} (split the "
                       "sweep into several sweep files)", SweepError)
     n_batch = min(chunk, n_points)
-    need = n_batch * run_bytes(scenario.sim.n_steps, 1)
-    budget = memory_budget()
+    need = n_batch * sim.run_bytes(scenario.sim.n_steps, 1)
+    budget = sim.memory_budget()
     if need > budget:
         raise invalid("chunk_size", chunk, f"smaller: a batch of {n_batch} runs of "
                       f"{scenario.sim.n_steps} steps needs {need / 1024**3:.3g} GiB, more "
@@ -262,7 +255,7 @@ def parse_sweep(data: Mapping[str, Any], *, base_dir: Path | None = None,
     src = data.get("scenario")
     if not isinstance(src, str):
         raise invalid("scenario", src, "a shipped name or a .toml path", SweepError)
-    scenario = load_scenario(scenario_source(src, base_dir=base_dir))
+    scenario = sim.load_scenario(sim.scenario_source(src, base_dir=base_dir))
     method = data.get("method", "grid")
     if method not in METHODS:
         raise invalid("method", method, f"one of {list(METHODS)}", SweepError)
@@ -309,7 +302,7 @@ class SweepResult:
 
 def _columns(spec: SweepSpec) -> list[str]:
     return ["index", *spec.keys, "status", "stable", "growth", "late_amplitude",
-            *SUMMARY_METRICS]
+            *sim.SUMMARY_METRICS]
 
 
 def _csv_text(columns: list[str], rows: list[Row]) -> str:
@@ -477,7 +470,7 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, scheduler: Scheduler = None,
     with contextlib.ExitStack() as stack:
         if scheduler is None:
             scheduler = stack.enter_context(WorkerPool(1 if len(tasks) <= 1 else workers,
-                                                        prepare=load_simulator))
+                                                        prepare=sim.load_simulator))
         bar = stack.enter_context(Progress(disable=not progress, transient=False))
         task = bar.add_task("sweep", total=spec.n_chunks, completed=resumed)
         for i, rows in execute(_run_chunk, tasks, scheduler, name=f"sweep-{fp[:8]}"):

@@ -17,12 +17,15 @@ import signal
 import sys
 import threading
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
 from fuzzycoupling.cli.errors import echo_error, fail
 from fuzzycoupling.cli.signals import RunSignals, servo_signals
+
+if TYPE_CHECKING:
+    from fuzzycoupling.runtime.server import DeviceServer
 
 __all__ = ["register"]
 
@@ -96,9 +99,16 @@ def serve(
             server = DeviceServer.udp(sc, udp or 0, host, allow_remote=allow_remote, **kw)
     except (ScenarioError, ValueError, OSError) as exc:
         fail(exc)
+    _serve_until_stopped(server, "udp" if udp is not None else "serial", duration,
+                         realtime, cpu, stats)
+
+
+def _serve_until_stopped(server: DeviceServer, kind: str, duration: float | None,
+                         realtime: bool, cpu: int | None, stats: Path | None) -> None:
+    """Serve until ``duration`` or a signal, close, write the counters; exit 1 on an
+    error of the server or of the counters' file."""
     sigs = RunSignals()
     sigs.install(reset=False)
-    kind = "udp" if udp is not None else "serial"
     typer.echo(f"listening {kind} {server.address}")
     sys.stdout.flush()
     error = None

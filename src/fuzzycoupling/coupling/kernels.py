@@ -142,11 +142,17 @@ STATE_SIZE = len(PIDState)
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def _pid_fault(state: np.ndarray) -> float:
-    """Latch the fault and give the safe command (0 force)."""
-    state[PIDState.FAULT] = 1.0
-    state[PIDState.OUT] = 0.0
+def _latch_fault(state: np.ndarray, fault: int, out: int) -> float:
+    """Latch the fault flag at slot ``fault`` and give the safe command (0 force), kept
+    at slot ``out``."""
+    state[fault] = 1.0
+    state[out] = 0.0
     return 0.0
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def _pid_fault(state: np.ndarray) -> float:
+    return _latch_fault(state, PIDState.FAULT, PIDState.OUT)
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
@@ -406,12 +412,6 @@ PC_NPARAMS = len(PassivityParam)
 PC_STATE_SIZE = len(PassivityState)
 
 
-@nb.njit(cache=True, nogil=True, error_model="numpy")
-def _pc_fault(state: np.ndarray) -> float:
-    """Latch the fault and give the safe command (0 force)."""
-    state[PassivityState.FAULT] = 1.0
-    state[PassivityState.OUT] = 0.0
-    return 0.0
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
@@ -427,7 +427,7 @@ def passivity_step(params: np.ndarray, state: np.ndarray, f: float, a: float,
     """
     if state[PassivityState.FAULT] != 0.0 or not (math.isfinite(f) and math.isfinite(a)
                                       and math.isfinite(b)):
-        return _pc_fault(state)
+        return _latch_fault(state, PassivityState.FAULT, PassivityState.OUT)
     T = params[PassivityParam.T]
     x = a - b
     if params[PassivityParam.VELOCITY_PORTS] != 0.0:
@@ -450,7 +450,7 @@ def passivity_step(params: np.ndarray, state: np.ndarray, f: float, a: float,
     out = f + alpha * v
     if not (math.isfinite(v) and math.isfinite(observed) and math.isfinite(alpha)
             and math.isfinite(out) and math.isfinite(energy)):
-        return _pc_fault(state)
+        return _latch_fault(state, PassivityState.FAULT, PassivityState.OUT)
     if params[PassivityParam.VELOCITY_PORTS] == 0.0:
         state[PassivityState.X_PREV] = x
     state[PassivityState.ENERGY] = energy

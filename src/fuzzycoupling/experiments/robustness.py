@@ -155,10 +155,10 @@ def robustness_figure(m: RobustnessMap, cal: Calibration) -> Figure:
         fig = Figure(figsize=(10.0, 8.4), layout="constrained")
         axes = fig.subplots(len(m.plants), len(_EXPERIMENTS), sharex=True, sharey=True,
                             squeeze=False)
-        im = None
+        panels = []
         for i, (p, (g, tc)) in enumerate(m.plants.items()):
             for j, e in enumerate(_EXPERIMENTS):
-                im = _ratio_panel(axes[i, j], m, p, e, cal)
+                panels.append(_ratio_panel(axes[i, j], m, p, e, cal))
             axes[i, 0].set_ylabel(f"{PLANT_NAMES[p]}\ng = {g:.3g} N·m/unit, "
                                   f"τc = {tc:.3g} N·m\nrate scale (rad/s)")
         for ax in axes[-1]:
@@ -172,7 +172,7 @@ def robustness_figure(m: RobustnessMap, cal: Calibration) -> Figure:
                    label=f"calibrated scalings ({cal.error_scale:.3g} rad, "
                          f"{cal.rate_scale:.3g} rad/s)")],
             loc="outside lower center", ncol=2, frameon=False)
-        cb = fig.colorbar(im, ax=axes, ticks=[-2.0, -1.0, 0.0, 1.0, 2.0],  # type: ignore[arg-type]
+        cb = fig.colorbar(panels[-1], ax=list(axes.flat), ticks=[-2.0, -1.0, 0.0, 1.0, 2.0],
                           format=FuncFormatter(lambda v, _: f"{2.0 ** v:g}"))
         cb.set_label("IAE adaptive / IAE constant (log scale)\n"
                      "blue: adaptive better · red: constant better")

@@ -105,10 +105,7 @@ def _make_term(mf_type: str, name: str, params: Sequence[float], n_inputs: int) 
     if mf_type == "discretemf":
         return Discrete(name, tuple(params))
     if mf_type == "linear":
-        if len(params) != n_inputs + 1:
-            raise ValueError(f"a linear output term needs {n_inputs + 1} coefficients (one per "
-                             f"input and a constant), got {len(params)}")
-        return Linear(name, tuple(params))
+        return Linear.of_inputs(name, params, n_inputs)
     cls, n = _SHAPES[mf_type]
     if len(params) < n:
         raise ValueError(f"{mf_type} needs {n} parameters, got {len(params)}")

@@ -112,10 +112,7 @@ def term_from_fuzzylite(cls_name: str, name: str, params: Sequence[float], n_inp
     if cls_name == "Discrete":
         return Discrete(name, tuple(params))
     if cls_name == "Linear":
-        if len(params) != n_inputs + 1:
-            raise ValueError(f"term {name!r}: Linear needs {n_inputs + 1} coefficients (one per "
-                             f"input and a constant), got {len(params)}")
-        return Linear(name, tuple(params))
+        return Linear.of_inputs(name, params, n_inputs)
     if cls_name not in _TERMS:
         raise ValueError(f"term {name!r}: unknown term class {cls_name!r}; allowed: "
                          f"{sorted([*_TERMS, 'Discrete', 'Linear'])}")

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field, fields
 from typing import ClassVar
 
@@ -358,6 +359,16 @@ class Linear(_SugenoTerm):
     @property
     def params(self) -> tuple[float, ...]:
         return self.coefficients
+
+    @classmethod
+    def of_inputs(cls, name: str, coefficients: Sequence[float], n_inputs: int) -> Linear:
+        """The term of a system with ``n_inputs`` inputs: refused (``ValueError``) unless
+        it has one coefficient per input and a constant."""
+        if len(coefficients) != n_inputs + 1:
+            raise ValueError(f"term {name!r}: a linear output term needs {n_inputs + 1} "
+                             f"coefficients (one per input and a constant), got "
+                             f"{len(coefficients)}")
+        return cls(name, tuple(coefficients))
 
 
 # --------------------------------------------------------------------------- fuzzylite terms

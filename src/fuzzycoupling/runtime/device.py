@@ -17,15 +17,8 @@ from collections.abc import Callable, Iterable, Iterator
 from typing import Protocol, runtime_checkable
 from urllib.parse import parse_qs, urlsplit
 
-from fuzzycoupling.runtime.packet import (
-    KIND_SAMPLE,
-    Command,
-    DropCounts,
-    PacketDecoder,
-    Sample,
-    StreamDecoder,
-    encode_command,
-)
+from fuzzycoupling.runtime import packet as pk
+from fuzzycoupling.runtime.packet import Command, Sample
 from fuzzycoupling.runtime.physics import DevicePhysics, RealTimePhysics
 from fuzzycoupling.sim import Scenario
 from fuzzycoupling.validate import invalid
@@ -61,7 +54,7 @@ class _InProcessDevice:
     def __init__(self) -> None:
         self._last: Sample | None = None
         self._last_step = -1
-        self.drops = DropCounts()
+        self.drops = pk.DropCounts()
         self.errors = 0
 
     @property
@@ -169,7 +162,7 @@ class _PacketClient:
 
     def _command(self, torque: float, flags: int) -> bytes:
         self._cmd_seq += 1
-        return encode_command(Command(self._cmd_seq, time.perf_counter_ns(), float(torque),
+        return pk.encode_command(Command(self._cmd_seq, time.perf_counter_ns(), float(torque),
                                       flags))
 
     def _take(self, packets: Iterable[Sample | Command | None]) -> Sample | None:
@@ -213,7 +206,7 @@ class UdpDevice(_PacketClient):
             self._sock.close()
             raise
         self._sock.setblocking(False)
-        self._decoder = PacketDecoder(KIND_SAMPLE)
+        self._decoder = pk.PacketDecoder(pk.KIND_SAMPLE)
         self.drops = self._decoder.counts
         self._rx = bytearray(2048)
         self.write(0.0)
@@ -252,7 +245,7 @@ class SerialDevice(_PacketClient):
         import serial
 
         self._serial = serial.Serial(path, baudrate=baudrate, timeout=0, write_timeout=0)
-        self._decoder = StreamDecoder(KIND_SAMPLE)
+        self._decoder = pk.StreamDecoder(pk.KIND_SAMPLE)
         self.drops = self._decoder.counts
         self.write(0.0)
 

@@ -197,6 +197,7 @@ def _register(app: dash.Dash) -> None:
     export.register(app, _scenario)
     for p in m.PARAMETERS:
         if p.slider is not None:
+            # Dash leaves clientside_callback unannotated: a stub gap
             app.clientside_callback(  # type: ignore[no-untyped-call]
                 """function(text, slider) {
                     const t = dash_clientside.callback_context.triggered;

@@ -7,26 +7,9 @@ import math
 
 import numpy as np
 
+from fuzzycoupling.fuzzy.kernel import _layout as L
 from fuzzycoupling.fuzzy.kernel._implied import _agg_at
 from fuzzycoupling.fuzzy.kernel._jit import jit
-from fuzzycoupling.fuzzy.kernel._layout import (
-    DEF_BISECTOR,
-    DEF_CENTROID,
-    DEF_LOM,
-    DEF_MOM,
-    DEF_SOM,
-    H_AGG,
-    H_DEFUZZ,
-    H_IACT,
-    H_IMP,
-    H_KMAX,
-    H_WBP,
-    H_WFU,
-    H_WFV,
-    H_WPC,
-    H_WSPAR,
-    PIECE_LINEAR,
-)
 from fuzzycoupling.fuzzy.kernel._pieces import build_pieces
 from fuzzycoupling.fuzzy.kernel._quadrature import MAX_GL, _area_moment, _piece_integrals
 
@@ -51,7 +34,7 @@ def _centroid(npc: int, lo: float, hi: float, gl_n: int, nset: int, imp: int, ag
         m_acc = 0.0
         for i in range(start, stop, step):
             o = wpc + 5 * i
-            if fw[o + 4] == PIECE_LINEAR:
+            if fw[o + 4] == L.PIECE_LINEAR:
                 a0, a1 = _area_moment(fw[o], fw[o + 1], fw[o + 2], fw[o + 3])
             else:
                 a0, a1 = _piece_integrals(o, fw[o], fw[o + 1], lo, hi, gl_n, nset, imp, agg,
@@ -80,7 +63,7 @@ def _bisector(npc: int, total: float, lo: float, hi: float, gl_n: int, nset: int
             cum += a0
             continue
         need = half_area - cum
-        if int(fw[o + 4]) == PIECE_LINEAR:
+        if int(fw[o + 4]) == L.PIECE_LINEAR:
             gu = fw[o + 2]
             gv = fw[o + 3]
             s = (gv - gu) / (v - u)
@@ -146,7 +129,7 @@ def _max_level(npc: int, nset: int, imp: int, agg: int, fw: np.ndarray, iw: np.n
     best = -1.0
     for i in range(npc):
         o = wpc + 5 * i
-        if int(fw[o + 4]) == PIECE_LINEAR:
+        if int(fw[o + 4]) == L.PIECE_LINEAR:
             best = max(best, fw[o + 2], fw[o + 3])
             continue
         u = fw[o]
@@ -170,6 +153,20 @@ def _max_level(npc: int, nset: int, imp: int, agg: int, fw: np.ndarray, iw: np.n
 
 
 @jit
+def _max_point_add(x: float, lo_pt: float, hi_pt: float, pt_sum: float, pt_n: int,
+                   last_pt: float) -> tuple[float, float, float, int, float]:
+    """Add an isolated point ``x`` of the maximal set to the running summary (a point
+    equal to the last one added counts once)."""
+    lo_pt = min(lo_pt, x)
+    hi_pt = max(hi_pt, x)
+    if x != last_pt:
+        pt_sum += x
+        pt_n += 1
+        last_pt = x
+    return lo_pt, hi_pt, pt_sum, pt_n, last_pt
+
+
+@jit
 def _maximal_linear(u: float, v: float, atu: bool, atv: bool, lo_pt: float, hi_pt: float,
                     plate_len: float, plate_mean: float, pt_sum: float, pt_n: int,
                     last_pt: float) -> tuple[float, float, float, float, float, int, float]:
@@ -179,19 +176,11 @@ def _maximal_linear(u: float, v: float, atu: bool, atv: bool, lo_pt: float, hi_p
         plate_len, plate_mean = _plateau_add(plate_len, plate_mean, u, v)
         return min(lo_pt, u), max(hi_pt, v), plate_len, plate_mean, pt_sum, pt_n, last_pt
     if atu:
-        lo_pt = min(lo_pt, u)
-        hi_pt = max(hi_pt, u)
-        if u != last_pt:
-            pt_sum += u
-            pt_n += 1
-            last_pt = u
+        lo_pt, hi_pt, pt_sum, pt_n, last_pt = _max_point_add(u, lo_pt, hi_pt, pt_sum, pt_n,
+                                                             last_pt)
     if atv:
-        lo_pt = min(lo_pt, v)
-        hi_pt = max(hi_pt, v)
-        if v != last_pt:
-            pt_sum += v
-            pt_n += 1
-            last_pt = v
+        lo_pt, hi_pt, pt_sum, pt_n, last_pt = _max_point_add(v, lo_pt, hi_pt, pt_sum, pt_n,
+                                                             last_pt)
     return lo_pt, hi_pt, plate_len, plate_mean, pt_sum, pt_n, last_pt
 
 
@@ -260,16 +249,16 @@ def _maxima(npc: int, method: int, nset: int, imp: int, agg: int, fw: np.ndarray
         o = wpc + 5 * i
         u = fw[o]
         v = fw[o + 1]
-        if int(fw[o + 4]) == PIECE_LINEAR:
+        if int(fw[o + 4]) == L.PIECE_LINEAR:
             lo_pt, hi_pt, plate_len, plate_mean, pt_sum, pt_n, last_pt = _maximal_linear(
                 u, v, fw[o + 2] >= best - tol, fw[o + 3] >= best - tol, lo_pt, hi_pt,
                 plate_len, plate_mean, pt_sum, pt_n, last_pt)
         else:
             lo_pt, hi_pt, plate_len, plate_mean = _maximal_curved(
                 u, v, best, lo_pt, hi_pt, plate_len, plate_mean, nset, imp, agg, fw, iw, K, sp)
-    if method == DEF_SOM:
+    if method == L.DEF_SOM:
         return lo_pt
-    if method == DEF_LOM:
+    if method == L.DEF_LOM:
         return hi_pt
     if plate_len > 0.0:
         return plate_mean
@@ -282,23 +271,23 @@ def _maxima(npc: int, method: int, nset: int, imp: int, agg: int, fw: np.ndarray
 def _general_defuzz(lo: float, hi: float, default: float, nset: int, ispec: np.ndarray,
                     fw: np.ndarray, iw: np.ndarray) -> float:
     """Defuzzify from the stored pieces of the whole range (any set, any method)."""
-    K = ispec[H_KMAX]
-    sp = ispec[H_WSPAR]
-    imp = ispec[H_IMP]
-    agg = ispec[H_AGG]
-    method = ispec[H_DEFUZZ]
-    wpc = ispec[H_WPC]
-    npc = build_pieces(lo, hi, nset, imp, agg, fw, iw, K, sp, ispec[H_WFU], ispec[H_WFV],
-                       ispec[H_WBP], wpc, ispec[H_IACT],
-                       method == DEF_CENTROID or method == DEF_BISECTOR)
+    K = ispec[L.H_KMAX]
+    sp = ispec[L.H_WSPAR]
+    imp = ispec[L.H_IMP]
+    agg = ispec[L.H_AGG]
+    method = ispec[L.H_DEFUZZ]
+    wpc = ispec[L.H_WPC]
+    npc = build_pieces(lo, hi, nset, imp, agg, fw, iw, K, sp, ispec[L.H_WFU], ispec[L.H_WFV],
+                       ispec[L.H_WBP], wpc, ispec[L.H_IACT],
+                       method == L.DEF_CENTROID or method == L.DEF_BISECTOR)
     gl_n = (nset + 3) // 2
     if gl_n > MAX_GL:
         gl_n = MAX_GL
-    if method == DEF_CENTROID or method == DEF_BISECTOR:
+    if method == L.DEF_CENTROID or method == L.DEF_BISECTOR:
         area, moment = _centroid(npc, lo, hi, gl_n, nset, imp, agg, fw, iw, K, sp, wpc)
         if not area > 0.0:
             return default
-        if method == DEF_CENTROID:
+        if method == L.DEF_CENTROID:
             c = moment / area
             return min(max(c, lo), hi)
         return _bisector(npc, area, lo, hi, gl_n, nset, imp, agg, fw, iw, K, sp, wpc)
@@ -328,9 +317,9 @@ def _matlab_defuzz(lo: float, hi: float, ns: int, method: int, nset: int, imp: i
             best = g
     if total == 0.0:
         return 0.5 * (lo + hi)
-    if method == DEF_CENTROID:
+    if method == L.DEF_CENTROID:
         return mom / total
-    if method == DEF_BISECTOR:
+    if method == L.DEF_BISECTOR:
         acc = 0.0
         for q in range(ns):
             x = _matlab_x(q, n1, lo, hi)
@@ -356,8 +345,8 @@ def _matlab_defuzz(lo: float, hi: float, ns: int, method: int, nset: int, imp: i
             if abs(x) > large:
                 large = abs(x)
                 xl = x
-    if method == DEF_MOM:
+    if method == L.DEF_MOM:
         return sm / cnt
-    if method == DEF_SOM:
+    if method == L.DEF_SOM:
         return xs
     return xl

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from fuzzycoupling.fuzzy.kernel import _layout as L
 from fuzzycoupling.fuzzy.kernel._implied import _set_value_pl
 from fuzzycoupling.fuzzy.kernel._jit import jit
-from fuzzycoupling.fuzzy.kernel._layout import PIECE_LINEAR
 
 
 @jit
@@ -76,7 +76,7 @@ def _envelope_pieces(u: float, v: float, m: float, nact: int, nset: int, imp: in
         fu = fw[wfu + ju]
         fv = fw[wfv + ju]
         return _store_piece(fw, out, 0, u, v, fu if fu > 0.0 else 0.0,
-                            fv if fv > 0.0 else 0.0, PIECE_LINEAR)
+                            fv if fv > 0.0 else 0.0, L.PIECE_LINEAR)
     npc = 0
     j = ju
     x0 = u
@@ -96,7 +96,7 @@ def _envelope_pieces(u: float, v: float, m: float, nact: int, nset: int, imp: in
                     bq = q
         g1 = gv if bq < 0 else _agg_active(bx, m, nact, imp, fw, iw, K, sp, iact)
         if bx > x0:
-            npc = _store_piece(fw, out, npc, x0, bx, g0, g1, PIECE_LINEAR)
+            npc = _store_piece(fw, out, npc, x0, bx, g0, g1, L.PIECE_LINEAR)
         if bq < 0:
             break
         x0 = bx

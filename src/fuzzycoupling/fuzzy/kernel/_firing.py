@@ -4,32 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from fuzzycoupling.fuzzy.kernel import _layout as L
 from fuzzycoupling.fuzzy.kernel._jit import jit
-from fuzzycoupling.fuzzy.kernel._layout import (
-    AND_MIN,
-    H_AND,
-    H_CLAMP,
-    H_IFIRED,
-    H_KIND,
-    H_NIN,
-    H_NTERM,
-    H_NVAR,
-    H_OR,
-    H_PAR,
-    H_PMAX,
-    H_RCOL,
-    H_RGRP,
-    H_RLIST,
-    H_RULE,
-    H_RULEOR,
-    H_RULEW,
-    H_TMAX,
-    H_VAR,
-    H_WFIRED,
-    H_WMU,
-    H_WXIN,
-    OR_MAX,
-)
 from fuzzycoupling.fuzzy.kernel._membership import mf_value
 
 
@@ -53,17 +29,17 @@ def _read_inputs(X: np.ndarray, n: int, fspec: np.ndarray, ispec: np.ndarray,
     Input ``i``'s table, ``2 tmax + 1`` wide: its terms' degrees, their complements
     (for NOT), and 1.0 (for "don't care"), so an AND rule reads one column per input.
     """
-    n_in = ispec[H_NIN]
-    tmax = ispec[H_TMAX]
-    pmax = ispec[H_PMAX]
-    o_var = ispec[H_VAR]
-    o_par = ispec[H_PAR]
-    o_kind = ispec[H_KIND]
-    o_nterm = ispec[H_NTERM]
-    wmu = ispec[H_WMU]
-    wxin = ispec[H_WXIN]
+    n_in = ispec[L.H_NIN]
+    tmax = ispec[L.H_TMAX]
+    pmax = ispec[L.H_PMAX]
+    o_var = ispec[L.H_VAR]
+    o_par = ispec[L.H_PAR]
+    o_kind = ispec[L.H_KIND]
+    o_nterm = ispec[L.H_NTERM]
+    wmu = ispec[L.H_WMU]
+    wxin = ispec[L.H_WXIN]
     stride = 2 * tmax + 1
-    clamp = ispec[H_CLAMP] != 0
+    clamp = ispec[L.H_CLAMP] != 0
     for i in range(n_in):
         xi = X[n, i]
         if xi != xi:
@@ -84,12 +60,12 @@ def _read_inputs(X: np.ndarray, n: int, fspec: np.ndarray, ispec: np.ndarray,
 @jit
 def _or_strength(r: int, ispec: np.ndarray, fw: np.ndarray) -> float:
     """Firing strength of OR rule ``r`` (max or probor of its clauses)."""
-    n_in = ispec[H_NIN]
-    nvar = ispec[H_NVAR]
-    stride = 2 * ispec[H_TMAX] + 1
-    o_rule = ispec[H_RULE]
-    wmu = ispec[H_WMU]
-    or_max = ispec[H_OR] == OR_MAX
+    n_in = ispec[L.H_NIN]
+    nvar = ispec[L.H_NVAR]
+    stride = 2 * ispec[L.H_TMAX] + 1
+    o_rule = ispec[L.H_RULE]
+    wmu = ispec[L.H_WMU]
+    or_max = ispec[L.H_OR] == L.OR_MAX
     acc = 0.0
     for i in range(n_in):
         idx = ispec[o_rule + r * nvar + i]
@@ -104,6 +80,16 @@ def _or_strength(r: int, ispec: np.ndarray, fw: np.ndarray) -> float:
 
 
 @jit
+def _record_fired(r: int, a: float, nfired: int, ifired: int, wfired: int, iw: np.ndarray,
+                  fw: np.ndarray) -> int:
+    """Store rule ``r``'s firing strength ``a`` in the next slot of the fired list; the
+    slot is kept (and the count grows) only when ``a > 0``."""
+    iw[ifired + nfired] = r
+    fw[wfired + nfired] = a
+    return nfired + 1 if a > 0.0 else nfired
+
+
+@jit
 def _fire_rules(fspec: np.ndarray, ispec: np.ndarray, fw: np.ndarray, iw: np.ndarray) -> int:
     """List the rules that fire (strength > 0; nothing else can contribute) with their
     strengths in the work arrays; returns their number.
@@ -114,18 +100,18 @@ def _fire_rules(fspec: np.ndarray, ispec: np.ndarray, fw: np.ndarray, iw: np.nda
     input's membership table (:func:`_read_inputs`): a "don't care" column holds 1,
     which leaves a min or a product unchanged.
     """
-    n_in = ispec[H_NIN]
-    and_min = ispec[H_AND] == AND_MIN
-    o_ruleor = ispec[H_RULEOR]
-    o_rulew = ispec[H_RULEW]
-    o_rcol = ispec[H_RCOL]
-    o_grp = ispec[H_RGRP]
-    o_rlist = ispec[H_RLIST]
-    wmu = ispec[H_WMU]
-    wfired = ispec[H_WFIRED]
-    ifired = ispec[H_IFIRED]
+    n_in = ispec[L.H_NIN]
+    and_min = ispec[L.H_AND] == L.AND_MIN
+    o_ruleor = ispec[L.H_RULEOR]
+    o_rulew = ispec[L.H_RULEW]
+    o_rcol = ispec[L.H_RCOL]
+    o_grp = ispec[L.H_RGRP]
+    o_rlist = ispec[L.H_RLIST]
+    wmu = ispec[L.H_WMU]
+    wfired = ispec[L.H_WFIRED]
+    ifired = ispec[L.H_IFIRED]
     nfired = 0
-    t0 = ispec[ispec[H_NTERM]]
+    t0 = ispec[ispec[L.H_NTERM]]
     for g in range(t0 + 1):
         if g < t0 and not fw[wmu + g] > 0.0:
             continue
@@ -139,9 +125,5 @@ def _fire_rules(fspec: np.ndarray, ispec: np.ndarray, fw: np.ndarray, iw: np.nda
                 for i in range(n_in):
                     m = fw[wmu + ispec[col + i]]
                     acc = (acc if acc < m else m) if and_min else acc * m
-            a = acc * fspec[o_rulew + r]
-            iw[ifired + nfired] = r
-            fw[wfired + nfired] = a
-            if a > 0.0:
-                nfired += 1
+            nfired = _record_fired(r, acc * fspec[o_rulew + r], nfired, ifired, wfired, iw, fw)
     return nfired

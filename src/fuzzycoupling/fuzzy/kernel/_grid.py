@@ -12,25 +12,9 @@ import math
 
 import numpy as np
 
-from fuzzycoupling.fuzzy.kernel._firing import _clamp_input
+from fuzzycoupling.fuzzy.kernel import _layout as L
+from fuzzycoupling.fuzzy.kernel._firing import _clamp_input, _record_fired
 from fuzzycoupling.fuzzy.kernel._jit import jit
-from fuzzycoupling.fuzzy.kernel._layout import (
-    AND_MIN,
-    H_CLAMP,
-    H_GRIDF,
-    H_GRIDI,
-    H_IFIRED,
-    H_KIND,
-    H_PAR,
-    H_PMAX,
-    H_RULEW,
-    H_TMAX,
-    H_VAR,
-    H_WFIRED,
-    H_WXIN,
-    TRAP,
-    TRI,
-)
 from fuzzycoupling.fuzzy.kernel._membership import mf_value
 
 
@@ -45,11 +29,11 @@ def _grid_input(i: int, xi: float, fspec: np.ndarray, ispec: np.ndarray
     it can be nonzero; the degrees come from :func:`mf_value`, as in
     :func:`_read_inputs`.
     """
-    tmax = ispec[H_TMAX]
-    pmax = ispec[H_PMAX]
-    nt = ispec[ispec[H_GRIDI] + i]
-    srt = ispec[H_GRIDI] + 2 + i * tmax
-    starts = ispec[H_GRIDF] + i * tmax
+    tmax = ispec[L.H_TMAX]
+    pmax = ispec[L.H_PMAX]
+    nt = ispec[ispec[L.H_GRIDI] + i]
+    srt = ispec[L.H_GRIDI] + 2 + i * tmax
+    starts = ispec[L.H_GRIDF] + i * tmax
     j = -1
     for s in range(nt):
         if not fspec[starts + s] <= xi:
@@ -61,13 +45,13 @@ def _grid_input(i: int, xi: float, fspec: np.ndarray, ispec: np.ndarray
     tb = ispec[srt + j]
     if tb < ta:
         ta, tb = tb, ta
-    q = ispec[H_PAR] + (i * tmax + ta) * pmax
-    ma = mf_value(ispec[ispec[H_KIND] + i * tmax + ta], fspec[q], fspec[q + 1],
+    q = ispec[L.H_PAR] + (i * tmax + ta) * pmax
+    ma = mf_value(ispec[ispec[L.H_KIND] + i * tmax + ta], fspec[q], fspec[q + 1],
                   fspec[q + 2], fspec[q + 3], xi)
     if j == 0:
         return 1, ta, ma, ta, ma
-    q = ispec[H_PAR] + (i * tmax + tb) * pmax
-    mb = mf_value(ispec[ispec[H_KIND] + i * tmax + tb], fspec[q], fspec[q + 1],
+    q = ispec[L.H_PAR] + (i * tmax + tb) * pmax
+    mb = mf_value(ispec[ispec[L.H_KIND] + i * tmax + tb], fspec[q], fspec[q + 1],
                   fspec[q + 2], fspec[q + 3], xi)
     return 2, ta, ma, tb, mb
 
@@ -80,20 +64,20 @@ def _fire_grid(X: np.ndarray, n: int, fspec: np.ndarray, ispec: np.ndarray, fw: 
     :func:`_fire_rules` lists them (by the first input's term, then by rule); -1 when
     an input is NaN.  Every other rule would have strength exactly 0 (not listed).
     """
-    tmax = ispec[H_TMAX]
-    o_var = ispec[H_VAR]
-    clamp = ispec[H_CLAMP] != 0
+    tmax = ispec[L.H_TMAX]
+    o_var = ispec[L.H_VAR]
+    clamp = ispec[L.H_CLAMP] != 0
     for i in range(2):
         xi = X[n, i]
         if xi != xi:
             return -1
-        fw[ispec[H_WXIN] + i] = _clamp_input(xi, i, fspec, o_var, clamp)
-    c0, s0, m0, s1, m1 = _grid_input(0, fw[ispec[H_WXIN]], fspec, ispec)
-    c1, u0, v0, u1, v1 = _grid_input(1, fw[ispec[H_WXIN] + 1], fspec, ispec)
-    rt = ispec[H_GRIDI] + 2 + 2 * tmax
-    o_rulew = ispec[H_RULEW]
-    wfired = ispec[H_WFIRED]
-    ifired = ispec[H_IFIRED]
+        fw[ispec[L.H_WXIN] + i] = _clamp_input(xi, i, fspec, o_var, clamp)
+    c0, s0, m0, s1, m1 = _grid_input(0, fw[ispec[L.H_WXIN]], fspec, ispec)
+    c1, u0, v0, u1, v1 = _grid_input(1, fw[ispec[L.H_WXIN] + 1], fspec, ispec)
+    rt = ispec[L.H_GRIDI] + 2 + 2 * tmax
+    o_rulew = ispec[L.H_RULEW]
+    wfired = ispec[L.H_WFIRED]
+    ifired = ispec[L.H_IFIRED]
     nfired = 0
     for qa in range(c0):
         ta = s0 if qa == 0 else s1
@@ -108,11 +92,7 @@ def _fire_grid(X: np.ndarray, n: int, fspec: np.ndarray, ispec: np.ndarray, fw: 
             acc = 1.0
             acc = acc if acc < ma else ma
             acc = acc if acc < mb else mb
-            a = acc * fspec[o_rulew + r]
-            iw[ifired + nfired] = r
-            fw[wfired + nfired] = a
-            if a > 0.0:
-                nfired += 1
+            nfired = _record_fired(r, acc * fspec[o_rulew + r], nfired, ifired, wfired, iw, fw)
     return nfired
 
 
@@ -130,7 +110,7 @@ def grid_table(var_nterm: np.ndarray, kinds: np.ndarray, pars: np.ndarray,
     support order; per pair of terms: the rule) and the float table (per input: the
     sorted support starts)."""
     tmax = pars.shape[1]
-    if n_in != 2 or and_op != AND_MIN or rule_idx.shape[0] == 0 or bool(np.any(rule_or)):
+    if n_in != 2 or and_op != L.AND_MIN or rule_idx.shape[0] == 0 or bool(np.any(rule_or)):
         return None
     ints = np.zeros(2 + 2 * tmax + tmax * tmax, dtype=np.int64)
     starts = np.zeros(2 * tmax)
@@ -140,8 +120,8 @@ def grid_table(var_nterm: np.ndarray, kinds: np.ndarray, pars: np.ndarray,
         lo_hi = []
         for t in range(n):
             kd = int(kinds[i, t])
-            p = [float(v) for v in pars[i, t, : (3 if kd == TRI else 4)]]
-            if kd not in (TRI, TRAP) or not all(math.isfinite(v) for v in p) \
+            p = [float(v) for v in pars[i, t, : (3 if kd == L.TRI else 4)]]
+            if kd not in (L.TRI, L.TRAP) or not all(math.isfinite(v) for v in p) \
                     or any(p[q] > p[q + 1] for q in range(len(p) - 1)):
                 return None
             # zero at its support's end (mf_value) unless it ends on its top

@@ -10,56 +10,40 @@ from __future__ import annotations
 
 import numpy as np
 
+from fuzzycoupling.fuzzy.kernel import _layout as L
 from fuzzycoupling.fuzzy.kernel._jit import jit
-from fuzzycoupling.fuzzy.kernel._layout import (
-    AGG_MAX,
-    AGG_SUM,
-    H_AGG,
-    H_IFIRED,
-    H_IMP,
-    H_KIND,
-    H_KMAX,
-    H_NVAR,
-    H_PAR,
-    H_PMAX,
-    H_RULE,
-    H_TMAX,
-    H_WFIRED,
-    H_WSPAR,
-    IMP_MIN,
-    IMP_PROD,
-)
 from fuzzycoupling.fuzzy.kernel._membership import mf_value, pl_piece_value
+
+
+@jit
+def _imply(s: float, neg: bool, alpha: float, imp: int) -> float:
+    """A term's degree ``s`` (complemented for a negated consequent) implied by firing
+    strength ``alpha`` (min or product)."""
+    if neg:
+        s = 1.0 - s
+    if imp == L.IMP_MIN:
+        return alpha if s > alpha else s
+    return alpha * s
 
 
 @jit
 def _set_value_pl(kind: int, p0: float, p1: float, p2: float, p3: float, neg: bool,
                   alpha: float, imp: int, x: float, m: float) -> float:
-    s = pl_piece_value(kind, p0, p1, p2, p3, x, m)
-    if neg:
-        s = 1.0 - s
-    if imp == IMP_MIN:
-        return alpha if s > alpha else s
-    return alpha * s
+    return _imply(pl_piece_value(kind, p0, p1, p2, p3, x, m), neg, alpha, imp)
 
 
 @jit
 def _set_value(kind: int, p0: float, p1: float, p2: float, p3: float, neg: bool,
                alpha: float, imp: int, x: float) -> float:
-    s = mf_value(kind, p0, p1, p2, p3, x)
-    if neg:
-        s = 1.0 - s
-    if imp == IMP_MIN:
-        return alpha if s > alpha else s
-    return alpha * s
+    return _imply(mf_value(kind, p0, p1, p2, p3, x), neg, alpha, imp)
 
 
 @jit
 def _aggregate(acc: float, v: float, agg: int) -> float:
     """One more implied set's value ``v`` into the aggregate ``acc`` (max, sum, probor)."""
-    if agg == AGG_MAX:
+    if agg == L.AGG_MAX:
         return v if v > acc else acc
-    if agg == AGG_SUM:
+    if agg == L.AGG_SUM:
         return acc + v
     return acc + v - acc * v
 
@@ -99,18 +83,18 @@ def _implied_sets(vo: int, nfired: int, fspec: np.ndarray, ispec: np.ndarray, fw
     Set ``j``: ``iw[j]`` kind, ``iw[K + j]`` negated (0/1), ``iw[2K + j]`` term index,
     ``fw[j]`` firing level alpha, ``fw[WSPAR + 4j : WSPAR + 4j + 4]`` shape parameters.
     """
-    nvar = ispec[H_NVAR]
-    tmax = ispec[H_TMAX]
-    pmax = ispec[H_PMAX]
-    K = ispec[H_KMAX]
-    agg = ispec[H_AGG]
-    o_rule = ispec[H_RULE]
-    o_kind = ispec[H_KIND]
-    o_par = ispec[H_PAR]
-    sp = ispec[H_WSPAR]
-    wfired = ispec[H_WFIRED]
-    ifired = ispec[H_IFIRED]
-    merge = agg == AGG_MAX or (agg == AGG_SUM and ispec[H_IMP] == IMP_PROD)
+    nvar = ispec[L.H_NVAR]
+    tmax = ispec[L.H_TMAX]
+    pmax = ispec[L.H_PMAX]
+    K = ispec[L.H_KMAX]
+    agg = ispec[L.H_AGG]
+    o_rule = ispec[L.H_RULE]
+    o_kind = ispec[L.H_KIND]
+    o_par = ispec[L.H_PAR]
+    sp = ispec[L.H_WSPAR]
+    wfired = ispec[L.H_WFIRED]
+    ifired = ispec[L.H_IFIRED]
+    merge = agg == L.AGG_MAX or (agg == L.AGG_SUM and ispec[L.H_IMP] == L.IMP_PROD)
     nset = 0
     for qq in range(nfired):
         r = iw[ifired + qq]
@@ -124,7 +108,7 @@ def _implied_sets(vo: int, nfired: int, fspec: np.ndarray, ispec: np.ndarray, fw
         if merge:
             for j in range(nset):
                 if iw[2 * K + j] == t and iw[K + j] == ng:
-                    if agg == AGG_MAX:
+                    if agg == L.AGG_MAX:
                         if a > fw[j]:
                             fw[j] = a
                     else:

@@ -4,48 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from fuzzycoupling.fuzzy.kernel import _layout as L
 from fuzzycoupling.fuzzy.kernel._defuzz import _general_defuzz, _matlab_defuzz
 from fuzzycoupling.fuzzy.kernel._firing import _fire_rules, _read_inputs
 from fuzzycoupling.fuzzy.kernel._grid import _fire_grid
 from fuzzycoupling.fuzzy.kernel._implied import _implied_sets
 from fuzzycoupling.fuzzy.kernel._jit import jit, jit_alloc
-from fuzzycoupling.fuzzy.kernel._layout import (
-    AGG_MAX,
-    CONST,
-    DEF_CENTROID,
-    DEF_WTSUM,
-    H_AGG,
-    H_DEFUZZ,
-    H_FWORK,
-    H_GRID,
-    H_IFIRED,
-    H_IMP,
-    H_IWORK,
-    H_KIND,
-    H_KMAX,
-    H_MATLAB,
-    H_NIN,
-    H_NOUT,
-    H_NSAMP,
-    H_NVAR,
-    H_ONEPASS,
-    H_PAR,
-    H_PMAX,
-    H_RULE,
-    H_RUSP,
-    H_RUSPINI,
-    H_TCENT,
-    H_TMAX,
-    H_TYPE,
-    H_VAR,
-    H_WFIRED,
-    H_WSPAR,
-    H_WXIN,
-    IMP_MIN,
-    TRAP,
-    TRI,
-    TYPE_SUGENO,
-)
 from fuzzycoupling.fuzzy.kernel._one_pass import one_pass_centroid
 from fuzzycoupling.fuzzy.kernel._ruspini import ruspini_centroid
 
@@ -54,18 +18,18 @@ from fuzzycoupling.fuzzy.kernel._ruspini import ruspini_centroid
 def _sugeno_output(vo: int, nfired: int, fspec: np.ndarray, ispec: np.ndarray,
                    fw: np.ndarray, iw: np.ndarray) -> float:
     """Weighted average (or sum) of the fired rules' constant or linear consequents."""
-    n_in = ispec[H_NIN]
-    nvar = ispec[H_NVAR]
-    tmax = ispec[H_TMAX]
-    pmax = ispec[H_PMAX]
-    o_rule = ispec[H_RULE]
-    o_par = ispec[H_PAR]
-    o_kind = ispec[H_KIND]
-    o_var = ispec[H_VAR]
-    wxin = ispec[H_WXIN]
-    wfired = ispec[H_WFIRED]
-    ifired = ispec[H_IFIRED]
-    matlab = ispec[H_MATLAB] != 0
+    n_in = ispec[L.H_NIN]
+    nvar = ispec[L.H_NVAR]
+    tmax = ispec[L.H_TMAX]
+    pmax = ispec[L.H_PMAX]
+    o_rule = ispec[L.H_RULE]
+    o_par = ispec[L.H_PAR]
+    o_kind = ispec[L.H_KIND]
+    o_var = ispec[L.H_VAR]
+    wxin = ispec[L.H_WXIN]
+    wfired = ispec[L.H_WFIRED]
+    ifired = ispec[L.H_IFIRED]
+    matlab = ispec[L.H_MATLAB] != 0
     num = 0.0
     den = 0.0
     for qq in range(nfired):
@@ -80,7 +44,7 @@ def _sugeno_output(vo: int, nfired: int, fspec: np.ndarray, ispec: np.ndarray,
             continue
         t = idx - 1 if idx > 0 else -idx - 1
         q = o_par + (vo * tmax + t) * pmax
-        if ispec[o_kind + vo * tmax + t] == CONST:
+        if ispec[o_kind + vo * tmax + t] == L.CONST:
             z = fspec[q]
         else:
             z = fspec[q + n_in]
@@ -92,7 +56,7 @@ def _sugeno_output(vo: int, nfired: int, fspec: np.ndarray, ispec: np.ndarray,
         lo = float(fspec[o_var + 3 * vo])
         hi = float(fspec[o_var + 3 * vo + 1])
         return 0.5 * (lo + hi) if matlab else float(fspec[o_var + 3 * vo + 2])
-    if ispec[H_DEFUZZ] == DEF_WTSUM:
+    if ispec[L.H_DEFUZZ] == L.DEF_WTSUM:
         return num
     return num / den
 
@@ -102,37 +66,37 @@ def _mamdani_output(o: int, nset: int, fspec: np.ndarray, ispec: np.ndarray, fw:
                     iw: np.ndarray) -> float:
     """Defuzzify output ``o``'s ``nset`` implied sets: MATLAB's sampling, a full set's
     precomputed centroid, the one-pass centroid, or the general path."""
-    vo = ispec[H_NIN] + o
-    o_var = ispec[H_VAR]
+    vo = ispec[L.H_NIN] + o
+    o_var = ispec[L.H_VAR]
     lo = float(fspec[o_var + 3 * vo])
     hi = float(fspec[o_var + 3 * vo + 1])
     default = float(fspec[o_var + 3 * vo + 2])
-    matlab = ispec[H_MATLAB] != 0
+    matlab = ispec[L.H_MATLAB] != 0
     if nset == 0:
         return 0.5 * (lo + hi) if matlab else default
-    K = ispec[H_KMAX]
-    sp = ispec[H_WSPAR]
-    imp = ispec[H_IMP]
-    agg = ispec[H_AGG]
-    method = ispec[H_DEFUZZ]
+    K = ispec[L.H_KMAX]
+    sp = ispec[L.H_WSPAR]
+    imp = ispec[L.H_IMP]
+    agg = ispec[L.H_AGG]
+    method = ispec[L.H_DEFUZZ]
     if matlab:
-        return _matlab_defuzz(lo, hi, ispec[H_NSAMP], method, nset, imp, agg, fw, iw, K, sp)
-    if nset == 1 and method == DEF_CENTROID and iw[K] == 0 and (
-            fw[0] >= 1.0 if imp == IMP_MIN else fw[0] == 1.0):
+        return _matlab_defuzz(lo, hi, ispec[L.H_NSAMP], method, nset, imp, agg, fw, iw, K, sp)
+    if nset == 1 and method == L.DEF_CENTROID and iw[K] == 0 and (
+            fw[0] >= 1.0 if imp == L.IMP_MIN else fw[0] == 1.0):
         # one full, unclipped set (e.g. both inputs in the dead zone): its centroid,
         # computed by this same code when the system was compiled
-        c = float(fspec[ispec[H_TCENT] + o * ispec[H_TMAX] + iw[2 * K]])
+        c = float(fspec[ispec[L.H_TCENT] + o * ispec[L.H_TMAX] + iw[2 * K]])
         if c == c:
             return c
-    if ispec[H_RUSPINI] != 0 and ispec[ispec[H_RUSP] + o * (ispec[H_TMAX] + 1)] != 0:
+    if ispec[L.H_RUSPINI] != 0 and ispec[ispec[L.H_RUSP] + o * (ispec[L.H_TMAX] + 1)] != 0:
         area, moment = ruspini_centroid(o, nset, fspec, ispec, fw, iw)
         if not area > 0.0:
             return default
         c = moment / area
         return min(max(c, lo), hi)
-    one_pass = ispec[H_ONEPASS] != 0 and agg == AGG_MAX and method == DEF_CENTROID
+    one_pass = ispec[L.H_ONEPASS] != 0 and agg == L.AGG_MAX and method == L.DEF_CENTROID
     for j in range(nset):
-        if iw[j] != TRI and iw[j] != TRAP:
+        if iw[j] != L.TRI and iw[j] != L.TRAP:
             one_pass = False
     if not one_pass:
         return _general_defuzz(lo, hi, default, nset, ispec, fw, iw)
@@ -151,20 +115,20 @@ def infer_row(X: np.ndarray, Y: np.ndarray, n: int, fspec: np.ndarray, ispec: np
     ``fspec``/``ispec`` are a compiled system (``Engine.spec``); ``fw``/``iw`` its
     scratch space (:func:`make_work`).  Callable from other compiled code.
     """
-    n_in = ispec[H_NIN]
-    n_out = ispec[H_NOUT]
-    o_var = ispec[H_VAR]
-    nfired = _fire_grid(X, n, fspec, ispec, fw, iw) if ispec[H_GRID] != 0 else 0
-    if nfired < 0 or (ispec[H_GRID] == 0 and not _read_inputs(X, n, fspec, ispec, fw)):
+    n_in = ispec[L.H_NIN]
+    n_out = ispec[L.H_NOUT]
+    o_var = ispec[L.H_VAR]
+    nfired = _fire_grid(X, n, fspec, ispec, fw, iw) if ispec[L.H_GRID] != 0 else 0
+    if nfired < 0 or (ispec[L.H_GRID] == 0 and not _read_inputs(X, n, fspec, ispec, fw)):
         # a NaN input (MATLAB mode; exact mode refuses it before): every output mid-range
         for o in range(n_out):
             vf = o_var + 3 * (n_in + o)
-            Y[n, o] = 0.5 * (fspec[vf] + fspec[vf + 1]) if ispec[H_MATLAB] != 0 \
+            Y[n, o] = 0.5 * (fspec[vf] + fspec[vf + 1]) if ispec[L.H_MATLAB] != 0 \
                 else fspec[vf + 2]
         return
-    if ispec[H_GRID] == 0:
+    if ispec[L.H_GRID] == 0:
         nfired = _fire_rules(fspec, ispec, fw, iw)
-    sugeno = ispec[H_TYPE] == TYPE_SUGENO
+    sugeno = ispec[L.H_TYPE] == L.TYPE_SUGENO
     for o in range(n_out):
         if sugeno:
             Y[n, o] = _sugeno_output(n_in + o, nfired, fspec, ispec, fw, iw)
@@ -176,7 +140,7 @@ def infer_row(X: np.ndarray, Y: np.ndarray, n: int, fspec: np.ndarray, ispec: np
 @jit_alloc
 def make_work(ispec: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Scratch arrays ``(fwork, iwork)`` for :func:`infer_row`, sized for the worst case."""
-    return np.empty(ispec[H_FWORK]), np.empty(ispec[H_IWORK], dtype=np.int64)
+    return np.empty(ispec[L.H_FWORK]), np.empty(ispec[L.H_IWORK], dtype=np.int64)
 
 
 @jit_alloc
@@ -197,7 +161,7 @@ def evaluate_scalars(x0: float, x1: float, x2: float, x3: float, fspec: np.ndarr
     X[0, 1] = x1
     X[0, 2] = x2
     X[0, 3] = x3
-    Y = np.empty((1, ispec[H_NOUT]))
+    Y = np.empty((1, ispec[L.H_NOUT]))
     fw, iw = make_work(ispec)
     infer_row(X, Y, 0, fspec, ispec, fw, iw)
     return float(Y[0, 0])

@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from fuzzycoupling.fuzzy.kernel import _layout as L
 from fuzzycoupling.fuzzy.kernel._envelope import _store_piece
 from fuzzycoupling.fuzzy.kernel._jit import jit
-from fuzzycoupling.fuzzy.kernel._layout import AGG_MAX, IMP_MIN, PIECE_SMOOTH
 from fuzzycoupling.fuzzy.kernel._membership import mf_value
 
 KINK_CELLS = 32  # cells per elementary interval searched for a change of formula
@@ -32,15 +32,15 @@ def _kink_sig(x: float, nset: int, imp: int, agg: int, fw: np.ndarray, iw: np.nd
         s = mf_value(iw[j], fw[q], fw[q + 1], fw[q + 2], fw[q + 3], x)
         if iw[K + j] != 0:
             s = 1.0 - s
-        clipped = imp == IMP_MIN and s > fw[j]
-        if agg == AGG_MAX:
-            g = fw[j] if clipped else (s if imp == IMP_MIN else fw[j] * s)
+        clipped = imp == L.IMP_MIN and s > fw[j]
+        if agg == L.AGG_MAX:
+            g = fw[j] if clipped else (s if imp == L.IMP_MIN else fw[j] * s)
             if g > best:
                 best = g
                 top = 2 * j + (1 if clipped else 0)
         elif clipped and j < 62:
             mask |= 1 << j
-    return top if agg == AGG_MAX else mask
+    return top if agg == L.AGG_MAX else mask
 
 
 @jit
@@ -80,7 +80,7 @@ def _smooth_pieces(u: float, v: float, extra: int, nset: int, imp: int, agg: int
     minw = 1e-12 * (v - u) + 8.0 * 2.220446049250313e-16 * max(abs(u), abs(v))
     start = npc
     last = inner
-    if extra > 0 and (agg == AGG_MAX or imp == IMP_MIN):
+    if extra > 0 and (agg == L.AGG_MAX or imp == L.IMP_MIN):
         a = inner
         sa = _kink_sig(a, nset, imp, agg, fw, iw, K, sp)
         for i in range(1, KINK_CELLS + 1):
@@ -93,12 +93,12 @@ def _smooth_pieces(u: float, v: float, extra: int, nset: int, imp: int, agg: int
                 a = x
                 if abs(x - last) > minw and abs(outer - x) > minw and npc - start < extra:
                     npc = _store_piece(fw, wpc, npc, min(last, x), max(last, x), 0.0, 0.0,
-                                       PIECE_SMOOTH)
+                                       L.PIECE_SMOOTH)
                     last = x
             a = b
             sa = sb
     npc = _store_piece(fw, wpc, npc, min(last, outer), max(last, outer), 0.0, 0.0,
-                       PIECE_SMOOTH)
+                       L.PIECE_SMOOTH)
     if left:  # found right to left: put the rows in order
         i = start
         j = npc - 1

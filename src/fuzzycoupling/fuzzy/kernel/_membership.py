@@ -6,20 +6,8 @@ import math
 
 import numpy as np
 
+from fuzzycoupling.fuzzy.kernel import _layout as L
 from fuzzycoupling.fuzzy.kernel._jit import jit, jit_alloc
-from fuzzycoupling.fuzzy.kernel._layout import (
-    DSIG,
-    GAUSS,
-    GAUSS2,
-    GBELL,
-    PIMF,
-    PSIG,
-    SIG,
-    SMF,
-    TRAP,
-    TRI,
-    ZMF,
-)
 
 
 @jit
@@ -66,7 +54,7 @@ def mf_value(kind: int, p0: float, p1: float, p2: float, p3: float, x: float) ->
     MATLAB's parameter order and boundary conventions, including degenerate shapes.
     (Scalar arguments only: an array argument costs reference counting per call.)
     """
-    if kind == TRI:
+    if kind == L.TRI:
         a, b, c = p0, p1, p2
         if x == b:
             return 1.0
@@ -75,17 +63,17 @@ def mf_value(kind: int, p0: float, p1: float, p2: float, p3: float, x: float) ->
         if b < x < c:
             return (c - x) / (c - b)
         return 0.0
-    if kind == TRAP:
+    if kind == L.TRAP:
         a, b, c, d = p0, p1, p2, p3
         if x < a or x > d:
             return 0.0
         y1 = 1.0 if x >= b else (x - a) / (b - a)
         y2 = 1.0 if x <= c else (d - x) / (d - c)
         return y1 if y1 < y2 else y2
-    if kind == GAUSS:
+    if kind == L.GAUSS:
         z = (x - p1) / p0
         return math.exp(-0.5 * z * z)
-    if kind == GAUSS2:
+    if kind == L.GAUSS2:
         y1 = 1.0
         y2 = 1.0
         if x <= p1:
@@ -95,20 +83,20 @@ def mf_value(kind: int, p0: float, p1: float, p2: float, p3: float, x: float) ->
             z = (x - p3) / p2
             y2 = math.exp(-0.5 * z * z)
         return y1 * y2
-    if kind == GBELL:
+    if kind == L.GBELL:
         z = abs((x - p2) / p0)
         return 1.0 / (1.0 + math.pow(z, 2.0 * p1))
-    if kind == SIG:
+    if kind == L.SIG:
         return _sig(p0, p1, x)
-    if kind == DSIG:
+    if kind == L.DSIG:
         return abs(_sig(p0, p1, x) - _sig(p2, p3, x))
-    if kind == PSIG:
+    if kind == L.PSIG:
         return _sig(p0, p1, x) * _sig(p2, p3, x)
-    if kind == ZMF:
+    if kind == L.ZMF:
         return _zmf(p0, p1, x)
-    if kind == SMF:
+    if kind == L.SMF:
         return _smf(p0, p1, x)
-    if kind == PIMF:
+    if kind == L.PIMF:
         return _smf(p0, p1, x) * _zmf(p2, p3, x)
     return 0.0
 
@@ -133,7 +121,7 @@ def pl_piece_value(kind: int, p0: float, p1: float, p2: float, p3: float, x: flo
     piece formula (rather than the membership at the end point) gives one-sided
     limits at vertical edges and keeps every value exactly mirror-symmetric.
     """
-    if kind == TRI:
+    if kind == L.TRI:
         a, b, c = p0, p1, p2
         if m <= a or m >= c:
             return 0.0

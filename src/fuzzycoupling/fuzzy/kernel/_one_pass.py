@@ -9,23 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from fuzzycoupling.fuzzy.kernel import _layout as L
 from fuzzycoupling.fuzzy.kernel._envelope import _envelope_pieces
 from fuzzycoupling.fuzzy.kernel._jit import jit
-from fuzzycoupling.fuzzy.kernel._layout import (
-    H_IACT,
-    H_ICUR,
-    H_INPTS,
-    H_ISEG,
-    H_WBP,
-    H_WBUF,
-    H_WFU,
-    H_WFV,
-    H_WPTS,
-    H_WSC,
-    IMP_MIN,
-    TRAP,
-    TRI,
-)
 from fuzzycoupling.fuzzy.kernel._pieces import _add_point, _sort_range
 from fuzzycoupling.fuzzy.kernel._quadrature import _area_moment
 
@@ -38,12 +24,12 @@ def _set_points(lo: float, hi: float, j: int, imp: int, fw: np.ndarray, iw: np.n
     returns their number."""
     q = sp + 4 * j
     p0, p1, p2, p3 = fw[q], fw[q + 1], fw[q + 2], fw[q + 3]
-    tri = iw[j] == TRI
+    tri = iw[j] == L.TRI
     fall_b, fall_c = (p1, p2) if tri else (p2, p3)
     level = fw[j]
     if iw[K + j] != 0:
         level = 1.0 - level
-    clip = imp == IMP_MIN and 0.0 < level < 1.0
+    clip = imp == L.IMP_MIN and 0.0 < level < 1.0
     o = wpts + 6 * j
     n = _add_point(fw, o, p0, lo, hi)
     if clip and p1 > p0:
@@ -104,12 +90,12 @@ def _linear_segment(kd: int, a: float, b: float, c: float, d: float, m: float) -
     """Which linear piece of a triangle ``(a, b, c)`` or trapezoid ``(a, b, c, d)``
     contains ``m`` (as :func:`pl_piece_value` decides): 0 zero, 1 rising, 2 falling,
     3 flat top."""
-    right = c if kd == TRI else d
+    right = c if kd == L.TRI else d
     if m <= a or m >= right:
         return 0
     if m < b:
         return 1
-    if kd == TRAP and m <= c:
+    if kd == L.TRAP and m <= c:
         return 3
     return 2
 
@@ -121,7 +107,7 @@ def _segment_value(kd: int, a: float, b: float, c: float, d: float, g: int, x: f
     if g == 1:
         return (x - a) / (b - a)
     if g == 2:
-        if kd == TRI:
+        if kd == L.TRI:
             return (c - x) / (c - b)
         return (d - x) / (d - c)
     return 1.0 if g == 3 else 0.0
@@ -145,7 +131,7 @@ def _end_values(u: float, v: float, m: float, fwd: bool, nset: int, imp: int, fw
         kd = iw[j]
         ng = iw[K + j] != 0
         a, b, c, d = fw[q], fw[q + 1], fw[q + 2], fw[q + 3]
-        if not ng and (v <= a or u >= (c if kd == TRI else d)):
+        if not ng and (v <= a or u >= (c if kd == L.TRI else d)):
             iw[iseg + j] = 0
             continue
         g = _linear_segment(kd, a, b, c, d, m)
@@ -166,7 +152,7 @@ def _end_values(u: float, v: float, m: float, fwd: bool, nset: int, imp: int, fw
             su = 1.0 - su
             sv = 1.0 - sv
         alpha = fw[j]
-        if imp == IMP_MIN:
+        if imp == L.IMP_MIN:
             fw[wfu + j] = alpha if su > alpha else su
             fw[wfv + j] = alpha if sv > alpha else sv
         else:
@@ -182,8 +168,8 @@ def _sweep(i0: int, step: int, nb_: int, nset: int, imp: int, fw: np.ndarray, iw
            K: int, sp: int, ispec: np.ndarray) -> tuple[float, float]:
     """Area and moment of the intervals from ``i0`` on, in direction ``step`` (+1 to the
     right, -1 to the left; the pieces of an interval then right to left)."""
-    wbp, wfu, wfv = ispec[H_WBP], ispec[H_WFU], ispec[H_WFV]
-    wsc, wbuf, iseg, iact = ispec[H_WSC], ispec[H_WBUF], ispec[H_ISEG], ispec[H_IACT]
+    wbp, wfu, wfv = ispec[L.H_WBP], ispec[L.H_WFU], ispec[L.H_WFV]
+    wsc, wbuf, iseg, iact = ispec[L.H_WSC], ispec[L.H_WBUF], ispec[L.H_ISEG], ispec[L.H_IACT]
     for j in range(nset):
         iw[iseg + j] = 0
     fwd = step > 0
@@ -213,11 +199,11 @@ def one_pass_centroid(lo: float, hi: float, nset: int, imp: int, fw: np.ndarray,
     """(area, moment) of the max-aggregate of ``nset`` piecewise-linear implied sets over
     ``[lo, hi]``, summed outward from 0 without storing the pieces: the same doubles as
     :func:`build_pieces` followed by :func:`_centroid`."""
-    wpts, inpts = ispec[H_WPTS], ispec[H_INPTS]
+    wpts, inpts = ispec[L.H_WPTS], ispec[L.H_INPTS]
     for j in range(nset):
         iw[inpts + j] = _set_points(lo, hi, j, imp, fw, iw, K, sp, wpts)
-    nb_ = _merge_points(lo, hi, nset, fw, iw, wpts, inpts, ispec[H_ICUR], ispec[H_WBP])
-    wbp = ispec[H_WBP]
+    nb_ = _merge_points(lo, hi, nset, fw, iw, wpts, inpts, ispec[L.H_ICUR], ispec[L.H_WBP])
+    wbp = ispec[L.H_WBP]
     iz = nb_ - 1
     for i in range(nb_):
         if fw[wbp + i] >= 0.0:

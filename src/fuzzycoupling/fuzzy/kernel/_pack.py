@@ -7,68 +7,10 @@ import math
 
 import numpy as np
 
+from fuzzycoupling.fuzzy.kernel import _layout as L
 from fuzzycoupling.fuzzy.kernel._defuzz import _centroid
 from fuzzycoupling.fuzzy.kernel._grid import grid_table
 from fuzzycoupling.fuzzy.kernel._jit import jit_alloc
-from fuzzycoupling.fuzzy.kernel._layout import (
-    CONST,
-    H_AGG,
-    H_AND,
-    H_CLAMP,
-    H_DEFUZZ,
-    H_FWORK,
-    H_GRID,
-    H_GRIDF,
-    H_GRIDI,
-    H_IACT,
-    H_ICUR,
-    H_IFIRED,
-    H_IMP,
-    H_INPTS,
-    H_ISEG,
-    H_IWORK,
-    H_KIND,
-    H_KMAX,
-    H_MATLAB,
-    H_NBP,
-    H_NIN,
-    H_NOUT,
-    H_NSAMP,
-    H_NTERM,
-    H_NVAR,
-    H_ONEPASS,
-    H_OR,
-    H_PAR,
-    H_PMAX,
-    H_RCOL,
-    H_RGRP,
-    H_RLIST,
-    H_RULE,
-    H_RULEOR,
-    H_RULEW,
-    H_RUSP,
-    H_RUSPINI,
-    H_RUSPP,
-    H_TCENT,
-    H_TMAX,
-    H_TYPE,
-    H_VAR,
-    H_WBP,
-    H_WBUF,
-    H_WFIRED,
-    H_WFU,
-    H_WFV,
-    H_WMU,
-    H_WPC,
-    H_WPTS,
-    H_WRUSP,
-    H_WSC,
-    H_WSPAR,
-    H_WXIN,
-    HEADER,
-    LINEAR,
-    TYPE_MAMDANI,
-)
 from fuzzycoupling.fuzzy.kernel._pieces import build_pieces, piece_capacity
 from fuzzycoupling.fuzzy.kernel._ruspini import ruspini_table
 
@@ -109,13 +51,13 @@ def _term_centroids(var_f: np.ndarray, kinds: np.ndarray, pars: np.ndarray, n_in
     """Full-set centroid of every output term (NaN where not a Mamdani shape)."""
     tmax = pars.shape[1]
     out = np.full(n_out * tmax, math.nan)
-    if methods[5] != TYPE_MAMDANI:
+    if methods[5] != L.TYPE_MAMDANI:
         return out
     for o in range(n_out):
         v = n_in + o
         for t in range(tmax):
             kd = int(kinds[v, t])
-            if kd == 0 or kd in (CONST, LINEAR):
+            if kd == 0 or kd in (L.CONST, L.LINEAR):
                 continue
             out[o * tmax + t] = _full_set_centroid(float(var_f[v, 0]), float(var_f[v, 1]), kd,
                                                    np.ascontiguousarray(pars[v, t, :4]),
@@ -139,22 +81,22 @@ def _work_layout(head: np.ndarray, n_in: int, tmax: int, n_rules: int, kmax: int
                  agg: int) -> None:
     """Offsets of the scratch areas in ``fwork``/``iwork`` into the header."""
     nbp = 5 + 6 * kmax
-    head[H_NBP] = nbp
-    sizes_f = ((H_WSPAR, 4 * kmax), (H_WFU, kmax), (H_WFV, kmax), (H_WBP, nbp),
-               (H_WPC, 5 * piece_capacity(nbp, kmax, agg)), (H_WMU, n_in * (2 * tmax + 1)),
-               (H_WXIN, n_in), (H_WFIRED, max(n_rules, 1)), (H_WPTS, 6 * kmax),
-               (H_WSC, kmax), (H_WBUF, 5 * kmax), (H_WRUSP, tmax))
+    head[L.H_NBP] = nbp
+    sizes_f = ((L.H_WSPAR, 4 * kmax), (L.H_WFU, kmax), (L.H_WFV, kmax), (L.H_WBP, nbp),
+               (L.H_WPC, 5 * piece_capacity(nbp, kmax, agg)), (L.H_WMU, n_in * (2 * tmax + 1)),
+               (L.H_WXIN, n_in), (L.H_WFIRED, max(n_rules, 1)), (L.H_WPTS, 6 * kmax),
+               (L.H_WSC, kmax), (L.H_WBUF, 5 * kmax), (L.H_WRUSP, tmax))
     w = kmax  # fwork[:kmax]: the implied sets' firing levels
     for slot, size in sizes_f:
         head[slot] = w
         w += size
-    head[H_FWORK] = w
+    head[L.H_FWORK] = w
     w = 3 * kmax  # iwork[:3 kmax]: the implied sets' kinds, NOT flags, terms
-    for slot, size in ((H_IFIRED, max(n_rules, 1)), (H_INPTS, kmax), (H_ICUR, kmax),
-                       (H_ISEG, kmax), (H_IACT, kmax)):
+    for slot, size in ((L.H_IFIRED, max(n_rules, 1)), (L.H_INPTS, kmax), (L.H_ICUR, kmax),
+                       (L.H_ISEG, kmax), (L.H_IACT, kmax)):
         head[slot] = w
         w += size
-    head[H_IWORK] = w
+    head[L.H_IWORK] = w
 
 
 def pack(var_f: np.ndarray, var_nterm: np.ndarray, kinds: np.ndarray, pars: np.ndarray,
@@ -167,9 +109,9 @@ def pack(var_f: np.ndarray, var_nterm: np.ndarray, kinds: np.ndarray, pars: np.n
     """
     nvar, tmax, pmax = pars.shape
     n_rules = rule_idx.shape[0]
-    head = np.zeros(HEADER, dtype=np.int64)
+    head = np.zeros(L.HEADER, dtype=np.int64)
     ints = [head]
-    off = HEADER
+    off = L.HEADER
 
     def add_int(a: np.ndarray) -> int:
         nonlocal off
@@ -178,15 +120,15 @@ def pack(var_f: np.ndarray, var_nterm: np.ndarray, kinds: np.ndarray, pars: np.n
         off += a.size
         return start
 
-    head[H_NTERM] = add_int(var_nterm)
-    head[H_KIND] = add_int(kinds)
-    head[H_RULE] = add_int(rule_idx)
-    head[H_RULEOR] = add_int(rule_or)
+    head[L.H_NTERM] = add_int(var_nterm)
+    head[L.H_KIND] = add_int(kinds)
+    head[L.H_RULE] = add_int(rule_idx)
+    head[L.H_RULEOR] = add_int(rule_or)
     floats = [np.ascontiguousarray(var_f, dtype=np.float64).ravel()]
-    head[H_VAR] = 0
-    head[H_PAR] = var_f.size
+    head[L.H_VAR] = 0
+    head[L.H_PAR] = var_f.size
     floats.append(np.ascontiguousarray(pars, dtype=np.float64).ravel())
-    head[H_RULEW] = var_f.size + pars.size
+    head[L.H_RULEW] = var_f.size + pars.size
     floats.append(np.ascontiguousarray(rule_w, dtype=np.float64).ravel())
     # rule groups by the first input's term
     t0 = int(var_nterm[0])
@@ -195,30 +137,30 @@ def pack(var_f: np.ndarray, var_nterm: np.ndarray, kinds: np.ndarray, pars: np.n
         first = int(rule_idx[r, 0])
         groups[first - 1 if first > 0 and rule_or[r] == 0 else t0].append(r)
     starts = np.cumsum([0] + [len(g) for g in groups])
-    head[H_RGRP] = add_int(starts)
-    head[H_RLIST] = add_int(np.array([r for g in groups for r in g], dtype=np.int64))
-    head[H_RCOL] = add_int(_rule_columns(rule_idx, n_in, tmax))
-    head[H_TCENT] = var_f.size + pars.size + rule_w.size
+    head[L.H_RGRP] = add_int(starts)
+    head[L.H_RLIST] = add_int(np.array([r for g in groups for r in g], dtype=np.int64))
+    head[L.H_RCOL] = add_int(_rule_columns(rule_idx, n_in, tmax))
+    head[L.H_TCENT] = var_f.size + pars.size + rule_w.size
     floats.append(_term_centroids(var_f, kinds, pars, n_in, n_out, methods))
     rflags, rpeaks = ruspini_table(var_f, var_nterm, kinds, pars, rule_idx, n_in, n_out,
                                    methods, matlab)
-    head[H_RUSP] = add_int(rflags)
-    head[H_RUSPP] = sum(a.size for a in floats)
+    head[L.H_RUSP] = add_int(rflags)
+    head[L.H_RUSPP] = sum(a.size for a in floats)
     floats.append(rpeaks.ravel())
-    head[H_RUSPINI] = 1 if RUSPINI_DEFAULT and bool(np.any(rflags[:, 0])) else 0
+    head[L.H_RUSPINI] = 1 if RUSPINI_DEFAULT and bool(np.any(rflags[:, 0])) else 0
     grid = grid_table(var_nterm, kinds, pars, rule_idx, rule_or, n_in, methods[0])
-    head[H_GRIDI] = add_int(grid[0] if grid is not None else np.zeros(1))
-    head[H_GRIDF] = sum(a.size for a in floats)
+    head[L.H_GRIDI] = add_int(grid[0] if grid is not None else np.zeros(1))
+    head[L.H_GRIDF] = sum(a.size for a in floats)
     floats.append(grid[1] if grid is not None else np.zeros(1))
-    head[H_GRID] = 1 if GRID_DEFAULT and grid is not None else 0
-    head[H_NIN], head[H_NOUT], head[H_NVAR] = n_in, n_out, nvar
-    head[H_TMAX], head[H_PMAX], head[H_KMAX] = tmax, pmax, kmax
-    (head[H_AND], head[H_OR], head[H_IMP], head[H_AGG], head[H_DEFUZZ],
-     head[H_TYPE]) = methods
-    head[H_MATLAB] = 1 if matlab else 0
-    head[H_NSAMP] = num_samples
-    head[H_CLAMP] = 1 if clamp else 0
-    head[H_ONEPASS] = 1
+    head[L.H_GRID] = 1 if GRID_DEFAULT and grid is not None else 0
+    head[L.H_NIN], head[L.H_NOUT], head[L.H_NVAR] = n_in, n_out, nvar
+    head[L.H_TMAX], head[L.H_PMAX], head[L.H_KMAX] = tmax, pmax, kmax
+    (head[L.H_AND], head[L.H_OR], head[L.H_IMP], head[L.H_AGG], head[L.H_DEFUZZ],
+     head[L.H_TYPE]) = methods
+    head[L.H_MATLAB] = 1 if matlab else 0
+    head[L.H_NSAMP] = num_samples
+    head[L.H_CLAMP] = 1 if clamp else 0
+    head[L.H_ONEPASS] = 1
     _work_layout(head, n_in, tmax, n_rules, kmax, methods[3])
     return np.concatenate(floats), np.concatenate(ints)
 
@@ -231,10 +173,10 @@ def path_spec(fspec: np.ndarray, ispec: np.ndarray, *, one_pass: bool,
     applies (``True``; ``None`` leaves it as it is)."""
     ispec2 = np.array(ispec, dtype=np.int64)
     if grid is not None:
-        ispec2[H_GRID] = 1 if grid and ispec2[ispec2[H_GRIDI]] > 0 else 0
-    ispec2[H_ONEPASS] = 1 if one_pass else 0
-    flags = ispec2[ispec2[H_RUSP]: ispec2[H_RUSP] + ispec2[H_NOUT] * (ispec2[H_TMAX] + 1)]
-    ispec2[H_RUSPINI] = 1 if ruspini and bool(np.any(flags[:: ispec2[H_TMAX] + 1])) else 0
+        ispec2[L.H_GRID] = 1 if grid and ispec2[ispec2[L.H_GRIDI]] > 0 else 0
+    ispec2[L.H_ONEPASS] = 1 if one_pass else 0
+    flags = ispec2[ispec2[L.H_RUSP]: ispec2[L.H_RUSP] + ispec2[L.H_NOUT] * (ispec2[L.H_TMAX] + 1)]
+    ispec2[L.H_RUSPINI] = 1 if ruspini and bool(np.any(flags[:: ispec2[L.H_TMAX] + 1])) else 0
     ispec2.setflags(write=False)
     return fspec, ispec2
 
@@ -243,7 +185,7 @@ def general_path_spec(fspec: np.ndarray, ispec: np.ndarray) -> tuple[np.ndarray,
     """A copy of a compiled spec that always takes the general path (stored pieces),
     never the one-pass centroid: for the benchmark and the test comparing the two."""
     ispec2 = np.array(ispec, dtype=np.int64)
-    ispec2[H_ONEPASS] = 0
-    ispec2[H_RUSPINI] = 0
+    ispec2[L.H_ONEPASS] = 0
+    ispec2[L.H_RUSPINI] = 0
     ispec2.setflags(write=False)
     return fspec, ispec2

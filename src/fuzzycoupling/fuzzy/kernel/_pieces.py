@@ -12,29 +12,11 @@ import math
 
 import numpy as np
 
+from fuzzycoupling.fuzzy.kernel import _layout as L
 from fuzzycoupling.fuzzy.kernel._envelope import _envelope_pieces, _store_piece
 from fuzzycoupling.fuzzy.kernel._implied import _agg_piece, _set_value_pl
 from fuzzycoupling.fuzzy.kernel._jit import jit
 from fuzzycoupling.fuzzy.kernel._kinks import _smooth_pieces
-from fuzzycoupling.fuzzy.kernel._layout import (
-    AGG_MAX,
-    AGG_PROBOR,
-    AGG_SUM,
-    DSIG,
-    GAUSS,
-    GAUSS2,
-    GBELL,
-    IMP_MIN,
-    PIECE_LINEAR,
-    PIECE_POLY,
-    PIMF,
-    PSIG,
-    SIG,
-    SMF,
-    TRAP,
-    TRI,
-    ZMF,
-)
 
 
 @jit
@@ -62,23 +44,23 @@ def _smooth_points(kd: int, p0: float, p1: float, p2: float, p3: float, level: f
                    clip: bool, lo: float, hi: float, fw: np.ndarray, nb_: int) -> int:
     """Breakpoints of a smooth set: centres, flank joints and analytic clip points,
     which help the quadrature."""
-    if kd == GAUSS:
+    if kd == L.GAUSS:
         nb_ = _add_point(fw, nb_, p1, lo, hi)
-    elif kd == GAUSS2:
+    elif kd == L.GAUSS2:
         nb_ = _add_point(fw, nb_, p1, lo, hi)
         nb_ = _add_point(fw, nb_, p3, lo, hi)
-    elif kd == PIMF:
+    elif kd == L.PIMF:
         for x in (p0, p1, p2, p3):
             nb_ = _add_point(fw, nb_, x, lo, hi)
-    elif kd == ZMF or kd == SMF:
+    elif kd == L.ZMF or kd == L.SMF:
         nb_ = _add_point(fw, nb_, p0, lo, hi)
         nb_ = _add_point(fw, nb_, p1, lo, hi)
-    if clip and (kd == GAUSS or kd == GAUSS2 or kd == GBELL or kd == SIG):
-        if kd == GAUSS or kd == GAUSS2:
+    if clip and (kd == L.GAUSS or kd == L.GAUSS2 or kd == L.GBELL or kd == L.SIG):
+        if kd == L.GAUSS or kd == L.GAUSS2:
             r_ = math.sqrt(-2.0 * math.log(level))
             xl = p1 - abs(p0) * r_
-            xr = p1 + abs(p0) * r_ if kd == GAUSS else p3 + abs(p2) * r_
-        elif kd == GBELL:
+            xr = p1 + abs(p0) * r_ if kd == L.GAUSS else p3 + abs(p2) * r_
+        elif kd == L.GBELL:
             r_ = abs(p0) * math.pow(1.0 / level - 1.0, 1.0 / (2.0 * p1))
             xl = p2 - r_
             xr = p2 + r_
@@ -110,14 +92,14 @@ def _breakpoints(lo: float, hi: float, nset: int, imp: int, fw: np.ndarray, iw: 
         level = fw[j]
         if iw[K + j] != 0:
             level = 1.0 - level
-        clip = imp == IMP_MIN and 0.0 < level < 1.0
-        if kd != TRI and kd != TRAP:
+        clip = imp == L.IMP_MIN and 0.0 < level < 1.0
+        if kd != L.TRI and kd != L.TRAP:
             nb_ = _smooth_points(kd, p0, p1, p2, p3, level, clip, lo, hi, fw, nb_)
             continue
-        for r in range(3 if kd == TRI else 4):
+        for r in range(3 if kd == L.TRI else 4):
             nb_ = _add_point(fw, nb_, fw[q + r], lo, hi)
         if clip:
-            fall_b, fall_c = (p1, p2) if kd == TRI else (p2, p3)
+            fall_b, fall_c = (p1, p2) if kd == L.TRI else (p2, p3)
             if p1 > p0:
                 nb_ = _add_point(fw, nb_, p0 + level * (p1 - p0), lo, hi)
             if fall_c > fall_b:
@@ -132,7 +114,7 @@ def piece_capacity(nbp: int, kmax: int, agg: int) -> int:
     """Most pieces the general path stores for ``nbp`` breakpoints and ``kmax`` sets: the
     upper envelope of k lines has at most k pieces on each elementary interval.  Smooth
     sets use the room for their kinks (:func:`_smooth_pieces`), never more."""
-    return nbp * (kmax if agg == AGG_MAX else 1) + 1
+    return nbp * (kmax if agg == L.AGG_MAX else 1) + 1
 
 
 @jit
@@ -150,13 +132,14 @@ def build_pieces(lo: float, hi: float, nset: int, imp: int, agg: int, fw: np.nda
     all_pl = True
     # kinks to locate: under max the crossings; otherwise only clip points that
     # _breakpoints cannot place analytically
-    search = kinks and agg == AGG_MAX
+    search = kinks and agg == L.AGG_MAX
     for j in range(nset):
         kd = iw[j]
-        if kd != TRI and kd != TRAP:
+        if kd != L.TRI and kd != L.TRAP:
             all_pl = False
-        if kinks and imp == IMP_MIN and (kd == DSIG or kd == PSIG or kd == ZMF or kd == SMF
-                               or kd == PIMF):
+        if kinks and imp == L.IMP_MIN and (
+            kd == L.DSIG or kd == L.PSIG or kd == L.ZMF or kd == L.SMF or kd == L.PIMF
+        ):
             search = True
     nbp = _breakpoints(lo, hi, nset, imp, fw, iw, K, sp, wbp)
     cap = piece_capacity(5 + 6 * K, K, agg) if search else 0
@@ -171,13 +154,13 @@ def build_pieces(lo: float, hi: float, nset: int, imp: int, agg: int, fw: np.nda
             npc = _smooth_pieces(u, v, cap - npc - (nbp - 1 - i), nset, imp, agg, fw, iw, K,
                                  sp, wpc, npc)
             continue
-        if agg == AGG_PROBOR:
-            npc = _store_piece(fw, wpc, npc, u, v, 0.0, 0.0, PIECE_POLY)
+        if agg == L.AGG_PROBOR:
+            npc = _store_piece(fw, wpc, npc, u, v, 0.0, 0.0, L.PIECE_POLY)
             continue
         m = 0.5 * (u + v)
-        if agg == AGG_SUM:
+        if agg == L.AGG_SUM:
             npc = _store_piece(fw, wpc, npc, u, v, _agg_piece(u, m, nset, imp, agg, fw, iw, K, sp),
-                               _agg_piece(v, m, nset, imp, agg, fw, iw, K, sp), PIECE_LINEAR)
+                               _agg_piece(v, m, nset, imp, agg, fw, iw, K, sp), L.PIECE_LINEAR)
             continue
         # each set's line on [u, v] (0 outside its support), and the list of all sets
         for j in range(nset):
@@ -185,7 +168,7 @@ def build_pieces(lo: float, hi: float, nset: int, imp: int, agg: int, fw: np.nda
             ng = iw[K + j] != 0
             fu = 0.0
             fv = 0.0
-            if ng or not (v <= fw[q] or u >= (fw[q + 2] if iw[j] == TRI else fw[q + 3])):
+            if ng or not (v <= fw[q] or u >= (fw[q + 2] if iw[j] == L.TRI else fw[q + 3])):
                 fu = _set_value_pl(iw[j], fw[q], fw[q + 1], fw[q + 2], fw[q + 3], ng, fw[j],
                                    imp, u, m)
                 fv = _set_value_pl(iw[j], fw[q], fw[q + 1], fw[q + 2], fw[q + 3], ng, fw[j],

@@ -6,9 +6,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from fuzzycoupling.fuzzy.kernel import _layout as L
 from fuzzycoupling.fuzzy.kernel._implied import _agg_at, _agg_piece
 from fuzzycoupling.fuzzy.kernel._jit import jit, jit_alloc
-from fuzzycoupling.fuzzy.kernel._layout import PIECE_LINEAR, PIECE_POLY
 
 MAX_GL = 32
 _GLX = np.zeros((MAX_GL + 1, MAX_GL))
@@ -122,7 +122,7 @@ def _piece_integrals(o: int, u: float, v: float, lo: float, hi: float, gl_n: int
                      sp: int) -> tuple[float, float]:
     """Integrals of mu and y*mu over [u, v], inside the piece stored at ``fw[o]``."""
     kind = int(fw[o + 4])
-    if kind == PIECE_LINEAR:
+    if kind == L.PIECE_LINEAR:
         pu, pv, gu, gv = fw[o], fw[o + 1], fw[o + 2], fw[o + 3]
         if u != pu or v != pv:
             w = pv - pu
@@ -130,7 +130,7 @@ def _piece_integrals(o: int, u: float, v: float, lo: float, hi: float, gl_n: int
             gv2 = gu + (gv - gu) * ((v - pu) / w)
             gu, gv = gu2, gv2
         return _area_moment(u, v, gu, gv)
-    if kind == PIECE_POLY:
+    if kind == L.PIECE_POLY:
         return _gl_integrals(u, v, gl_n, nset, imp, agg, fw, iw, K, sp)
     tol0 = 1e-14 * (hi - lo)
     tol1 = tol0 * max(abs(lo), abs(hi), 1.0)

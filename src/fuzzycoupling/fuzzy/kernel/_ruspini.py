@@ -17,23 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from fuzzycoupling.fuzzy.kernel import _layout as L
 from fuzzycoupling.fuzzy.kernel._jit import jit
-from fuzzycoupling.fuzzy.kernel._layout import (
-    AGG_MAX,
-    DEF_CENTROID,
-    H_IMP,
-    H_KMAX,
-    H_NIN,
-    H_NTERM,
-    H_RUSP,
-    H_RUSPP,
-    H_TMAX,
-    H_WRUSP,
-    IMP_MIN,
-    IMP_PROD,
-    TRI,
-    TYPE_MAMDANI,
-)
 
 
 @jit
@@ -48,7 +33,7 @@ def ruspini_interval(a: float, b: float, imp: int) -> tuple[float, float]:
     k = c, gc = a; where e = c, gc = b), a piece of zero width adding an exact 0: no
     data-dependent branch.  The moment's 1/6 is applied once to the interval's sum.
     """
-    if imp == IMP_PROD:
+    if imp == L.IMP_PROD:
         if not a + b > 0.0:
             return 0.0, 0.0
         c = a / (a + b)
@@ -80,13 +65,13 @@ def ruspini_centroid(o: int, nset: int, fspec: np.ndarray, ispec: np.ndarray,
                      fw: np.ndarray, iw: np.ndarray) -> tuple[float, float]:
     """(area, moment) of output ``o``'s max-aggregate of its ``nset`` implied sets when
     its terms form a Ruspini partition of triangles (header ``H_RUSPINI``)."""
-    tmax = ispec[H_TMAX]
-    K = ispec[H_KMAX]
-    imp = ispec[H_IMP]
-    n = ispec[ispec[H_NTERM] + ispec[H_NIN] + o]
-    row = ispec[H_RUSP] + o * (tmax + 1) + 1
-    pk = ispec[H_RUSPP] + o * tmax
-    lv = ispec[H_WRUSP]
+    tmax = ispec[L.H_TMAX]
+    K = ispec[L.H_KMAX]
+    imp = ispec[L.H_IMP]
+    n = ispec[ispec[L.H_NTERM] + ispec[L.H_NIN] + o]
+    row = ispec[L.H_RUSP] + o * (tmax + 1) + 1
+    pk = ispec[L.H_RUSPP] + o * tmax
+    lv = ispec[L.H_WRUSP]
     iz = ispec[row - 1] - 1  # the first peak >= 0 (or the last peak)
     for k in range(n):
         fw[lv + k] = 0.0
@@ -139,14 +124,14 @@ def ruspini_table(var_f: np.ndarray, var_nterm: np.ndarray, kinds: np.ndarray,
     tmax = pars.shape[1]
     flags = np.zeros((n_out, tmax + 1), dtype=np.int64)
     peaks = np.zeros((n_out, tmax))
-    if (methods[5] != TYPE_MAMDANI or methods[3] != AGG_MAX or methods[4] != DEF_CENTROID
-            or methods[2] not in (IMP_MIN, IMP_PROD) or matlab):
+    if (methods[5] != L.TYPE_MAMDANI or methods[3] != L.AGG_MAX or methods[4] != L.DEF_CENTROID
+            or methods[2] not in (L.IMP_MIN, L.IMP_PROD) or matlab):
         return flags, peaks
     for o in range(n_out):
         v = n_in + o
         n = int(var_nterm[v])
         lo, hi = float(var_f[v, 0]), float(var_f[v, 1])
-        if n < 2 or any(int(kinds[v, t]) != TRI for t in range(n)):
+        if n < 2 or any(int(kinds[v, t]) != L.TRI for t in range(n)):
             continue
         if rule_idx.shape[0] and bool(np.any(rule_idx[:, v] < 0)):
             continue
