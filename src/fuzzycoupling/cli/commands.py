@@ -13,6 +13,7 @@ import typer
 
 from fuzzycoupling import __version__
 from fuzzycoupling.cli.errors import fail
+from fuzzycoupling.cli.progress import compiles
 
 app = typer.Typer(
     name="fuzzycoupling",
@@ -34,6 +35,7 @@ app.add_typer(scenarios_app, name="scenarios")
 
 
 @app.command()
+@compiles()
 def run(
     scenario: Annotated[str, typer.Argument(help="Scenario TOML file or shipped name.")],
     out: Annotated[Path, typer.Option("--out", help="Directory for trace.csv, metrics.json.")],

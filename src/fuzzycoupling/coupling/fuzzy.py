@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -11,6 +12,7 @@ from fuzzycoupling.coupling import kernels as k
 from fuzzycoupling.coupling.base import KernelCoupling, step_input
 from fuzzycoupling.coupling.pid import FirstSample, _pid_params
 from fuzzycoupling.fuzzy import Engine, paper_engine
+from fuzzycoupling.fuzzy.kernel import ruspini_grid
 from fuzzycoupling.validate import check_real
 
 __all__ = ["FuzzyComponents", "FuzzyCoupling"]
@@ -109,7 +111,10 @@ class FuzzyCoupling(KernelCoupling):
         self._engine_arrays: tuple[NDArray[np.generic], ...] = (
             pos.fspec, pos.ispec, neg.fspec, neg.ispec)
         self._work = k.make_fuzzy_work(pos.ispec, neg.ispec)
-        self._args = (*self._engine_arrays, *self._work)
+        # both specs on the grid and Ruspini paths: compile only those (same doubles)
+        fast = ruspini_grid(pos.ispec) and ruspini_grid(neg.ispec)
+        self._args: tuple[Any, ...] = (*self._engine_arrays, *self._work,
+                                       *((None,) if fast else ()))
         self._kernel = k.fuzzy_step
 
     @property

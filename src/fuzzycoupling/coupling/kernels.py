@@ -226,8 +226,12 @@ def pid_step(params: np.ndarray, state: np.ndarray, x_r: float, x_i: float) -> f
 def fuzzy_step(params: np.ndarray, state: np.ndarray, x_r: float, x_i: float,
                pos_fspec: np.ndarray, pos_ispec: np.ndarray, neg_fspec: np.ndarray,
                neg_ispec: np.ndarray, X: np.ndarray, Y: np.ndarray, fwork: np.ndarray,
-               iwork: np.ndarray) -> float:
+               iwork: np.ndarray, all_paths: bool | None = True) -> float:
     """One tick of eq. (4): F_i(nT) = K(δ x_r - x_i) + I + D, δ = 1 + g·f.
+
+    ``all_paths=None`` compiles only the grid and Ruspini paths of the engine
+    (:func:`~fuzzycoupling.fuzzy.kernel.infer_row`), for specs that
+    :func:`~fuzzycoupling.fuzzy.kernel.ruspini_grid` accepts.
 
     The positive spec (Fig. 3 upper) serves x_r > 0, the negative spec (Fig. 3
     lower) x_r < 0; at x_r == 0 the engine is not evaluated, f = 0 and δ = 1
@@ -246,7 +250,7 @@ def fuzzy_step(params: np.ndarray, state: np.ndarray, x_r: float, x_i: float,
     if x_r > 0.0:
         X[0, 0] = u_e
         X[0, 1] = u_de
-        infer_row(X, Y, 0, pos_fspec, pos_ispec, fwork, iwork)
+        infer_row(X, Y, 0, pos_fspec, pos_ispec, fwork, iwork, all_paths)
         f = Y[0, 0]
     elif x_r < 0.0:
         if params[FuzzyParam.NEG_MIRROR] != 0.0:
@@ -255,7 +259,7 @@ def fuzzy_step(params: np.ndarray, state: np.ndarray, x_r: float, x_i: float,
         else:
             X[0, 0] = u_e
             X[0, 1] = u_de
-        infer_row(X, Y, 0, neg_fspec, neg_ispec, fwork, iwork)
+        infer_row(X, Y, 0, neg_fspec, neg_ispec, fwork, iwork, all_paths)
         f = Y[0, 0]
     delta = 1.0 + params[FuzzyParam.WEIGHT_GAIN] * f
     if not math.isfinite(delta):

@@ -368,7 +368,7 @@ def _record(o: np.ndarray, sel: np.ndarray, k: int, values: tuple[float, ...]) -
 def _run_scenario(n_steps: int, T: float, D: np.ndarray, S: np.ndarray, V: np.ndarray,
                   cfg: np.ndarray, control: tuple[Any, ...], engine: tuple[Any, ...],
                   rings: tuple[Any, ...], rng: np.ndarray, o: np.ndarray,
-                  sel: np.ndarray) -> None:
+                  sel: np.ndarray, all_paths: bool | None) -> None:
     """One scenario, tick by tick (see the module docstring for the order).
 
     The coupling's dispatch and the stores are written in the loop rather than in
@@ -431,7 +431,7 @@ def _run_scenario(n_steps: int, T: float, D: np.ndarray, S: np.ndarray, V: np.nd
                     f_i = pid_step(params, state, xr, x_fb)
                 else:
                     f_i = fuzzy_step(params, state, xr, x_fb, pos_f, pos_i, neg_f, neg_i, X,
-                                     Y, fwork, iwork)
+                                     Y, fwork, iwork, all_paths)
                     delta = state[PIDState.DELTA]
                 comp_p, comp_i, comp_d = state[PIDState.P], state[PIDState.I], state[PIDState.D]
                 c_fault = state[PIDState.FAULT] != 0.0
@@ -483,7 +483,7 @@ def _estimate(k: int, T: float, vpole: float, x_meas: float, x_meas_prev: float,
 @nb.njit(cache=True, nogil=True, error_model="numpy")
 def run_batch(n_steps: int, rows: tuple[Any, ...], control: tuple[Any, ...],
               engines: tuple[Any, ...], scratch: tuple[Any, ...], out: np.ndarray,
-              sel: np.ndarray) -> None:
+              sel: np.ndarray, all_paths: bool | None = True) -> None:
     """Simulate scenario j = 0..N-1 for ``n_steps`` periods into ``out[j]``
     (n_recorded, n_steps + 1).
 
@@ -505,6 +505,10 @@ def run_batch(n_steps: int, rows: tuple[Any, ...], control: tuple[Any, ...],
     sel
         ``sel[Signal.X]`` is the row of ``out`` that records signal X, or -1 to skip
         it (sweeps record a few signals; every store costs).
+    all_paths
+        ``None`` when every engine row runs on the grid and Ruspini paths alone
+        (:func:`~fuzzycoupling.fuzzy.kernel.ruspini_grid`): only those paths are
+        compiled.  ``True`` compiles them all.
     """
     T, DEV, SEN, ENV, CFG = rows
     CP, CS, PCP, PCS, SFP, SFS = control
@@ -525,4 +529,4 @@ def run_batch(n_steps: int, rows: tuple[Any, ...], control: tuple[Any, ...],
                  borrowed(ring[j, 1, :cfg[LoopConfig.COMPUTATION_DELAY]]),
                  borrowed(ring[j, 2, :cfg[LoopConfig.ENVIRONMENT_DELAY]]), pos)
         _run_scenario(n_steps, T[j], borrowed(DEV[j]), borrowed(SEN[j]), borrowed(ENV[j]),
-                      cfg, ctl, engine, rings, rng, borrowed(out[j]), sel)
+                      cfg, ctl, engine, rings, rng, borrowed(out[j]), sel, all_paths)

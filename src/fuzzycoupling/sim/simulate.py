@@ -19,8 +19,9 @@ from fuzzycoupling.coupling import (
 from fuzzycoupling.coupling import kernels as ck
 from fuzzycoupling.coupling.base import KernelCoupling
 from fuzzycoupling.coupling.safety import SAFETY_NPARAMS, SAFETY_STATE_SIZE
+from fuzzycoupling.fuzzy import kernel as k
 from fuzzycoupling.models import EnvironmentParam, discretize, environment_row
-from fuzzycoupling.sim.controller import build_coupling, build_safety, paper_engines
+from fuzzycoupling.sim.controller import build_coupling, build_safety
 from fuzzycoupling.sim.loop import (
     N_SIGNALS,
     DeviceParam,
@@ -73,12 +74,21 @@ class _Engines:
             self._arrays.append(arrays)
         return self._index[key]
 
+    def all_paths(self) -> bool | None:
+        """None when every pair runs on the grid and Ruspini paths alone (the loop then
+        compiles only those; vacuously so when no fuzzy coupling runs), else ``True``."""
+        if all(k.ruspini_grid(a[1]) and k.ruspini_grid(a[3]) for a in self._arrays):
+            return None
+        return True
+
     def pack(self) -> tuple[NDArray[Any], ...]:
         """``(pos_fspec, pos_ispec, neg_fspec, neg_ispec)`` (stacked) and the scratch
         ``(X, Y, fwork, iwork)`` big enough for every pair."""
-        if not self._arrays:  # the loop needs well-formed arrays even when no fuzzy runs
-            upper, lower = paper_engines(0.1)
-            self.add(FuzzyCoupling(1.0, 0.0, 0.0, 1e-3, engine=upper, negative_engine=lower))
+        if not self._arrays:
+            # no fuzzy coupling runs: the loop needs arrays of the right types only
+            f, i = np.zeros((1, 1)), np.zeros((1, 1), dtype=np.int64)
+            return (f, i, f, i, np.zeros((1, 2)), np.zeros((1, 1)), np.zeros(1),
+                    np.zeros(1, dtype=np.int64))
         stacked = tuple(_stack([a[i] for a in self._arrays]) for i in range(4))
         works = [ck.make_fuzzy_work(a[1], a[3]) for a in self._arrays]
         X, Y = works[0][0], works[0][1]
@@ -189,7 +199,7 @@ def _pack(scenarios: Sequence[Scenario], signals: Sequence[str]
                np.zeros(1, dtype=np.uint64))
     out = np.empty((N, len(signals), n_steps + 1))
     return (n_steps, (T, DEV, SEN, ENV, CFG), (CP, CS, PCP, PCS, SFP, SFS), engines.pack(),
-            scratch, out, _selection(signals)), out
+            scratch, out, _selection(signals), engines.all_paths()), out
 
 
 def simulate_batch(scenarios: Sequence[Scenario]) -> list[Trace]:

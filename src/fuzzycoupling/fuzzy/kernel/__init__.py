@@ -129,6 +129,7 @@ from fuzzycoupling.fuzzy.kernel._pack import (
     general_path_spec,
     pack,
     path_spec,
+    ruspini_grid,
 )
 from fuzzycoupling.fuzzy.kernel._pieces import (
     build_pieces,
@@ -263,6 +264,7 @@ __all__ = [
     "piece_capacity",
     "pl_piece_value",
     "ruspini_centroid",
+    "ruspini_grid",
     "ruspini_interval",
     "ruspini_table",
 ]

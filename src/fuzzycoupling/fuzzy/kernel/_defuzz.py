@@ -16,9 +16,10 @@ from fuzzycoupling.fuzzy.kernel._quadrature import MAX_GL, _area_moment, _piece_
 
 @jit
 def _centroid(npc: int, lo: float, hi: float, gl_n: int, nset: int, imp: int, agg: int,
-              fw: np.ndarray, iw: np.ndarray, K: int, sp: int, wpc: int
-              ) -> tuple[float, float]:
-    """(area, moment), summed outward from 0 for exact mirror symmetry."""
+              fw: np.ndarray, iw: np.ndarray, K: int, sp: int, wpc: int,
+              smooth: bool | None = True) -> tuple[float, float]:
+    """(area, moment), summed outward from 0 for exact mirror symmetry (``smooth=None``:
+    linear pieces only, NaN for any other)."""
     z = npc
     for i in range(npc):
         if fw[wpc + 5 * i] >= 0.0:
@@ -36,6 +37,8 @@ def _centroid(npc: int, lo: float, hi: float, gl_n: int, nset: int, imp: int, ag
             o = wpc + 5 * i
             if fw[o + 4] == L.PIECE_LINEAR:
                 a0, a1 = _area_moment(fw[o], fw[o + 1], fw[o + 2], fw[o + 3])
+            elif smooth is None:
+                return math.nan, math.nan
             else:
                 a0, a1 = _piece_integrals(o, fw[o], fw[o + 1], lo, hi, gl_n, nset, imp, agg,
                                           fw, iw, K, sp)

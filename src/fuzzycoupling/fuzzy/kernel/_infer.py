@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from fuzzycoupling.fuzzy.kernel import _layout as L
@@ -63,9 +65,10 @@ def _sugeno_output(vo: int, nfired: int, fspec: np.ndarray, ispec: np.ndarray,
 
 @jit
 def _mamdani_output(o: int, nset: int, fspec: np.ndarray, ispec: np.ndarray, fw: np.ndarray,
-                    iw: np.ndarray) -> float:
+                    iw: np.ndarray, all_paths: bool | None = True) -> float:
     """Defuzzify output ``o``'s ``nset`` implied sets: MATLAB's sampling, a full set's
-    precomputed centroid, the one-pass centroid, or the general path."""
+    precomputed centroid, the Ruspini path, the one-pass centroid, or the general path
+    (``all_paths``: see :func:`infer_row`)."""
     vo = ispec[L.H_NIN] + o
     o_var = ispec[L.H_VAR]
     lo = float(fspec[o_var + 3 * vo])
@@ -80,6 +83,8 @@ def _mamdani_output(o: int, nset: int, fspec: np.ndarray, ispec: np.ndarray, fw:
     agg = ispec[L.H_AGG]
     method = ispec[L.H_DEFUZZ]
     if matlab:
+        if all_paths is None:
+            return math.nan
         return _matlab_defuzz(lo, hi, ispec[L.H_NSAMP], method, nset, imp, agg, fw, iw, K, sp)
     if nset == 1 and method == L.DEF_CENTROID and iw[K] == 0 and (
             fw[0] >= 1.0 if imp == L.IMP_MIN else fw[0] == 1.0):
@@ -94,6 +99,8 @@ def _mamdani_output(o: int, nset: int, fspec: np.ndarray, ispec: np.ndarray, fw:
             return default
         c = moment / area
         return min(max(c, lo), hi)
+    if all_paths is None:
+        return math.nan
     one_pass = ispec[L.H_ONEPASS] != 0 and agg == L.AGG_MAX and method == L.DEF_CENTROID
     for j in range(nset):
         if iw[j] != L.TRI and iw[j] != L.TRAP:
@@ -109,22 +116,40 @@ def _mamdani_output(o: int, nset: int, fspec: np.ndarray, ispec: np.ndarray, fw:
 
 @jit
 def infer_row(X: np.ndarray, Y: np.ndarray, n: int, fspec: np.ndarray, ispec: np.ndarray,
-              fw: np.ndarray, iw: np.ndarray) -> None:
+              fw: np.ndarray, iw: np.ndarray, all_paths: bool | None = True) -> None:
     """Evaluate input row ``X[n]`` into ``Y[n]``.
 
     ``fspec``/``ispec`` are a compiled system (``Engine.spec``); ``fw``/``iw`` its
     scratch space (:func:`make_work`).  Callable from other compiled code.
+
+    ``all_paths``: a bool (or left out), every path is compiled.  ``None`` (the type
+    decides, when numba compiles), only the fused grid front end and the Ruspini path
+    are: a far smaller compilation, for the systems :func:`ruspini_grid` accepts, with
+    the same doubles; a system that needs another path gets NaN outputs, which a
+    coupling latches as a fault.
     """
     n_in = ispec[L.H_NIN]
     n_out = ispec[L.H_NOUT]
     o_var = ispec[L.H_VAR]
-    nfired = _fire_grid(X, n, fspec, ispec, fw, iw) if ispec[L.H_GRID] != 0 else 0
+    if all_paths is None:
+        nfired = _fire_grid(X, n, fspec, ispec, fw, iw) if ispec[L.H_GRID] != 0 else -2
+        if nfired == -2 or ispec[L.H_TYPE] != L.TYPE_MAMDANI:
+            for o in range(n_out):
+                Y[n, o] = math.nan
+            return
+    else:
+        nfired = _fire_grid(X, n, fspec, ispec, fw, iw) if ispec[L.H_GRID] != 0 else 0
     if nfired < 0 or (ispec[L.H_GRID] == 0 and not _read_inputs(X, n, fspec, ispec, fw)):
         # a NaN input (MATLAB mode; exact mode refuses it before): every output mid-range
         for o in range(n_out):
             vf = o_var + 3 * (n_in + o)
             Y[n, o] = 0.5 * (fspec[vf] + fspec[vf + 1]) if ispec[L.H_MATLAB] != 0 \
                 else fspec[vf + 2]
+        return
+    if all_paths is None:
+        for o in range(n_out):
+            nset = _implied_sets(n_in + o, nfired, fspec, ispec, fw, iw)
+            Y[n, o] = _mamdani_output(o, nset, fspec, ispec, fw, iw, None)
         return
     if ispec[L.H_GRID] == 0:
         nfired = _fire_rules(fspec, ispec, fw, iw)

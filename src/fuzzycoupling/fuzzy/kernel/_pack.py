@@ -25,9 +25,10 @@ GRID_DEFAULT = True
 
 @jit_alloc
 def _full_set_centroid(lo: float, hi: float, kind: int, p: np.ndarray, imp: int,
-                       agg: int) -> float:
+                       agg: int, smooth: bool | None) -> float:
     """Centroid of one unclipped term over [lo, hi], by the general path for a single
-    implied set with strength 1 (NaN if it has no area there)."""
+    implied set with strength 1 (NaN if it has no area there).  ``smooth=None``
+    compiles the piecewise-linear case alone (:func:`_linear_only`)."""
     K = 1
     nbp = 5 + 6 * K
     fw = np.zeros(7 * K + nbp + 5 * (nbp + 1))
@@ -38,12 +39,22 @@ def _full_set_centroid(lo: float, hi: float, kind: int, p: np.ndarray, imp: int,
     iw[0] = kind
     sp, wfu, wfv, wbp = K, 5 * K, 6 * K, 7 * K
     wpc = wbp + nbp
-    npc = build_pieces(lo, hi, 1, imp, agg, fw, iw, K, sp, wfu, wfv, wbp, wpc, 3 * K, True)
-    area, moment = _centroid(npc, lo, hi, 2, 1, imp, agg, fw, iw, K, sp, wpc)
+    npc = build_pieces(lo, hi, 1, imp, agg, fw, iw, K, sp, wfu, wfv, wbp, wpc, 3 * K, True,
+                       smooth)
+    if npc < 0:
+        return math.nan
+    area, moment = _centroid(npc, lo, hi, 2, 1, imp, agg, fw, iw, K, sp, wpc, smooth)
     if not area > 0.0:
         return math.nan
     c = moment / area
     return min(max(c, lo), hi)
+
+
+def _linear_only(kind: int, agg: int) -> bool:
+    """Whether a full term's centroid needs only the general path's linear pieces (a
+    triangle or trapezoid, not under probor): then :func:`_full_set_centroid` compiles
+    that case alone, a fraction of the general path."""
+    return kind in (L.TRI, L.TRAP) and agg != L.AGG_PROBOR
 
 
 def _term_centroids(var_f: np.ndarray, kinds: np.ndarray, pars: np.ndarray, n_in: int,
@@ -59,9 +70,10 @@ def _term_centroids(var_f: np.ndarray, kinds: np.ndarray, pars: np.ndarray, n_in
             kd = int(kinds[v, t])
             if kd == 0 or kd in (L.CONST, L.LINEAR):
                 continue
+            smooth = None if _linear_only(kd, methods[3]) else True
             out[o * tmax + t] = _full_set_centroid(float(var_f[v, 0]), float(var_f[v, 1]), kd,
                                                    np.ascontiguousarray(pars[v, t, :4]),
-                                                   methods[2], methods[3])
+                                                   methods[2], methods[3], smooth)
     return out
 
 
@@ -189,3 +201,14 @@ def general_path_spec(fspec: np.ndarray, ispec: np.ndarray) -> tuple[np.ndarray,
     ispec2[L.H_RUSPINI] = 0
     ispec2.setflags(write=False)
     return fspec, ispec2
+
+
+def ruspini_grid(ispec: np.ndarray) -> bool:
+    """Whether a compiled system runs on the fused grid front end and the Ruspini path
+    alone (exact mode, Mamdani, every output Ruspini): then ``infer_row(...,
+    all_paths=None)``, a far smaller compilation, gives its outputs."""
+    if (ispec[L.H_GRID] == 0 or ispec[L.H_MATLAB] != 0 or ispec[L.H_TYPE] != L.TYPE_MAMDANI
+            or ispec[L.H_RUSPINI] == 0):
+        return False
+    stride = int(ispec[L.H_TMAX]) + 1
+    return all(ispec[ispec[L.H_RUSP] + o * stride] != 0 for o in range(int(ispec[L.H_NOUT])))

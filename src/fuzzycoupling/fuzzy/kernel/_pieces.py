@@ -120,14 +120,16 @@ def piece_capacity(nbp: int, kmax: int, agg: int) -> int:
 @jit
 def build_pieces(lo: float, hi: float, nset: int, imp: int, agg: int, fw: np.ndarray,
                  iw: np.ndarray, K: int, sp: int, wfu: int, wfv: int, wbp: int,
-                 wpc: int, iact: int, kinks: bool) -> int:
+                 wpc: int, iact: int, kinks: bool, smooth: bool | None = True) -> int:
     """Cut ``[lo, hi]`` into pieces on which the aggregated set has one simple form.
 
     Writes rows ``(u, v, f(u), f(v), kind)`` at ``fw[wpc + 5i]``, left to right, with 0
     always a boundary when ``lo < 0 < hi``; returns their number.  ``kinks``: split
     smooth pieces at the aggregate's kinks (for the integrals; the maxima need not).
     ``wfu``, ``wfv``, ``iact``: scratch for each set's values at an interval's ends and
-    for the list of sets (:func:`_envelope_pieces`).
+    for the list of sets (:func:`_envelope_pieces`).  ``smooth=None`` compiles the
+    piecewise-linear case alone (triangles and trapezoids under max or sum): any
+    other set returns -1.
     """
     all_pl = True
     # kinks to locate: under max the crossings; otherwise only clip points that
@@ -141,6 +143,8 @@ def build_pieces(lo: float, hi: float, nset: int, imp: int, agg: int, fw: np.nda
             kd == L.DSIG or kd == L.PSIG or kd == L.ZMF or kd == L.SMF or kd == L.PIMF
         ):
             search = True
+    if smooth is None and (not all_pl or agg == L.AGG_PROBOR):
+        return -1
     nbp = _breakpoints(lo, hi, nset, imp, fw, iw, K, sp, wbp)
     cap = piece_capacity(5 + 6 * K, K, agg) if search else 0
     npc = 0
@@ -149,12 +153,12 @@ def build_pieces(lo: float, hi: float, nset: int, imp: int, agg: int, fw: np.nda
         v = fw[wbp + i + 1]
         if not v > u:
             continue
-        if not all_pl:
+        if smooth is not None and not all_pl:
             # room for splits: the capacity less one piece for each interval still to come
             npc = _smooth_pieces(u, v, cap - npc - (nbp - 1 - i), nset, imp, agg, fw, iw, K,
                                  sp, wpc, npc)
             continue
-        if agg == L.AGG_PROBOR:
+        if smooth is not None and agg == L.AGG_PROBOR:
             npc = _store_piece(fw, wpc, npc, u, v, 0.0, 0.0, L.PIECE_POLY)
             continue
         m = 0.5 * (u + v)
