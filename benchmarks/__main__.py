@@ -9,7 +9,8 @@ from __future__ import annotations
 import importlib
 import sys
 
-SUITES = ("fis", "coupling", "sim", "runtime", "zwidth", "sweep", "export", "cli")
+SUITES = ("fis", "coupling", "sim", "runtime", "zwidth", "sweep", "export", "cli",
+          "coldstart")
 
 
 def main(argv: list[str]) -> int:
