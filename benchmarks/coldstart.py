@@ -63,14 +63,16 @@ def _timed(cmd: list[str], cache: Path | None, cwd: Path) -> tuple[float, float]
     if cache is not None:
         env["NUMBA_CACHE_DIR"] = str(cache)
     first: list[float] = []
+    tail: list[str] = []
     t0 = time.perf_counter()
     proc = subprocess.Popen(cmd, cwd=cwd, env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
 
     def watch(stream: IO[str]) -> None:
-        for _ in stream:
+        for line in stream:
             if not first:
                 first.append(time.perf_counter() - t0)
+            tail[:] = [*tail[-5:], line]
 
     assert proc.stdout is not None and proc.stderr is not None
     threads = [threading.Thread(target=watch, args=(s,)) for s in (proc.stdout, proc.stderr)]
@@ -81,7 +83,7 @@ def _timed(cmd: list[str], cache: Path | None, cwd: Path) -> tuple[float, float]
     for th in threads:
         th.join()
     if code != 0:
-        raise RuntimeError(f"{cmd} exited {code}")
+        raise RuntimeError(f"{cmd} exited {code}: {''.join(tail)}")
     return dt, (first[0] if first else dt)
 
 

@@ -30,7 +30,6 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzycoupling.fuzzy import kernel as k
 from fuzzycoupling.fuzzy.membership import (
     Concave,
     Constant,
@@ -42,6 +41,7 @@ from fuzzycoupling.fuzzy.membership import (
     ZShape,
     term_membership,
 )
+from fuzzycoupling.fuzzy.quadrature import GK_WG, GK_WK, GK_X
 from fuzzycoupling.fuzzy.rule import Rule
 from fuzzycoupling.fuzzy.variable import InputVariable, OutputVariable
 
@@ -358,10 +358,10 @@ def _fl_maxima(method: str, y: Array, g: Array) -> float:
 
 
 # exact integration ---------------------------------------------------------------
-_GK_NODES = np.concatenate([-k.GK_X[:-1], k.GK_X[::-1]])
-_GK_WK = np.concatenate([k.GK_WK[:-1], k.GK_WK[::-1]])
+_GK_NODES = np.concatenate([-GK_X[:-1], GK_X[::-1]])
+_GK_WK = np.concatenate([GK_WK[:-1], GK_WK[::-1]])
 _GK_WG = np.zeros(15)
-_GK_WG[1:15:2] = np.concatenate([k.GK_WG[:-1], k.GK_WG[::-1]])
+_GK_WG[1:15:2] = np.concatenate([GK_WG[:-1], GK_WG[::-1]])
 _MAX_INTERVALS = 4000
 
 

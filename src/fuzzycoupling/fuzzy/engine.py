@@ -41,7 +41,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from fuzzycoupling.fuzzy import _general
-from fuzzycoupling.fuzzy import kernel as k
+from fuzzycoupling.fuzzy import layout as L
 from fuzzycoupling.fuzzy.membership import Constant, Linear
 from fuzzycoupling.fuzzy.rule import Rule
 from fuzzycoupling.fuzzy.variable import InputVariable, OutputVariable
@@ -64,15 +64,15 @@ SystemType = Literal["mamdani", "sugeno", "tsukamoto", "hybrid"]
 Compat = Literal["exact", "matlab", "fuzzylite"]
 
 # what the compiled kernel implements; everything else takes the general path
-_AND = {"min": k.AND_MIN, "prod": k.AND_PROD}
-_OR = {"max": k.OR_MAX, "probor": k.OR_PROBOR}
-_IMP = {"min": k.IMP_MIN, "prod": k.IMP_PROD}
-_AGG = {"max": k.AGG_MAX, "sum": k.AGG_SUM, "probor": k.AGG_PROBOR}
+_AND = {"min": L.AND_MIN, "prod": L.AND_PROD}
+_OR = {"max": L.OR_MAX, "probor": L.OR_PROBOR}
+_IMP = {"min": L.IMP_MIN, "prod": L.IMP_PROD}
+_AGG = {"max": L.AGG_MAX, "sum": L.AGG_SUM, "probor": L.AGG_PROBOR}
 _DEFUZZ = {
-    "centroid": k.DEF_CENTROID, "bisector": k.DEF_BISECTOR, "mom": k.DEF_MOM,
-    "som": k.DEF_SOM, "lom": k.DEF_LOM, "wtaver": k.DEF_WTAVER, "wtsum": k.DEF_WTSUM,
+    "centroid": L.DEF_CENTROID, "bisector": L.DEF_BISECTOR, "mom": L.DEF_MOM,
+    "som": L.DEF_SOM, "lom": L.DEF_LOM, "wtaver": L.DEF_WTAVER, "wtsum": L.DEF_WTSUM,
 }
-_TYPES = {"mamdani": k.TYPE_MAMDANI, "sugeno": k.TYPE_SUGENO}
+_TYPES = {"mamdani": L.TYPE_MAMDANI, "sugeno": L.TYPE_SUGENO}
 _ALL_TYPES = ("mamdani", "sugeno", "tsukamoto", "hybrid")
 _NUMBER_TYPES = frozenset({float, int})
 _FLOAT_TYPE = frozenset({float})
@@ -146,6 +146,7 @@ class Engine:
     num_samples: int = 101
     compat: Compat = "exact"
     _spec: CompiledSpec | None = field(init=False, repr=False, compare=False)
+    _kernel: bool = field(init=False, repr=False, compare=False)
     _locked: bool = field(init=False, repr=False, compare=False)
     _scalar_kernel: bool = field(init=False, repr=False, compare=False)
 
@@ -157,11 +158,23 @@ class Engine:
         self._check_variables()
         self._check_outputs()
         self._check_rules()
-        object.__setattr__(self, "_spec", self._compile() if self.compiled else None)
+        # packed on first use (:meth:`_packed`): packing compiles numba code, which
+        # reading, writing or converting a file does not need
+        object.__setattr__(self, "_spec", None)
+        object.__setattr__(self, "_kernel", self.compiled)
         object.__setattr__(self, "_locked", any(o.lock_range for o in self.outputs))
         # a scalar call of a one-output system of <= 4 inputs goes straight to the kernel
-        object.__setattr__(self, "_scalar_kernel", self._spec is not None and not self._locked
+        object.__setattr__(self, "_scalar_kernel", self._kernel and not self._locked
                            and len(self.outputs) == 1 and len(self.inputs) <= 4)
+
+    def _packed(self) -> CompiledSpec | None:
+        """The compiled spec, packed on first use, or None when the numpy path evaluates
+        this system."""
+        spec = self._spec
+        if spec is None and self._kernel:
+            spec = self._compile()
+            object.__setattr__(self, "_spec", spec)
+        return spec
 
     def _check_options(self) -> None:
         _choice("Engine.type", self.type, _ALL_TYPES)
@@ -299,6 +312,8 @@ class Engine:
         methods = (_AND[self.and_method], _OR[self.or_method], _IMP[self.implication],
                    _AGG[self.aggregation], _DEFUZZ[self.defuzzifier], _TYPES[self.type])
         matlab = self.compat == "matlab"
+        from fuzzycoupling.fuzzy import kernel as k
+
         fspec, ispec = k.pack(var_f, var_nterm, kinds, pars, rule_idx, rule_w, rule_or, n_in,
                               n_out, methods, matlab, self.num_samples, not matlab, kmax)
         fspec.setflags(write=False)
@@ -309,21 +324,25 @@ class Engine:
     def spec(self) -> CompiledSpec:
         """The compiled arrays, for calling :func:`~fuzzycoupling.fuzzy.kernel.infer_row`
         from other compiled code (only for systems the kernel evaluates: :attr:`compiled`)."""
-        if self._spec is None:
+        spec = self._packed()
+        if spec is None:
             raise ValueError(f"engine {self.name!r} is evaluated by the numpy path (it uses "
                              "fuzzylite terms, norms, hedges, a Tsukamoto or hybrid type, or "
                              "compat='fuzzylite'); it has no compiled spec")
-        return self._spec
+        return spec
 
     def _with_general_kernel(self) -> Engine:
         """Internal, for the benchmark and the tests that compare the kernel's paths: a
         copy whose compiled spec never takes the one-pass or the Ruspini centroid (see
         :func:`~fuzzycoupling.fuzzy.kernel.general_path_spec`).  The same results as the
         one-pass path; within a few ulps of the Ruspini path."""
+        from fuzzycoupling.fuzzy import kernel as k
+
         new = replace(self)
-        if self._spec is not None:
+        spec = self._packed()
+        if spec is not None:
             object.__setattr__(new, "_spec", CompiledSpec(*k.general_path_spec(
-                self._spec.fspec, self._spec.ispec)))
+                spec.fspec, spec.ispec)))
         return new
 
     def with_options(self, **changes: Any) -> Engine:
@@ -350,9 +369,12 @@ class Engine:
 
     def _run(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
         self._check_inputs(X)
-        if self._spec is not None:
+        spec = self._packed()
+        if spec is not None:
+            from fuzzycoupling.fuzzy import kernel as k
+
             Y = np.empty((X.shape[0], len(self.outputs)))
-            k.evaluate_into(X, Y, self._spec.fspec, self._spec.ispec)
+            k.evaluate_into(X, Y, spec.fspec, spec.ispec)
         else:
             Y = _general.evaluate(self, X)
         for o, out in enumerate(self.outputs):
@@ -399,15 +421,17 @@ class Engine:
                             var.range[0] <= x <= var.range[1]):
                         raise invalid(f"input {var.name!r}", x,
                                       f"in its range [{var.range[0]!r}, {var.range[1]!r}]")
-            spec = self._spec
+            spec = self._spec if self._spec is not None else self._packed()
+            if spec is not None:
+                from fuzzycoupling.fuzzy import kernel as k
             if self._scalar_kernel and spec is not None:
                 xs += [0.0] * (4 - n_in)
                 return float(k.evaluate_scalars(xs[0], xs[1], xs[2], xs[3], spec.fspec,
                                                 spec.ispec))
             X = np.array([xs], dtype=np.float64)
-            if self._spec is not None and not self._locked:
+            if spec is not None and not self._locked:
                 Y = np.empty((1, len(self.outputs)))
-                k.evaluate_into(X, Y, self._spec.fspec, self._spec.ispec)
+                k.evaluate_into(X, Y, spec.fspec, spec.ispec)
             else:
                 Y = self._run(X)
             if Y.shape[1] == 1:

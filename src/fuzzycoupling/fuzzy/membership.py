@@ -26,7 +26,7 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzycoupling.fuzzy import kernel as k
+from fuzzycoupling.fuzzy import layout as L
 from fuzzycoupling.validate import check_real, invalid
 
 
@@ -135,7 +135,9 @@ class Term:
         """Membership degree of ``x`` (scalar in, float out; array in, array out)."""
         arr = np.asarray(x, dtype=np.float64)
         p = np.asarray(self.params, dtype=np.float64)
-        out = k.mf_array(self.kind, p, arr.ravel()).reshape(arr.shape)
+        from fuzzycoupling.fuzzy.kernel import mf_array
+
+        out = mf_array(self.kind, p, arr.ravel()).reshape(arr.shape)
         if arr.ndim == 0:
             return float(out)
         return out
@@ -152,7 +154,7 @@ class Triangle(Term):
     a: float = param(0.0)
     b: float = param(0.0)
     c: float = param(0.0)
-    kind: ClassVar[int] = k.TRI
+    kind: ClassVar[int] = L.TRI
     mf_type: ClassVar[str] = "trimf"
     piecewise_linear: ClassVar[bool] = True
     params_ordered: ClassVar[bool] = True
@@ -173,7 +175,7 @@ class Trapezoid(Term):
     b: float = param(0.0)
     c: float = param(0.0)
     d: float = param(0.0)
-    kind: ClassVar[int] = k.TRAP
+    kind: ClassVar[int] = L.TRAP
     mf_type: ClassVar[str] = "trapmf"
     piecewise_linear: ClassVar[bool] = True
     params_ordered: ClassVar[bool] = True
@@ -229,7 +231,7 @@ class Gaussian(Term):
 
     sigma: float = param(1.0, positive=True)
     mean: float = param(0.0)
-    kind: ClassVar[int] = k.GAUSS
+    kind: ClassVar[int] = L.GAUSS
     mf_type: ClassVar[str] = "gaussmf"
 
 
@@ -241,7 +243,7 @@ class Gaussian2(Term):
     mean1: float = param(0.0)
     sigma2: float = param(1.0, positive=True)
     mean2: float = param(0.0)
-    kind: ClassVar[int] = k.GAUSS2
+    kind: ClassVar[int] = L.GAUSS2
     mf_type: ClassVar[str] = "gauss2mf"
 
 
@@ -252,7 +254,7 @@ class Bell(Term):
     a: float = param(1.0)
     b: float = param(1.0)
     c: float = param(0.0)
-    kind: ClassVar[int] = k.GBELL
+    kind: ClassVar[int] = L.GBELL
     mf_type: ClassVar[str] = "gbellmf"
 
     def _check(self) -> None:
@@ -266,7 +268,7 @@ class Sigmoid(Term):
 
     slope: float = param(1.0)
     center: float = param(0.0)
-    kind: ClassVar[int] = k.SIG
+    kind: ClassVar[int] = L.SIG
     mf_type: ClassVar[str] = "sigmf"
 
 
@@ -278,7 +280,7 @@ class DiffSigmoid(Term):
     center1: float = param(0.0)
     slope2: float = param(1.0)
     center2: float = param(0.0)
-    kind: ClassVar[int] = k.DSIG
+    kind: ClassVar[int] = L.DSIG
     mf_type: ClassVar[str] = "dsigmf"
 
 
@@ -286,7 +288,7 @@ class DiffSigmoid(Term):
 class ProdSigmoid(DiffSigmoid):
     """Product of two sigmoids ``psigmf``: ``sig(slope1, center1) * sig(slope2, center2)``."""
 
-    kind: ClassVar[int] = k.PSIG
+    kind: ClassVar[int] = L.PSIG
     mf_type: ClassVar[str] = "psigmf"
 
 
@@ -296,7 +298,7 @@ class ZShape(Term):
 
     a: float = param(0.0)
     b: float = param(1.0)
-    kind: ClassVar[int] = k.ZMF
+    kind: ClassVar[int] = L.ZMF
     mf_type: ClassVar[str] = "zmf"
 
 
@@ -304,7 +306,7 @@ class ZShape(Term):
 class SShape(ZShape):
     """S-shaped spline ``smf``: 0 below ``a``, 1 above ``b``, quadratic between."""
 
-    kind: ClassVar[int] = k.SMF
+    kind: ClassVar[int] = L.SMF
     mf_type: ClassVar[str] = "smf"
 
 
@@ -316,7 +318,7 @@ class PiShape(Term):
     b: float = param(0.0)
     c: float = param(0.0)
     d: float = param(0.0)
-    kind: ClassVar[int] = k.PIMF
+    kind: ClassVar[int] = L.PIMF
     mf_type: ClassVar[str] = "pimf"
 
 
@@ -334,7 +336,7 @@ class Constant(_SugenoTerm):
     """Sugeno constant output term ``constant``: the value ``value``."""
 
     value: float = param(0.0)
-    kind: ClassVar[int] = k.CONST
+    kind: ClassVar[int] = L.CONST
     mf_type: ClassVar[str] = "constant"
 
 
@@ -343,7 +345,7 @@ class Linear(_SugenoTerm):
     """Sugeno linear output term ``linear``: ``sum(coefficients[i] * x_i) + coefficients[-1]``."""
 
     coefficients: tuple[float, ...] = field(default=(0.0,))
-    kind: ClassVar[int] = k.LINEAR
+    kind: ClassVar[int] = L.LINEAR
     mf_type: ClassVar[str] = "linear"
 
     def __post_init__(self) -> None:
@@ -594,4 +596,6 @@ def term_membership(term: Term, x: NDArray[np.float64]) -> NDArray[np.float64]:
     q = np.zeros(4)
     p = np.asarray(term.params, dtype=np.float64)
     q[: min(4, p.size)] = p[:4]
-    return np.asarray(k.mf_array(term.kind, q, np.ascontiguousarray(x, dtype=np.float64)))
+    from fuzzycoupling.fuzzy.kernel import mf_array
+
+    return np.asarray(mf_array(term.kind, q, np.ascontiguousarray(x, dtype=np.float64)))

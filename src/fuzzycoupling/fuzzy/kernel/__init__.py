@@ -27,7 +27,30 @@ from fuzzycoupling.fuzzy.kernel._jit import (
     jit_alloc,
 )
 from fuzzycoupling.fuzzy.kernel._kinks import KINK_CELLS
-from fuzzycoupling.fuzzy.kernel._layout import (
+from fuzzycoupling.fuzzy.kernel._membership import (
+    mf_array,
+    mf_value,
+    pl_piece_value,
+)
+from fuzzycoupling.fuzzy.kernel._one_pass import one_pass_centroid
+from fuzzycoupling.fuzzy.kernel._pack import (
+    GRID_DEFAULT,
+    RUSPINI_DEFAULT,
+    general_path_spec,
+    pack,
+    path_spec,
+    ruspini_grid,
+)
+from fuzzycoupling.fuzzy.kernel._pieces import (
+    build_pieces,
+    piece_capacity,
+)
+from fuzzycoupling.fuzzy.kernel._ruspini import (
+    ruspini_centroid,
+    ruspini_interval,
+    ruspini_table,
+)
+from fuzzycoupling.fuzzy.layout import (
     AGG_MAX,
     AGG_PROBOR,
     AGG_SUM,
@@ -117,36 +140,13 @@ from fuzzycoupling.fuzzy.kernel._layout import (
     TYPE_SUGENO,
     ZMF,
 )
-from fuzzycoupling.fuzzy.kernel._membership import (
-    mf_array,
-    mf_value,
-    pl_piece_value,
-)
-from fuzzycoupling.fuzzy.kernel._one_pass import one_pass_centroid
-from fuzzycoupling.fuzzy.kernel._pack import (
-    GRID_DEFAULT,
-    RUSPINI_DEFAULT,
-    general_path_spec,
-    pack,
-    path_spec,
-    ruspini_grid,
-)
-from fuzzycoupling.fuzzy.kernel._pieces import (
-    build_pieces,
-    piece_capacity,
-)
-from fuzzycoupling.fuzzy.kernel._quadrature import (
+from fuzzycoupling.fuzzy.quadrature import (
     GK_WG,
     GK_WK,
     GK_X,
     GL_W,
     GL_X,
     MAX_GL,
-)
-from fuzzycoupling.fuzzy.kernel._ruspini import (
-    ruspini_centroid,
-    ruspini_interval,
-    ruspini_table,
 )
 
 __all__ = [

@@ -7,11 +7,12 @@ import math
 
 import numpy as np
 
-from fuzzycoupling.fuzzy.kernel import _layout as L
+from fuzzycoupling.fuzzy import layout as L
 from fuzzycoupling.fuzzy.kernel._implied import _agg_at
 from fuzzycoupling.fuzzy.kernel._jit import jit
 from fuzzycoupling.fuzzy.kernel._pieces import build_pieces
-from fuzzycoupling.fuzzy.kernel._quadrature import MAX_GL, _area_moment, _piece_integrals
+from fuzzycoupling.fuzzy.kernel._quadrature import _area_moment, _piece_integrals
+from fuzzycoupling.fuzzy.quadrature import MAX_GL
 
 
 @jit

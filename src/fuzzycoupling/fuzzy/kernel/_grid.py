@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from fuzzycoupling.fuzzy.kernel import _layout as L
+from fuzzycoupling.fuzzy import layout as L
 from fuzzycoupling.fuzzy.kernel._firing import _clamp_input, _record_fired
 from fuzzycoupling.fuzzy.kernel._jit import jit
 from fuzzycoupling.fuzzy.kernel._membership import mf_value

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from fuzzycoupling.fuzzy.kernel import _layout as L
+from fuzzycoupling.fuzzy import layout as L
 from fuzzycoupling.fuzzy.kernel._defuzz import _general_defuzz, _matlab_defuzz
 from fuzzycoupling.fuzzy.kernel._firing import _fire_rules, _read_inputs
 from fuzzycoupling.fuzzy.kernel._grid import _fire_grid

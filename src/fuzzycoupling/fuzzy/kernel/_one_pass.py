@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fuzzycoupling.fuzzy.kernel import _layout as L
+from fuzzycoupling.fuzzy import layout as L
 from fuzzycoupling.fuzzy.kernel._envelope import _envelope_pieces
 from fuzzycoupling.fuzzy.kernel._jit import jit
 from fuzzycoupling.fuzzy.kernel._pieces import _add_point, _sort_range

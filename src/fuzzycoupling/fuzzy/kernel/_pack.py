@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from fuzzycoupling.fuzzy.kernel import _layout as L
+from fuzzycoupling.fuzzy import layout as L
 from fuzzycoupling.fuzzy.kernel._defuzz import _centroid
 from fuzzycoupling.fuzzy.kernel._grid import grid_table
 from fuzzycoupling.fuzzy.kernel._jit import jit_alloc

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from fuzzycoupling.fuzzy.kernel import _layout as L
+from fuzzycoupling.fuzzy import layout as L
 from fuzzycoupling.fuzzy.kernel._envelope import _envelope_pieces, _store_piece
 from fuzzycoupling.fuzzy.kernel._implied import _agg_piece, _set_value_pl
 from fuzzycoupling.fuzzy.kernel._jit import jit

@@ -6,36 +6,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from fuzzycoupling.fuzzy.kernel import _layout as L
+from fuzzycoupling.fuzzy import layout as L
 from fuzzycoupling.fuzzy.kernel._implied import _agg_at, _agg_piece
 from fuzzycoupling.fuzzy.kernel._jit import jit, jit_alloc
-
-MAX_GL = 32
-_GLX = np.zeros((MAX_GL + 1, MAX_GL))
-_GLW = np.zeros((MAX_GL + 1, MAX_GL))
-for _n in range(1, MAX_GL + 1):
-    _x, _w = np.polynomial.legendre.leggauss(_n)
-    _GLX[_n, :_n] = _x
-    _GLW[_n, :_n] = _w
-#: Gauss-Legendre nodes and weights on [-1, 1]: row ``n`` holds the ``n``-point rule.
-GL_X = _GLX
-GL_W = _GLW
-
-# Gauss-Kronrod 7-15 nodes on [-1, 1] (abscissae >= 0; symmetric).
-GK_X = np.array([
-    0.991455371120812639206854697526329, 0.949107912342758524526189684047851,
-    0.864864423359769072789712788640926, 0.741531185599394439863864773280788,
-    0.586087235467691130294144845693013, 0.405845151377397166906606412076961,
-    0.207784955007898467600689403773245, 0.000000000000000000000000000000000,
-])
-GK_WK = np.array([
-    0.022935322010529224963732008058970, 0.063092092629978553290700663189204,
-    0.104790010322250183839876322541518, 0.140653259715525918745189590510238,
-    0.169004726639267902826583426598550, 0.190350578064785409913256402421014,
-    0.204432940075298892414161999234649, 0.209482141084727828012999174891714,
-])
-GK_WG = np.array([0.129484966168869693270611432679082, 0.279705391489276667901467771423780,
-                  0.381830050505118944950369775488975, 0.417959183673469387755102040816327])
+from fuzzycoupling.fuzzy.quadrature import GK_WG, GK_WK, GK_X, GL_W, GL_X
 
 
 @jit

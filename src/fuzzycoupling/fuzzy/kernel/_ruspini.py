@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fuzzycoupling.fuzzy.kernel import _layout as L
+from fuzzycoupling.fuzzy import layout as L
 from fuzzycoupling.fuzzy.kernel._jit import jit
 
 
