@@ -48,6 +48,7 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import functools
 import hashlib
 import io
 import itertools
@@ -470,7 +471,9 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, scheduler: Scheduler = None,
     with contextlib.ExitStack() as stack:
         if scheduler is None:
             scheduler = stack.enter_context(WorkerPool(1 if len(tasks) <= 1 else workers,
-                                                        prepare=sim.load_simulator))
+                                                        prepare=functools.partial(
+                                                            sim.load_simulator,
+                                                            spec.scenario)))
         bar = stack.enter_context(Progress(disable=not progress, transient=False))
         task = bar.add_task("sweep", total=spec.n_chunks, completed=resumed)
         for i, rows in execute(_run_chunk, tasks, scheduler, name=f"sweep-{fp[:8]}"):

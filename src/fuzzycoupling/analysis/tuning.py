@@ -28,6 +28,7 @@ then gives K, Ki, B (:func:`fuzzycoupling.coupling.ziegler_nichols`).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -238,7 +239,7 @@ def tune(scenario: Scenario, *, criterion: StabilityCriterion | None = None,
         if check_int(f"tune {name}", v) < 1:
             raise invalid(f"tune {name}", v, ">= 1")
     problem = _Problem(scenario, keys, crit)
-    with WorkerPool(workers, prepare=load_simulator) as pool:
+    with WorkerPool(workers, prepare=functools.partial(load_simulator, scenario)) as pool:
         return _tune(problem, pool, starts, screen, seed, max_evaluations)
 
 

@@ -5,7 +5,7 @@ compiled loop of :mod:`fuzzycoupling.sim.loop`.  ``simulate(s)`` is
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -30,7 +30,7 @@ from fuzzycoupling.sim.loop import (
     SensingParam,
     run_batch,
 )
-from fuzzycoupling.sim.scenario import Scenario, SimSettings
+from fuzzycoupling.sim.scenario import Scenario
 from fuzzycoupling.sim.trace import Trace
 from fuzzycoupling.validate import invalid
 
@@ -265,8 +265,15 @@ def simulate(scenario: Scenario) -> Trace:
     return simulate_batch([scenario])[0]
 
 
-def load_simulator() -> None:
+def load_simulator(*scenarios: Scenario) -> None:
     """Load the compiled simulator in this process (from numba's cache, or compile it)
     by simulating one period; a pool calls it before it forks its workers, so that
-    they inherit the loaded kernels instead of each loading them again."""
-    simulate(Scenario(sim=SimSettings(duration=SimSettings().period)))
+    they inherit the loaded kernels instead of each loading them again.
+
+    The loop is compiled in two variants (:func:`run_batch`'s ``all_paths``): give the
+    scenarios a pool will run, and the variants they need are loaded; without any, the
+    one that PID, spring-damper and the paper's fuzzy couplings use."""
+    if not scenarios:
+        scenarios = (Scenario(),)
+    for s in scenarios:
+        simulate(replace(s, sim=replace(s.sim, duration=s.sim.period)))
