@@ -82,17 +82,39 @@ def test_shipped_fis_files_classified() -> None:
 @pytest.mark.parametrize("agg", [k.AGG_MAX, k.AGG_SUM])
 @pytest.mark.parametrize("imp", [k.IMP_MIN, k.IMP_PROD])
 def test_linear_full_set_centroid_same_doubles(imp: int, agg: int) -> None:
-    """The full-set centroid table of a triangle or trapezoid, from the linear-only
-    compilation, equals the general path's to the last bit."""
-    from fuzzycoupling.fuzzy.kernel._pack import _full_set_centroid
+    """The full-set centroid table of a triangle or trapezoid, which ``pack`` computes
+    by the interpreter on the linear-only branch, equals the compiled general path's
+    to the last bit."""
+    from fuzzycoupling.fuzzy.kernel._pack import _full_set_centroid, _linear_centroid
 
     rng = np.random.default_rng(11)
-    for _ in range(200):
-        kind = int(rng.choice([k.TRI, k.TRAP]))
-        p = np.sort(rng.uniform(-2.0, 2.0, 4))
-        if kind == k.TRI:
-            p[3] = 0.0
+    shapes = [(k.TRI, np.sort(rng.uniform(-2.0, 2.0, 3))) for _ in range(150)]
+    shapes += [(k.TRAP, np.sort(rng.uniform(-2.0, 2.0, 4))) for _ in range(150)]
+    shapes += [(k.TRI, np.array([-1.0, -1.0, 0.5])), (k.TRI, np.array([0.0, 1.0, 1.0])),
+               (k.TRAP, np.array([-3.0, -3.0, -1.0, 0.0])), (k.TRI, np.array([-0.5, 0.0, 0.5]))]
+    for kind, q in shapes:
+        p = np.zeros(4)
+        p[:q.size] = q
         lo, hi = sorted(rng.uniform(-2.5, 2.5, 2))
-        full = _full_set_centroid(lo, hi, kind, p, imp, agg, True)
-        linear = _full_set_centroid(lo, hi, kind, p, imp, agg, None)
-        assert np.float64(linear).view(np.int64) == np.float64(full).view(np.int64)
+        compiled = _full_set_centroid(lo, hi, kind, p, imp, agg, True)
+        with np.errstate(all="ignore"):
+            interp = _linear_centroid()(lo, hi, kind, p, imp, agg, None)
+        assert np.float64(interp).view(np.int64) == np.float64(compiled).view(np.int64), \
+            (kind, p, lo, hi)
+
+
+def test_pack_centroid_table_of_the_paper_system() -> None:
+    """The paper system's table (``H_TCENT``) holds the compiled general path's values."""
+    from fuzzycoupling.fuzzy.kernel._pack import _full_set_centroid
+
+    for sign in (1, -1):
+        engine = paper_engine(0.1, reference_sign=sign)
+        ispec, fspec = engine.spec.ispec, engine.spec.fspec
+        out = engine.outputs[0]
+        lo, hi = out.range
+        for t, term in enumerate(out.terms):
+            p = np.zeros(4)
+            p[:len(term.params)] = term.params
+            want = _full_set_centroid(lo, hi, term.kind, p, k.IMP_MIN, k.AGG_MAX, True)
+            got = fspec[ispec[k.H_TCENT] + t]
+            assert np.float64(got).view(np.int64) == np.float64(want).view(np.int64)

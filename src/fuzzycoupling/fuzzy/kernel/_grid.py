@@ -26,7 +26,8 @@ def _grid_input(i: int, xi: float, fspec: np.ndarray, ispec: np.ndarray
 
     Sorted by support start, a term's support ends before the start of the term two
     places on, so only the last term starting at or before ``xi`` and the one before
-    it can be nonzero; the degrees come from :func:`mf_value`, as in
+    it can be nonzero; the degrees come from :func:`mf_value` (its triangle and
+    trapezoid alone, the only shapes :func:`grid_table` accepts), as in
     :func:`_read_inputs`.
     """
     tmax = ispec[L.H_TMAX]
@@ -47,12 +48,12 @@ def _grid_input(i: int, xi: float, fspec: np.ndarray, ispec: np.ndarray
         ta, tb = tb, ta
     q = ispec[L.H_PAR] + (i * tmax + ta) * pmax
     ma = mf_value(ispec[ispec[L.H_KIND] + i * tmax + ta], fspec[q], fspec[q + 1],
-                  fspec[q + 2], fspec[q + 3], xi)
+                  fspec[q + 2], fspec[q + 3], xi, None)
     if j == 0:
         return 1, ta, ma, ta, ma
     q = ispec[L.H_PAR] + (i * tmax + tb) * pmax
     mb = mf_value(ispec[ispec[L.H_KIND] + i * tmax + tb], fspec[q], fspec[q + 1],
-                  fspec[q + 2], fspec[q + 3], xi)
+                  fspec[q + 2], fspec[q + 3], xi, None)
     return 2, ta, ma, tb, mb
 
 

@@ -48,11 +48,14 @@ def _smf(a: float, b: float, x: float) -> float:
 
 
 @jit
-def mf_value(kind: int, p0: float, p1: float, p2: float, p3: float, x: float) -> float:
+def mf_value(kind: int, p0: float, p1: float, p2: float, p3: float, x: float,
+             smooth: bool | None = True) -> float:
     """Membership degree at ``x`` of a shape with parameters ``(p0, p1, p2, p3)``.
 
     MATLAB's parameter order and boundary conventions, including degenerate shapes.
     (Scalar arguments only: an array argument costs reference counting per call.)
+    ``smooth=None`` compiles the triangle and the trapezoid alone (NaN for another
+    shape), for callers that only ever see those.
     """
     if kind == L.TRI:
         a, b, c = p0, p1, p2
@@ -70,6 +73,8 @@ def mf_value(kind: int, p0: float, p1: float, p2: float, p3: float, x: float) ->
         y1 = 1.0 if x >= b else (x - a) / (b - a)
         y2 = 1.0 if x <= c else (d - x) / (d - c)
         return y1 if y1 < y2 else y2
+    if smooth is None:
+        return math.nan
     if kind == L.GAUSS:
         z = (x - p1) / p0
         return math.exp(-0.5 * z * z)

@@ -3,14 +3,16 @@ copies of a spec with its paths switched (``docs/kernel.md``)."""
 
 from __future__ import annotations
 
+import functools
 import math
+from typing import Any
 
 import numpy as np
 
 from fuzzycoupling.fuzzy import layout as L
 from fuzzycoupling.fuzzy.kernel._defuzz import _centroid
 from fuzzycoupling.fuzzy.kernel._grid import grid_table
-from fuzzycoupling.fuzzy.kernel._jit import jit_alloc
+from fuzzycoupling.fuzzy.kernel._jit import interpreted, jit_alloc
 from fuzzycoupling.fuzzy.kernel._pieces import build_pieces, piece_capacity
 from fuzzycoupling.fuzzy.kernel._ruspini import ruspini_table
 
@@ -50,6 +52,12 @@ def _full_set_centroid(lo: float, hi: float, kind: int, p: np.ndarray, imp: int,
     return min(max(c, lo), hi)
 
 
+@functools.cache
+def _linear_centroid() -> Any:
+    """:func:`_full_set_centroid`, interpreted (:func:`interpreted`)."""
+    return interpreted(_full_set_centroid)
+
+
 def _linear_only(kind: int, agg: int) -> bool:
     """Whether a full term's centroid needs only the general path's linear pieces (a
     triangle or trapezoid, not under probor): then :func:`_full_set_centroid` compiles
@@ -70,10 +78,14 @@ def _term_centroids(var_f: np.ndarray, kinds: np.ndarray, pars: np.ndarray, n_in
             kd = int(kinds[v, t])
             if kd == 0 or kd in (L.CONST, L.LINEAR):
                 continue
-            smooth = None if _linear_only(kd, methods[3]) else True
-            out[o * tmax + t] = _full_set_centroid(float(var_f[v, 0]), float(var_f[v, 1]), kd,
-                                                   np.ascontiguousarray(pars[v, t, :4]),
-                                                   methods[2], methods[3], smooth)
+            # a triangle's or trapezoid's by the interpreter: the same statements as the
+            # compiled general path, which it saves compiling (tests/fuzzy/test_paths.py)
+            linear = _linear_only(kd, methods[3])
+            centroid = _linear_centroid() if linear else _full_set_centroid
+            with np.errstate(all="ignore"):
+                out[o * tmax + t] = centroid(float(var_f[v, 0]), float(var_f[v, 1]), kd,
+                                             np.ascontiguousarray(pars[v, t, :4]),
+                                             methods[2], methods[3], None if linear else True)
     return out
 
 
