@@ -41,6 +41,35 @@ WALL = ["--stiffness", "1", "--damping", "0", "--period", "0.001"]
 PORT = ["--stiffness", "1", "--damping", "0", "--period", "0.001", "--inertia", "1",
         "--device-damping", "0.1"]
 LOCKSTEP = ["--device", "sim://?lockstep=1", "--duration", "0.02", "--quiet"]
+#: a device nobody serves: a servo that opened it would wait, then exit 4, not 2
+NOBODY = ["--device", "udp://127.0.0.1:9", "--quiet"]
+#: a server that is not refused stops at once (exit 0, not 2)
+BRIEF = ["--udp", "0", "--duration", "0.05"]
+
+
+def _servo_bad(option: str, value: str) -> Args:
+    return lambda t: ["servo", "paper_exp1_pid", *NOBODY, option, value]
+
+
+def _serve_bad(option: str, value: str) -> Args:
+    brief = ["--udp", "0"] if option == "--duration" else BRIEF
+    return lambda t: ["device", "serve", *brief, option, value]
+
+
+#: every numeric option of ``servo`` and ``device serve``, out of range
+SERVO_BAD = [("--rate", "-5"), ("--rate", "0"), ("--rate", "nan"), ("--rate", "inf"),
+             ("--duration", "-1"), ("--duration", "0"), ("--duration", "nan"),
+             ("--duration", "inf"), ("--cpu", "-1")]
+SERVE_BAD = [("--duration", "-1"), ("--duration", "0"), ("--duration", "nan"),
+             ("--delay", "-0.1"), ("--delay", "nan"), ("--jitter", "-1"),
+             ("--jitter", "inf"), ("--loss", "-0.1"), ("--loss", "1"),
+             ("--physics-rate", "0"), ("--physics-rate", "nan"), ("--physics-rate", "999"),
+             ("--sample-rate", "0"), ("--sample-rate", "20000"),
+             ("--command-timeout", "-1"), ("--command-timeout", "nan"),
+             ("--spike-at", "-1"), ("--spike-duration", "-1"), ("--nan-at", "nan"),
+             ("--spike-at-command", "0"), ("--nan-at-command", "-1"),
+             ("--garbage-rate", "-1"), ("--cpu", "-1"), ("--udp", "-1"),
+             ("--udp", "65536"), ("--baud", "0")]
 
 BAD_INPUT: dict[tuple[str, ...], list[Args]] = {
     ("version",): [lambda t: ["version", "extra"]],
@@ -72,9 +101,11 @@ BAD_INPUT: dict[tuple[str, ...], list[Args]] = {
     ("device", "serve"): [lambda t: ["device", "serve"],
                           lambda t: ["device", "serve", "--udp", "0", "--loss", "2"],
                           lambda t: ["device", "serve", "--udp", "0", "--scenario",
-                                     t / "missing.toml"]],
+                                     t / "missing.toml"],
+                          *(_serve_bad(o, v) for o, v in SERVE_BAD)],
     ("servo",): [lambda t: ["servo", "paper_exp1_pid", "--device", "carrier-pigeon://"],
-                 lambda t: ["servo", t / "missing.toml", *LOCKSTEP]],
+                 lambda t: ["servo", t / "missing.toml", *LOCKSTEP],
+                 *(_servo_bad(o, v) for o, v in SERVO_BAD)],
     ("replay",): [lambda t: ["replay", t / "missing.csv"]],
     ("export", "c"): [lambda t: ["export", "c", t / "missing.fis", "--out", t / "e"],
                       lambda t: ["export", "c", "paper_exp1_pid", "--out", t / "e",
@@ -170,3 +201,23 @@ def test_a_library_failure_exits_1(module: str, name: str, args: list[str], tmp_
     code, text = invoke(*full)
     assert code == 1, text
     assert "error:" in text and "overflow in the run" in text, text
+
+
+def test_servo_and_device_serve_check_options_before_opening(
+        monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    """A bad value is refused before a port or device is opened."""
+    import fuzzycoupling.runtime.device as device
+    import fuzzycoupling.runtime.server as server
+
+    def opened(*args: object, **kwargs: object) -> None:
+        raise AssertionError("opened before the options were checked")
+
+    monkeypatch.setattr(server, "_Udp", opened)
+    monkeypatch.setattr(device, "UdpDevice", opened)
+    for option, value in SERVE_BAD:
+        if option not in ("--udp", "--baud"):  # click refuses those itself
+            code, text = invoke(*_serve_bad(option, value)(tmp_path))
+            assert code == 2 and "error:" in text, (option, value, text)
+    for option, value in SERVO_BAD:
+        code, text = invoke(*_servo_bad(option, value)(tmp_path))
+        assert code == 2, (option, value, text)

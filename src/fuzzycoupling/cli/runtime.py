@@ -36,7 +36,8 @@ _CPU_HELP = "Pin the loop to this CPU (e.g. server on 0, servo on 1)."
 
 
 def serve(
-    udp: Annotated[int | None, typer.Option("--udp", help="Serve on this UDP port "
+    udp: Annotated[int | None, typer.Option("--udp", min=0, max=65535,
+                                            help="Serve on this UDP port "
                                             "(0: any free port).")] = None,
     serial: Annotated[str | None, typer.Option("--serial", help="Serve on this serial "
                                                "port, or 'pty' for a new pseudo-terminal."
@@ -47,9 +48,11 @@ def serve(
     host: Annotated[str, typer.Option("--host", help="Bind address.")] = "127.0.0.1",
     allow_remote: Annotated[bool, typer.Option("--allow-remote", help="Allow a "
                                                "non-loopback bind address.")] = False,
-    physics_rate: Annotated[float, typer.Option("--physics-rate", help="Hz.")] = 10_000.0,
-    sample_rate: Annotated[float, typer.Option("--sample-rate", help="Hz.")] = 10_000.0,
-    baudrate: Annotated[int, typer.Option("--baud")] = 115200,
+    physics_rate: Annotated[float, typer.Option("--physics-rate", help="Hz, >= 1000.")
+                            ] = 10_000.0,
+    sample_rate: Annotated[float, typer.Option("--sample-rate", help="Hz, at most "
+                                               "--physics-rate.")] = 10_000.0,
+    baudrate: Annotated[int, typer.Option("--baud", min=1)] = 115200,
     delay: Annotated[float, typer.Option("--delay", help="Feedback delay (s).")] = 0.0,
     jitter: Annotated[float, typer.Option("--jitter", help="Extra delay U[0, j] (s).")]
     = 0.0,
@@ -76,16 +79,19 @@ def serve(
     stats: Annotated[Path | None, typer.Option("--stats", help="Write counters (JSON) "
                                                "on exit.")] = None,
     realtime: Annotated[bool, typer.Option("--realtime", help=_REALTIME_HELP)] = False,
-    cpu: Annotated[int | None, typer.Option("--cpu", help=_CPU_HELP)] = None,
+    cpu: Annotated[int | None, typer.Option("--cpu", min=0, help=_CPU_HELP)] = None,
 ) -> None:
-    """Run the simulated device as a server (UDP or serial), in real time."""
+    """Run the simulated device as a server (UDP or serial), in real time. Every
+    option is checked before the port is opened."""
     from fuzzycoupling.runtime.config import load_servo_scenario
-    from fuzzycoupling.runtime.server import DeviceServer, Impairments
+    from fuzzycoupling.runtime.server import DeviceServer, Impairments, check_server_settings
     from fuzzycoupling.sim import ScenarioError
 
     if (udp is None) == (serial is None):
         fail("give exactly one of --udp PORT or --serial PATH")
     try:
+        check_server_settings(physics_rate=physics_rate, sample_rate=sample_rate,
+                              command_timeout=command_timeout, duration=duration)
         sc = load_servo_scenario(scenario).scenario
         imp = Impairments(delay=delay, jitter=jitter, loss=loss, spike_at=spike_at,
                           spike_duration=spike_duration, nan_at=nan_at,
@@ -134,7 +140,9 @@ def servo(
     device: Annotated[str, typer.Option("--device", help="udp://127.0.0.1:PORT, "
                                         "serial:///dev/ttyX, sim:// (real time) or "
                                         "sim://?lockstep=1 (one period per tick)")],
-    rate: Annotated[float | None, typer.Option("--rate", help="Hz; default 1/period.")]
+    rate: Annotated[float | None, typer.Option("--rate", help="Hz; default 1/period. "
+                                               "Checked against a timed warm-up: a "
+                                               "warning says what this machine holds.")]
     = None,
     duration: Annotated[float | None, typer.Option("--duration", help="s; default the "
                                                    "scenario's.")] = None,
@@ -144,7 +152,7 @@ def servo(
                                                   "beside --record).")] = None,
     quiet: Annotated[bool, typer.Option("--quiet", help="No live status line.")] = False,
     realtime: Annotated[bool, typer.Option("--realtime", help=_REALTIME_HELP)] = False,
-    cpu: Annotated[int | None, typer.Option("--cpu", help=_CPU_HELP)] = None,
+    cpu: Annotated[int | None, typer.Option("--cpu", min=0, help=_CPU_HELP)] = None,
 ) -> None:
     """Run the scenario's coupling against a device at a fixed rate.
 
@@ -152,7 +160,9 @@ def servo(
     file without a [safety] table runs with the default limits (0.25 s start ramp,
     30 rad/s velocity limit, 10-period watchdog), which `run` does not simulate: for a
     servo run equal to `run`, state the [safety] table. Prints "running" on stdout
-    when tick 0 starts.
+    when tick 0 starts; before it, times a few hundred ticks of the controller and
+    warns on stderr when this machine cannot hold --rate. After the run, a note on
+    stderr names the [safety] key or option that relaxes a fault that latched.
     """
     sigs = servo_signals()  # already installed by main(), before the slow imports
     from rich.console import Console
@@ -162,6 +172,7 @@ def servo(
         Recorder,
         ServoStatus,
         device_opener,
+        check_timing,
         load_servo_scenario,
         run_servo,
     )
@@ -169,7 +180,7 @@ def servo(
 
     try:
         cfg = load_servo_scenario(scenario)
-        eff_rate = rate if rate is not None else 1.0 / cfg.scenario.sim.period
+        eff_rate, _ = check_timing(cfg, rate, duration)
         connect = device_opener(device, cfg.scenario, period=1.0 / eff_rate)
     except (ScenarioError, SafetyError, ValueError, OSError) as exc:
         fail(exc)
@@ -197,21 +208,23 @@ def servo(
     try:
         result = run_servo(connect, cfg, rate=rate, duration=duration, recorder=recorder,
                            stop=sigs.stop, status=status, reset=sigs.reset,
-                           realtime=realtime, cpu=cpu, on_start=ready)
+                           realtime=realtime, cpu=cpu, on_start=ready,
+                           on_warning=lambda line: typer.echo(line, err=True))
     except (ValueError, OSError) as exc:
         fail(exc, 1)
     finally:
         live_stop.set()
         if live_thread is not None:
             live_thread.join(1.0)
-    _finish(console, cfg.scenario.name, result, sigs.seen, recorder, record, json_out)
+    _finish(console, cfg, result, sigs.seen, recorder, record, json_out)
 
 
-def _finish(console: Any, name: str, result: Any, seen: list[int], recorder: Any,
+def _finish(console: Any, cfg: Any, result: Any, seen: list[int], recorder: Any,
             record: Path | None, json_out: Path | None) -> None:
-    """Summary table and JSON, then the exit code: 128 + signal, 4 device lost, 3 a
-    fault latched, else 1 if the JSON cannot be written."""
+    """Summary table, what relaxes a fault, and JSON, then the exit code: 128 + signal,
+    4 device lost, 3 a fault latched, else 1 if the JSON cannot be written."""
     from fuzzycoupling.files import write_json
+    from fuzzycoupling.runtime.headroom import fault_hints
 
     summary = result.as_dict()
     if seen:
@@ -221,7 +234,10 @@ def _finish(console: Any, name: str, result: Any, seen: list[int], recorder: Any
         summary["records_written"] = recorder.written
         summary["records_dropped"] = recorder.dropped
         summary["recorder_error"] = recorder.error
-    _summary_table(console, name, summary)
+    _summary_table(console, cfg.scenario.name, summary)
+    for hint in fault_hints(result.fault, cfg.safety, result.timing.rate,
+                            result.timing.missed_deadlines):
+        typer.echo(f"note: {hint}", err=True)
     out = json_out if json_out is not None else (
         record.with_suffix(".json") if record is not None else None)
     unwritten = False

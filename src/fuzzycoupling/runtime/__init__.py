@@ -21,6 +21,7 @@ from fuzzycoupling.runtime.device import (
     device_opener,
     open_device,
 )
+from fuzzycoupling.runtime.headroom import TickCost, fault_hints, rate_warning
 from fuzzycoupling.runtime.link import ImpairedLink, Impairments
 from fuzzycoupling.runtime.packet import (
     Command,
@@ -43,8 +44,14 @@ from fuzzycoupling.runtime.recording import (
 from fuzzycoupling.runtime.replay import plot_recording, recording_to_trace
 from fuzzycoupling.runtime.safety import SafetyLayer
 from fuzzycoupling.runtime.scheduler import FixedRateScheduler, TimingStats
-from fuzzycoupling.runtime.server import DeviceServer, ServerStats
-from fuzzycoupling.runtime.servo import ServoResult, ServoStatus, run_servo
+from fuzzycoupling.runtime.server import DeviceServer, ServerStats, check_server_settings
+from fuzzycoupling.runtime.servo import (
+    ServoResult,
+    ServoStatus,
+    check_timing,
+    measure_tick,
+    run_servo,
+)
 
 __all__ = [
     "COLUMNS",
@@ -73,15 +80,21 @@ __all__ = [
     "ServoStatus",
     "SimulatedDevice",
     "StreamDecoder",
+    "TickCost",
     "TimingStats",
     "UdpDevice",
+    "check_server_settings",
+    "check_timing",
     "device_opener",
     "encode_command",
     "encode_sample",
+    "fault_hints",
     "load_servo_scenario",
+    "measure_tick",
     "open_device",
     "parse_servo_scenario",
     "plot_recording",
+    "rate_warning",
     "read_recording",
     "recording_to_trace",
     "run_servo",

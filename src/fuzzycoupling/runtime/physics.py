@@ -48,6 +48,19 @@ def _step_batch(D: np.ndarray, SO: np.ndarray, x: float, v: float, a: float,
     return x, v, a, f
 
 
+#: the slowest physics sub-step rate (Hz) the device model accepts
+MIN_PHYSICS_RATE = 1000.0
+
+
+def check_physics_rate(physics_rate: float) -> float:
+    """``physics_rate`` (Hz) as a float; ``ValueError`` naming it unless it is finite
+    and >= :data:`MIN_PHYSICS_RATE`."""
+    if not (isinstance(physics_rate, int | float) and math.isfinite(physics_rate)
+            and physics_rate >= MIN_PHYSICS_RATE):
+        raise invalid("physics_rate", physics_rate, f"a number >= {MIN_PHYSICS_RATE:g} (Hz)")
+    return float(physics_rate)
+
+
 class DevicePhysics:
     """The device of ``scenario`` with its operator, stepped by ``step(n)``.
 
@@ -72,11 +85,8 @@ class DevicePhysics:
                     and period > 0.0):
                 raise invalid("period", period, "a finite number > 0 (s)")
             self.h = float(period)
-        elif not (isinstance(physics_rate, int | float) and math.isfinite(physics_rate)
-                  and physics_rate >= 1000.0):
-            raise invalid("physics_rate", physics_rate, "a number >= 1000 (Hz)")
         else:
-            self.h = 1.0 / float(physics_rate)
+            self.h = 1.0 / check_physics_rate(physics_rate)
         s = scenario
         op = s.operator
         r = op.radius

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import heapq
 import ipaddress
+import math
 import os
 import random
 import select
@@ -48,12 +49,13 @@ from fuzzycoupling.runtime.packet import (
     StreamDecoder,
     encode_sample,
 )
-from fuzzycoupling.runtime.physics import DevicePhysics, RealTimePhysics
+from fuzzycoupling.runtime.physics import DevicePhysics, RealTimePhysics, check_physics_rate
 from fuzzycoupling.runtime.scheduler import enter_realtime, leave_realtime
 from fuzzycoupling.sim import Scenario
 from fuzzycoupling.validate import invalid
 
-__all__ = ["DeviceServer", "Impairments", "ServerStats", "check_bind_address"]
+__all__ = ["DeviceServer", "Impairments", "ServerStats", "check_bind_address",
+           "check_server_settings"]
 
 # Linux: the kernel stamps each datagram with its arrival time (CLOCK_REALTIME, ns);
 # the socket module does not name the option (SO_TIMESTAMPNS_OLD = SCM_TIMESTAMPNS = 35)
@@ -269,6 +271,29 @@ class _Run:
     latency_sum: float = 0.0
 
 
+def check_server_settings(*, physics_rate: float = 10_000.0,
+                          sample_rate: float = 10_000.0, command_timeout: float = 0.1,
+                          duration: float | None = None) -> None:
+    """``ValueError`` naming the first bad setting of a :class:`DeviceServer` (and of
+    its :meth:`~DeviceServer.serve`'s ``duration``), before any transport is opened:
+    ``physics_rate`` finite and >= 1000 Hz, ``sample_rate`` in (0, physics_rate],
+    ``command_timeout`` finite and >= 0 s, ``duration`` None or finite and > 0 s."""
+    check_physics_rate(physics_rate)
+    if not (isinstance(sample_rate, int | float) and 0 < sample_rate <= physics_rate):
+        raise invalid("sample_rate", sample_rate, "in (0, physics_rate] (Hz)")
+    if not (isinstance(command_timeout, int | float) and math.isfinite(command_timeout)
+            and command_timeout >= 0):
+        raise invalid("command_timeout", command_timeout, "a finite number >= 0 (s; 0: never)")
+    if duration is not None and not (isinstance(duration, int | float)
+                                     and math.isfinite(duration) and duration > 0):
+        raise invalid("duration", duration, "None or a finite number > 0 (s)")
+
+
+def _check_kw(kw: dict[str, Any]) -> None:
+    check_server_settings(**{k: kw[k] for k in ("physics_rate", "sample_rate",
+                                                "command_timeout") if k in kw})
+
+
 class DeviceServer:
     """The simulated device of ``scenario`` served on one transport.
 
@@ -279,8 +304,8 @@ class DeviceServer:
                  physics_rate: float = 10_000.0, sample_rate: float = 10_000.0,
                  impairments: Impairments | None = None,
                  command_timeout: float = 0.1) -> None:
-        if not (isinstance(sample_rate, int | float) and 0 < sample_rate <= physics_rate):
-            raise ValueError(f"sample_rate = {sample_rate!r}: must be in (0, physics_rate]")
+        check_server_settings(physics_rate=physics_rate, sample_rate=sample_rate,
+                              command_timeout=command_timeout)
         self.transport = transport
         self.physics = DevicePhysics(scenario, physics_rate, seed=scenario.sim.seed)
         self.imp = Impairments() if impairments is None else impairments
@@ -295,13 +320,17 @@ class DeviceServer:
     @classmethod
     def udp(cls, scenario: Scenario, port: int, host: str = "127.0.0.1", *,
             allow_remote: bool = False, **kw: Any) -> DeviceServer:
-        """Serve on UDP ``host:port`` (port 0: any free port; see ``address``)."""
+        """Serve on UDP ``host:port`` (port 0: any free port; see ``address``); the
+        settings are checked before the socket is opened."""
+        _check_kw(kw)
         return cls(_Udp(check_bind_address(host, allow_remote), port), scenario, **kw)
 
     @classmethod
     def serial(cls, scenario: Scenario, path: str, baudrate: int = 115200,
                **kw: Any) -> DeviceServer:
-        """Serve on a serial port, or on a new pseudo-terminal when ``path == "pty"``."""
+        """Serve on a serial port, or on a new pseudo-terminal when ``path == "pty"``;
+        the settings are checked before the port is opened."""
+        _check_kw(kw)
         return cls(_Stream(path, baudrate), scenario, **kw)
 
     @property
@@ -318,6 +347,7 @@ class DeviceServer:
               cpu: int | None = None) -> ServerStats:
         """Run until ``should_stop()`` is true or ``duration`` s pass; ``realtime`` and
         ``cpu`` as in :func:`~fuzzycoupling.runtime.scheduler.enter_realtime`."""
+        check_server_settings(duration=duration)
         settings = enter_realtime(realtime=realtime, cpu=cpu)
         self.stats.realtime = settings.as_dict()
         try:

@@ -55,6 +55,7 @@ from fuzzycoupling.coupling import kernels as ck
 from fuzzycoupling.models import VirtualEnvironment
 from fuzzycoupling.runtime.config import ServoScenario
 from fuzzycoupling.runtime.device import DeviceIO
+from fuzzycoupling.runtime.headroom import TickCost, rate_warning
 from fuzzycoupling.runtime.packet import FLAG_ESTOP, DropCounts, Sample
 from fuzzycoupling.runtime.recording import Recorder
 from fuzzycoupling.runtime.safety import SafetyLayer
@@ -69,7 +70,7 @@ from fuzzycoupling.runtime.scheduler import (
 from fuzzycoupling.sim import build_coupling
 from fuzzycoupling.validate import invalid
 
-__all__ = ["ServoResult", "ServoStatus", "run_servo"]
+__all__ = ["ServoResult", "ServoStatus", "check_timing", "measure_tick", "run_servo"]
 
 
 @dataclass
@@ -164,18 +165,30 @@ class _Loop:
     startup_fault: str | None = None
     connect_to_tick0_s: float = math.nan
     rt_settings: RealtimeSettings = field(default_factory=RealtimeSettings)
+    tick_cost: TickCost | None = None
+
+
+def check_timing(config: ServoScenario, rate: float | None = None,
+                 duration: float | None = None) -> tuple[float, float]:
+    """The run's ``(rate, duration)`` (Hz, s): the given values or the scenario's
+    (``1 / sim.period``, ``sim.duration``); ``ValueError`` naming ``rate`` or
+    ``duration`` unless each is finite and > 0.  :func:`run_servo` checks them so; a
+    caller that opens the device itself checks first (the CLI does)."""
+    sc = config.scenario
+    rate = 1.0 / sc.sim.period if rate is None else rate
+    duration = sc.sim.duration if duration is None else duration
+    if not (isinstance(rate, int | float) and math.isfinite(rate) and rate > 0):
+        raise invalid("rate", rate, "a finite number > 0 (Hz)")
+    if not (isinstance(duration, int | float) and math.isfinite(duration) and duration > 0):
+        raise invalid("duration", duration, "a finite number > 0 (s)")
+    return float(rate), float(duration)
 
 
 def _prepare(config: ServoScenario, rate: float | None, duration: float | None,
              recorder: Recorder | None, stop: threading.Event | None,
              reset: threading.Event | None, status: ServoStatus | None) -> _Loop:
     sc = config.scenario
-    rate = 1.0 / sc.sim.period if rate is None else float(rate)
-    duration = sc.sim.duration if duration is None else float(duration)
-    if not (math.isfinite(duration) and duration > 0):
-        raise invalid("duration", duration, "a finite number > 0 (s)")
-    if not (math.isfinite(rate) and rate > 0):
-        raise invalid("rate", rate, "a finite number > 0 (Hz)")
+    rate, duration = check_timing(config, rate, duration)
     T = 1.0 / rate
     coupling = build_coupling(sc, T)
     # the first call of a compiled kernel loads it (tens of ms): not inside the loop
@@ -187,6 +200,52 @@ def _prepare(config: ServoScenario, rate: float | None, duration: float | None,
                  VirtualEnvironment(sc.environment, T), recorder,
                  threading.Event() if stop is None else stop,
                  threading.Event() if reset is None else reset, status)
+
+
+class _DryDevice:
+    """A device that always has a fresh sample at rest and discards every command:
+    what the warm-up ticks against."""
+
+    def __init__(self, period_ns: int) -> None:
+        self._seq = 0
+        self._period_ns = period_ns
+
+    def read(self) -> Sample:
+        self._seq += 1
+        return Sample(self._seq, self._seq * self._period_ns, 0.0, 0.0)
+
+    def write(self, torque: float, flags: int = 0) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
+
+def measure_tick(loop: _Loop, ticks: int = 300, sleeps: int = 5) -> TickCost:
+    """Time ``ticks`` of the servo's own tick (:func:`_ticks`) against a dry device,
+    on a scratch safety layer and virtual environment over ``loop``'s coupling (reset
+    afterwards), and ``sleeps`` short sleeps: what one tick costs on this machine."""
+    warm = _Loop(loop.config, loop.T, ticks, loop.coupling,
+                 SafetyLayer(loop.coupling, loop.config.safety),
+                 VirtualEnvironment(loop.config.scenario.environment, loop.T), None,
+                 threading.Event(), threading.Event(), None)
+    sched = LockstepScheduler(1.0 / loop.T)
+    sched.start()
+    try:
+        _ticks(warm, _DryDevice(sched.period_ns), sched)
+    finally:
+        loop.coupling.reset()
+    t = sched.stats()
+    nap = 100e-6
+    over = []
+    for _ in range(sleeps):
+        t0 = time.perf_counter_ns()
+        time.sleep(nap)
+        over.append((time.perf_counter_ns() - t0) * 1e-9 - nap)
+    over.sort()
+    return TickCost(work_p50=t.work_p50 * 1e-6, work_p99=t.work_p99 * 1e-6,
+                    sleep_overshoot=max(0.0, over[len(over) // 2]),
+                    spin=FixedRateScheduler(1.0 / loop.T).spin_ns * 1e-9, ticks=t.ticks)
 
 
 def _startup_check(loop: _Loop, where: str) -> Callable[[Sample], object]:
@@ -201,8 +260,9 @@ def run_servo(device: DeviceIO | Callable[[], DeviceIO], config: ServoScenario, 
               recorder: Recorder | None = None, stop: threading.Event | None = None,
               status: ServoStatus | None = None, start_timeout: float = 2.0,
               reset: threading.Event | None = None, realtime: bool = False,
-              cpu: int | None = None, on_start: Callable[[], object] | None = None
-              ) -> ServoResult:
+              cpu: int | None = None, on_start: Callable[[], object] | None = None,
+              on_warning: Callable[[str], object] | None = None,
+              tick_cost: TickCost | None = None) -> ServoResult:
     """Run the scenario's coupling against ``device``.
 
     Parameters
@@ -236,12 +296,25 @@ def run_servo(device: DeviceIO | Callable[[], DeviceIO], config: ServoScenario, 
         Pin the loop's thread to this CPU (e.g. the one a device server does not use).
     on_start
         Called once just before tick 0 (a readiness signal for whoever waits on it).
+    on_warning
+        Called before the device is connected with a ``warning:`` line when this
+        machine cannot hold ``rate`` (:func:`~fuzzycoupling.runtime.headroom.rate_warning`
+        of the warm-up, :func:`measure_tick`); the run goes on.  Not called against a
+        lockstep device, which sets its own pace.
+    tick_cost
+        The cost of a tick to judge the rate by, instead of measuring it (a test's
+        figure); the measured one is in ``extra["tick_cost"]``.
     """
     loop = _prepare(config, rate, duration, recorder, stop, reset, status)
+    cost = measure_tick(loop) if tick_cost is None else tick_cost
+    warning = rate_warning(cost, 1.0 / loop.T, config.safety)
+    loop.tick_cost = cost
     connect_ns = time.perf_counter_ns()
     owned = not isinstance(device, DeviceIO)
     dev = device if isinstance(device, DeviceIO) else device()
     lockstep = bool(getattr(dev, "lockstep", False))
+    if warning is not None and on_warning is not None and not lockstep:
+        on_warning(warning)
     sched = (LockstepScheduler if lockstep else FixedRateScheduler)(1.0 / loop.T)
     old_switch = sys.getswitchinterval()
     # another thread that wants the GIL must hand it back within a fraction of a period
@@ -317,6 +390,8 @@ def _result(loop: _Loop, dev: DeviceIO, sched: FixedRateScheduler,
                              "realtime": rt_settings.as_dict(),
                              "connect_to_tick0_s": loop.connect_to_tick0_s,
                              "lockstep": isinstance(sched, LockstepScheduler)}
+    if loop.tick_cost is not None:
+        extra["tick_cost"] = asdict(loop.tick_cost)
     if loop.startup_fault is not None:
         extra["startup_fault"] = loop.startup_fault
     return ServoResult(
