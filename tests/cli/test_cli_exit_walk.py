@@ -215,7 +215,7 @@ def test_servo_and_device_serve_check_options_before_opening(
     monkeypatch.setattr(server, "_Udp", opened)
     monkeypatch.setattr(device, "UdpDevice", opened)
     for option, value in SERVE_BAD:
-        if option not in ("--udp", "--baud"):  # click refuses those itself
+        if option not in ("--udp", "--baud", "--cpu"):  # click refuses those itself
             code, text = invoke(*_serve_bad(option, value)(tmp_path))
             assert code == 2 and "error:" in text, (option, value, text)
     for option, value in SERVO_BAD:

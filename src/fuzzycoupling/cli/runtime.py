@@ -171,8 +171,8 @@ def servo(
     from fuzzycoupling.runtime import (
         Recorder,
         ServoStatus,
-        device_opener,
         check_timing,
+        device_opener,
         load_servo_scenario,
         run_servo,
     )

@@ -9,9 +9,10 @@ fault that latched (or the deadlines that were missed).
 
 The rule: a rate is held when ``HEADROOM × (work_p99 + late sleep)`` fits in one
 period, where *late sleep* is how much a sleep overshoots beyond the scheduler's
-busy-wait margin.  The factor leaves the other half of the period for what the
-warm-up does not do (the device's I/O) and for the other processes of a shared
-machine (a device server on the same cores).
+busy-wait margin.  The factor leaves three quarters of the period for what the
+warm-up does not do (the device's I/O: over UDP, with the device's reader thread
+taking the GIL, a tick costs several times the dry one) and for the other processes
+of a shared machine (a device server on the same cores).
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from fuzzycoupling.coupling import Fault, SafetyLimits
 __all__ = ["HEADROOM", "TickCost", "fault_hints", "rate_warning"]
 
 #: the period must be this many times the measured tick (see the module docstring)
-HEADROOM = 2.0
+HEADROOM = 4.0
 
 
 @dataclass(frozen=True)

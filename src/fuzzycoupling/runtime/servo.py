@@ -221,10 +221,12 @@ class _DryDevice:
         pass
 
 
-def measure_tick(loop: _Loop, ticks: int = 300, sleeps: int = 5) -> TickCost:
+def measure_tick(loop: _Loop, ticks: int = 300, sleeps: int = 20) -> TickCost:
     """Time ``ticks`` of the servo's own tick (:func:`_ticks`) against a dry device,
     on a scratch safety layer and virtual environment over ``loop``'s coupling (reset
-    afterwards), and ``sleeps`` short sleeps: what one tick costs on this machine."""
+    afterwards), and ``sleeps`` sleeps of 100 µs (the median overshoot: a busy
+    machine's occasional long one is the watchdog's business, not the rate's): what
+    one tick costs on this machine."""
     warm = _Loop(loop.config, loop.T, ticks, loop.coupling,
                  SafetyLayer(loop.coupling, loop.config.safety),
                  VirtualEnvironment(loop.config.scenario.environment, loop.T), None,
@@ -245,7 +247,7 @@ def measure_tick(loop: _Loop, ticks: int = 300, sleeps: int = 5) -> TickCost:
     over.sort()
     return TickCost(work_p50=t.work_p50 * 1e-6, work_p99=t.work_p99 * 1e-6,
                     sleep_overshoot=max(0.0, over[len(over) // 2]),
-                    spin=FixedRateScheduler(1.0 / loop.T).spin_ns * 1e-9, ticks=t.ticks)
+                    spin=FixedRateScheduler(1.0 / loop.T).spin_ns * 1e-9, ticks=ticks)
 
 
 def _startup_check(loop: _Loop, where: str) -> Callable[[Sample], object]:
