@@ -268,3 +268,75 @@ def test_twoport_cli() -> None:
     assert json.loads(res.output)["parameters"] == "g"
     res = CliRunner().invoke(app, [*args, "--causality", "nope"])
     assert res.exit_code == 2
+
+
+WALL_ARGS = ["--damping", "0", "--period", "0.001", "--device-damping", "0.05"]
+
+
+@pytest.mark.parametrize(("command", "passing", "failing"), [
+    (["stability", "wall", *WALL_ARGS], ["--stiffness", "50"], ["--stiffness", "300"]),
+    (["stability", "twoport", "--damping", "0.02", "--period", "0.001", "--inertia",
+      "0.031", "--device-damping", "0.05"], ["--stiffness", "50"], ["--stiffness", "500"]),
+])
+def test_check_exits_1_when_the_verdict_fails(command: list[str], passing: list[str],
+                                              failing: list[str]) -> None:
+    """``--check``: 1 for not passive / not absolutely stable, 0 otherwise; without it
+    always 0."""
+    for extra, code in ((passing, 0), (failing, 1)):
+        res = CliRunner().invoke(app, [*command, *extra, "--check"])
+        assert res.exit_code == code, res.output
+    assert CliRunner().invoke(app, [*command, *failing]).exit_code == 0
+
+
+def test_wall_takes_a_scenario_and_options_override_it() -> None:
+    from fuzzycoupling.analysis import device_damping_of, wall_passivity
+    from fuzzycoupling.sim import load_scenario
+
+    sc = load_scenario("reproduce_exp1_adaptive")
+    res = CliRunner().invoke(app, ["stability", "wall", "reproduce_exp1_adaptive", "--json"])
+    assert res.exit_code == 0, res.output
+    want = wall_passivity(sc.coupling.K, sc.coupling.B, sc.sim.period, device_damping_of(sc),
+                          sc.device.actuator_gain)
+    assert json.loads(res.output) == pytest.approx(want.as_dict())
+    res = CliRunner().invoke(app, ["stability", "wall", "reproduce_exp1_adaptive", "--json",
+                                   "--period", "0.002", "--device-damping", "1"])
+    d = json.loads(res.output)
+    assert d["period"] == 0.002 and d["device_damping"] == 1.0 and d["passive"] is True
+    assert d["actuator_gain"] == sc.device.actuator_gain
+    res = CliRunner().invoke(app, ["stability", "wall", "--stiffness", "3"])
+    assert res.exit_code == 2 and "--damping" in res.output
+
+
+def test_zwidth_uses_the_scenario_device_and_period(tmp_path: Path) -> None:
+    """``zwidth SCENARIO``: the map of the scenario's T, damping (operator's included),
+    mass and actuator gain, as the analysis functions make it."""
+    import dataclasses
+
+    from fuzzycoupling.analysis import device_damping_of, zwidth_map, zwidth_scenario
+    from fuzzycoupling.sim import load_scenario
+
+    sc = load_scenario("reproduce_exp1_adaptive")
+    args = ["--n", "2", "--k-max", "120", "--b-max", "0.05", "--duration", "0.2",
+            "--workers", "1"]
+    res = CliRunner().invoke(app, ["zwidth", "reproduce_exp1_adaptive", "--out",
+                                   str(tmp_path / "z"), *args])
+    assert res.exit_code == 0, res.output
+    assert "T = 0.001 s, b = 0.01 N·m·s/rad" in res.output
+    op = sc.operator
+    device = dataclasses.replace(sc.device, viscous_friction=device_damping_of(sc),
+                                 coulomb_friction=0.0, torque_limit=float("inf"),
+                                 inertia=sc.device.inertia + op.mass * op.radius**2)
+    base = zwidth_scenario(period=sc.sim.period, duration=0.2, device=device)
+    want = zwidth_map(base, np.linspace(60.0, 120.0, 2), np.linspace(0.0, 0.05, 2),
+                      workers=1)
+    want.to_csv(tmp_path / "want.csv")
+    got = (tmp_path / "z" / "zwidth.csv").read_text()
+    assert got == (tmp_path / "want.csv").read_text()
+    # not today's default device (b = 0.05, g = 1): the boundary column differs
+    res = CliRunner().invoke(app, ["zwidth", "--out", str(tmp_path / "d"), *args])
+    assert res.exit_code == 0 and (tmp_path / "d" / "zwidth.csv").read_text() != got
+    # an option beside the scenario overrides its value
+    res = CliRunner().invoke(app, ["zwidth", "reproduce_exp1_adaptive", "--out",
+                                   str(tmp_path / "o"), *args, "--period", "0.002",
+                                   "--device-damping", "0.03"])
+    assert res.exit_code == 0 and "T = 0.002 s, b = 0.03 N·m·s/rad" in res.output

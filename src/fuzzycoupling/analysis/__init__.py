@@ -51,7 +51,13 @@ from fuzzycoupling.analysis.wall import (
     passivity_boundary_stiffness,
     wall_passivity,
 )
-from fuzzycoupling.analysis.zwidth import ZWidthMap, plot_zwidth, zwidth_map, zwidth_scenario
+from fuzzycoupling.analysis.zwidth import (
+    ZWidthMap,
+    plot_zwidth,
+    zwidth_device,
+    zwidth_map,
+    zwidth_scenario,
+)
 
 __all__ = [
     "MAX_POINTS",
@@ -95,6 +101,7 @@ __all__ = [
     "tune",
     "ultimate_cycle",
     "wall_passivity",
+    "zwidth_device",
     "zwidth_map",
     "zwidth_scenario",
 ]

@@ -20,6 +20,8 @@ passive operator; the device alone is stable further out, up to about
 from __future__ import annotations
 
 import csv
+import dataclasses
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -36,7 +38,7 @@ from fuzzycoupling.models import Delays, Device, NoOperator, Sensors, Step
 from fuzzycoupling.sim import CouplingSpec, Scenario, SimSettings
 from fuzzycoupling.validate import invalid
 
-__all__ = ["ZWidthMap", "plot_zwidth", "zwidth_map", "zwidth_scenario"]
+__all__ = ["ZWidthMap", "plot_zwidth", "zwidth_device", "zwidth_map", "zwidth_scenario"]
 
 Array = NDArray[np.float64]
 
@@ -56,6 +58,22 @@ def zwidth_scenario(*, period: float = 1e-3, duration: float = 2.0,
                     operator=NoOperator(), environment=Step(amplitude=amplitude),
                     coupling=CouplingSpec(type="pid", K=0.0, B=0.0, Ki=0.0),
                     delay=Delays(feedback=feedback_delay, computation=computation_delay))
+
+
+def zwidth_device(scenario: Scenario, device_damping: float | None = None) -> Device:
+    """``scenario``'s device as a z-width map renders it (:func:`zwidth_scenario`
+    has no operator): linear (no Coulomb friction, no torque limit), with the
+    operator's mass and damping at the handle radius folded into its inertia and
+    viscous friction (b as :func:`~fuzzycoupling.analysis.wall.device_damping_of`
+    reads it), or with viscous friction ``device_damping`` (N·m·s/rad) when given;
+    its actuator gain kept."""
+    op = scenario.operator
+    r2 = op.radius**2
+    b = device_damping_of(scenario) if device_damping is None else device_damping
+    dev = scenario.device
+    return dataclasses.replace(dev, inertia=dev.inertia + getattr(op, "mass", 0.0) * r2,
+                               viscous_friction=b, coulomb_friction=0.0,
+                               torque_limit=math.inf)
 
 
 @dataclass(frozen=True, eq=False)

@@ -5,11 +5,14 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from fuzzycoupling.cli.errors import fail
+
+if TYPE_CHECKING:
+    from fuzzycoupling.sim import Scenario
 
 __all__ = ["register"]
 
@@ -17,29 +20,73 @@ stability_app = typer.Typer(help="Stability checks of a virtual coupling.",
                             no_args_is_help=True)
 
 
+_SCENARIO_HELP = ("Scenario TOML file or shipped name whose device (damping b: viscous "
+                  "friction plus the operator's damping at the handle), sampling period "
+                  "and actuator gain to use; an option given beside it overrides its "
+                  "value.")
+_CHECK_HELP = "Exit 1 when the verdict is {}, 0 otherwise (without --check: always 0)."
+
+
+def _load(scenario: str | None) -> Scenario | None:
+    """The scenario of a SCENARIO argument (None without one); exit 2 if it does not
+    load."""
+    from fuzzycoupling.sim import ScenarioError, load_scenario
+
+    if scenario is None:
+        return None
+    try:
+        return load_scenario(scenario)
+    except ScenarioError as exc:
+        fail(exc)
+
+
 @stability_app.command("wall")
 def stability_wall(
-    stiffness: Annotated[float, typer.Option("--stiffness", help="K (N·m/rad).")],
-    damping: Annotated[float, typer.Option("--damping", help="B (N·m·s/rad).")],
-    period: Annotated[float, typer.Option("--period", help="T (s).")],
-    device_damping: Annotated[float, typer.Option("--device-damping",
-                                                  help="b (N·m·s/rad).")],
+    scenario: Annotated[str | None, typer.Argument(help=_SCENARIO_HELP + " K and B "
+                                                   "default to its coupling's.")] = None,
+    stiffness: Annotated[float | None, typer.Option(
+        "--stiffness", help="K (N·m/rad, coupling units); required without SCENARIO.")]
+    = None,
+    damping: Annotated[float | None, typer.Option(
+        "--damping", help="B (N·m·s/rad, coupling units); required without SCENARIO.")]
+    = None,
+    period: Annotated[float | None, typer.Option(
+        "--period", help="T (s); required without SCENARIO.")] = None,
+    device_damping: Annotated[float | None, typer.Option(
+        "--device-damping", help="b (N·m·s/rad); required without SCENARIO.")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
+    check: Annotated[bool, typer.Option("--check", help=_CHECK_HELP.format("not passive"))]
+    = False,
 ) -> None:
-    """Colgate–Schenkel passivity of a sampled wall: passive iff b > K·T/2 + |B|."""
-    from fuzzycoupling.analysis import wall_passivity
+    """Colgate–Schenkel passivity of a sampled wall: passive iff b > g·K·T/2 + g·|B|
+    (g the actuator gain: 1 without SCENARIO)."""
+    from fuzzycoupling.analysis import device_damping_of, wall_passivity
     from fuzzycoupling.files import json_text
 
+    sc = _load(scenario)
+    given = {"--stiffness": stiffness, "--damping": damping, "--period": period,
+             "--device-damping": device_damping}
+    if sc is not None:
+        theirs = {"--stiffness": sc.coupling.K, "--damping": sc.coupling.B,
+                  "--period": sc.sim.period, "--device-damping": device_damping_of(sc)}
+        given = {k: theirs[k] if v is None else v for k, v in given.items()}
+    missing = [k for k, v in given.items() if v is None]
+    if missing:
+        fail(f"give {', '.join(missing)} (or a SCENARIO to take them from)")
+    gain = sc.device.actuator_gain if sc is not None else 1.0
     try:
-        r = wall_passivity(stiffness, damping, period, device_damping)
+        r = wall_passivity(given["--stiffness"], given["--damping"], given["--period"],
+                           given["--device-damping"], gain)
     except (TypeError, ValueError) as exc:
         fail(exc)
     if as_json:
         typer.echo(json_text(r.as_dict(), indent=None), nl=False)
-        return
-    word = "passive" if r.passive else "NOT passive"
-    typer.echo(f"{word}: margin b − K·T/2 − |B| = {r.margin:.6g} N·m·s/rad; "
-               f"largest passive K at this B: {r.max_stiffness:.6g} N·m/rad")
+    else:
+        word = "passive" if r.passive else "NOT passive"
+        typer.echo(f"{word}: margin b − g·K·T/2 − g·|B| = {r.margin:.6g} N·m·s/rad; "
+                   f"largest passive K at this B: {r.max_stiffness:.6g} N·m/rad")
+    if check and not r.passive:
+        raise typer.Exit(1)
 
 
 @stability_app.command("twoport")
@@ -58,6 +105,8 @@ def stability_twoport(
         "--proxy-damping", help="Admittance: VE damping b_p (N·m·s/rad).")] = 0.0,
     plot: Annotated[Path | None, typer.Option("--plot", help="PNG to write.")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
+    check: Annotated[bool, typer.Option(
+        "--check", help=_CHECK_HELP.format("not absolutely stable"))] = False,
 ) -> None:
     """Llewellyn's absolute stability of the device-plus-coupling two-port
     (h-parameters in impedance causality, g-parameters in admittance causality)."""
@@ -88,13 +137,22 @@ def stability_twoport(
     else:
         for k, v in d.items():
             typer.echo(f"{k}: {v}")
+    if check and not r.absolutely_stable:
+        raise typer.Exit(1)
 
 
 def zwidth(
     out: Annotated[Path, typer.Option("--out", help="Folder for zwidth.csv, .png.")],
-    period: Annotated[float, typer.Option("--period", help="T (s).")] = 1e-3,
+    scenario: Annotated[str | None, typer.Argument(help=_SCENARIO_HELP + " Its mass "
+                                                   "(the operator's at the handle "
+                                                   "included) too; not its delays: "
+                                                   "give --delay.")] = None,
+    period: Annotated[float | None, typer.Option(
+        "--period", help="T (s); default the scenario's, else 0.001.")] = None,
     duration: Annotated[float, typer.Option("--duration", help="Run per point (s).")] = 2.0,
-    device_damping: Annotated[float, typer.Option("--device-damping", help="b.")] = 0.05,
+    device_damping: Annotated[float | None, typer.Option(
+        "--device-damping", help="b (N·m·s/rad); default the scenario's, else 0.05.")]
+    = None,
     k_max: Annotated[float, typer.Option("--k-max", help="Largest K.")] = 300.0,
     b_max: Annotated[float, typer.Option("--b-max", help="Largest B.")] = 0.1,
     n: Annotated[int, typer.Option("--n", help="Grid points per axis.")] = 40,
@@ -105,10 +163,18 @@ def zwidth(
         "--workers", min=1, help="Worker processes; default every core, 1 runs in "
         "this process.")] = None,
 ) -> None:
-    """Z-width map of a directly rendered sampled wall, with the analytic boundary."""
+    """Z-width map of a directly rendered sampled wall, with the analytic boundary: on
+    an ideal linear device (no Coulomb friction, no torque limit, no operator), by
+    default of T = 1 ms and b = 0.05 N·m·s/rad, or SCENARIO's device."""
     import numpy as np
 
-    from fuzzycoupling.analysis import MAX_POINTS, plot_zwidth, zwidth_map, zwidth_scenario
+    from fuzzycoupling.analysis import (
+        MAX_POINTS,
+        plot_zwidth,
+        zwidth_device,
+        zwidth_map,
+        zwidth_scenario,
+    )
 
     if not 1 <= n <= math.isqrt(MAX_POINTS):
         fail(f"--n {n}: must be 1 to {math.isqrt(MAX_POINTS)} (a map has at "
@@ -118,9 +184,17 @@ def zwidth(
     if not 0 <= b_max < math.inf:
         fail(f"--b-max {b_max!r}: must be finite and >= 0")
     _check_workers(workers, scheduler)
+    sc = _load(scenario)
     try:
-        base = zwidth_scenario(period=period, duration=duration,
-                               device_damping=device_damping, feedback_delay=delay)
+        if sc is None:
+            base = zwidth_scenario(period=1e-3 if period is None else period,
+                                   duration=duration,
+                                   device_damping=0.05 if device_damping is None
+                                   else device_damping, feedback_delay=delay)
+        else:
+            base = zwidth_scenario(period=sc.sim.period if period is None else period,
+                                   duration=duration, feedback_delay=delay,
+                                   device=zwidth_device(sc, device_damping))
     except (TypeError, ValueError) as exc:
         fail(exc)
     try:
@@ -133,8 +207,10 @@ def zwidth(
         fail(exc)
     except (ArithmeticError, MemoryError, OSError) as exc:
         fail(f"z-width map failed: {type(exc).__name__}: {exc}", 1)
-    typer.echo(f"{int(z.stable.sum())} of {z.stable.size} points renderable; wrote "
-               f"{out / 'zwidth.csv'} and {out / 'zwidth.png'}")
+    dev = base.device
+    typer.echo(f"T = {base.sim.period:g} s, b = {dev.viscous_friction:g} N·m·s/rad, "
+               f"g = {dev.actuator_gain:g}: {int(z.stable.sum())} of {z.stable.size} "
+               f"points renderable; wrote {out / 'zwidth.csv'} and {out / 'zwidth.png'}")
 
 
 def tune(
