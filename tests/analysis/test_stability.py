@@ -4,6 +4,7 @@ the stability criterion and passivity-observer energy on simulations."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest

@@ -70,13 +70,14 @@ def stability_wall(
         theirs = {"--stiffness": sc.coupling.K, "--damping": sc.coupling.B,
                   "--period": sc.sim.period, "--device-damping": device_damping_of(sc)}
         given = {k: theirs[k] if v is None else v for k, v in given.items()}
-    missing = [k for k, v in given.items() if v is None]
+    values = {k: v for k, v in given.items() if v is not None}
+    missing = [k for k in given if k not in values]
     if missing:
         fail(f"give {', '.join(missing)} (or a SCENARIO to take them from)")
     gain = sc.device.actuator_gain if sc is not None else 1.0
     try:
-        r = wall_passivity(given["--stiffness"], given["--damping"], given["--period"],
-                           given["--device-damping"], gain)
+        r = wall_passivity(values["--stiffness"], values["--damping"], values["--period"],
+                           values["--device-damping"], gain)
     except (TypeError, ValueError) as exc:
         fail(exc)
     if as_json:
