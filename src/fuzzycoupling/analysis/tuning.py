@@ -53,7 +53,9 @@ from fuzzycoupling.validate import check_int, invalid
 __all__ = ["BOUNDS", "UNSTABLE_PENALTY", "TuningResult", "UltimateCycle", "loop_response",
            "tune", "ultimate_cycle"]
 
-#: key -> (low, high, log scale)
+#: key -> (low, high, log scale): every tuned value lies in [low, high].
+#: ``weight_gain`` in [0, 1] keeps δ = 1 + g·f in [0, 2], never a reversed set point
+#: (the calibration's bound too)
 BOUNDS: dict[str, tuple[float, float, bool]] = {
     "K": (0.01, 100.0, True),
     "B": (0.0, 2.0, False),
@@ -61,7 +63,7 @@ BOUNDS: dict[str, tuple[float, float, bool]] = {
     "dead_zone": (0.0, 0.9, False),
     "error_scale": (0.1, 20.0, True),
     "rate_scale": (0.5, 100.0, True),
-    "weight_gain": (0.0, 2.0, False),
+    "weight_gain": (0.0, 1.0, False),
 }
 UNSTABLE_PENALTY = 1e3
 
@@ -118,8 +120,11 @@ def _from_unit(key: str, u: float) -> float:
     lo, hi, log = BOUNDS[key]
     u = min(max(float(u), 0.0), 1.0)
     if log:
-        return float(math.exp(math.log(lo) + u * (math.log(hi) - math.log(lo))))
-    return float(lo + u * (hi - lo))
+        v = math.exp(math.log(lo) + u * (math.log(hi) - math.log(lo)))
+    else:
+        v = lo + u * (hi - lo)
+    # clipped again: exp(log(hi)) rounds to just above hi
+    return float(min(max(v, lo), hi))
 
 
 def loop_response(scenario: Scenario, omega: np.ndarray) -> np.ndarray:

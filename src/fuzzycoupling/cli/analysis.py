@@ -216,14 +216,25 @@ def zwidth(
 
 def tune(
     scenario: Annotated[str, typer.Argument(help="Scenario TOML file or shipped name.")],
-    out: Annotated[Path | None, typer.Option("--out", help="Tuned scenario TOML.")] = None,
-    starts: Annotated[int, typer.Option("--starts", help="Local searches.")] = 3,
+    out: Annotated[str | None, typer.Option(
+        "--out", help="Where to write the tuned scenario: a .toml file, or a folder "
+        "(an existing one, or a path ending in /) for NAME_tuned.toml; default "
+        "NAME_tuned.toml in the current folder.")] = None,
+    starts: Annotated[int, typer.Option(
+        "--starts", min=0, help="Local searches from the best stable points of the "
+        "screen, beside the two from the scenario's own gains and the Ziegler–Nichols "
+        "point (0: those two only).")] = 3,
     seed: Annotated[int, typer.Option("--seed", help="Seed of the screen.")] = 0,
     workers: Annotated[int | None, typer.Option(
         "--workers", min=1, help="Worker processes; default every core, 1 runs in "
         "this process.")] = None,
 ) -> None:
-    """Choose the coupling's parameters to minimise IAE subject to stability."""
+    """Choose the coupling's parameters to minimise IAE subject to stability, each
+    within its bounds: K 0.01–100 N·m/rad, B 0–2 N·m·s/rad, Ki 0–20 N·m/(rad·s),
+    dead_zone 0–0.9, error_scale 0.1–20 rad, rate_scale 0.5–100 rad/s, weight_gain
+    0–1 (`fuzzycoupling.analysis.tuning.BOUNDS`). Writes the tuned scenario, its description
+    stating the tuned values, and prints "wrote PATH".
+    """
     from rich.console import Console
     from rich.table import Table
 
@@ -253,11 +264,17 @@ def tune(
     if r.zn is not None:
         typer.echo(f"ultimate cycle: Ku = {r.zn.ultimate_gain:.6g} N·m/rad, "
                    f"Tu = {r.zn.ultimate_period:.6g} s")
-    path = out or Path(f"{sc.name}_tuned.toml")
-    tuned = r.scenario.replace(name=f"{sc.name}_tuned",
-                               description=f"{sc.description} Tuned for IAE "
-                                           f"(fuzzycoupling tune).")
+    name = f"{sc.name}_tuned"
+    path = Path(f"{name}.toml") if out is None else Path(out)
+    if out is not None and (path.is_dir() or out.endswith(("/", "\\"))):
+        path = path / f"{name}.toml"
+    values = ", ".join(f"{k} = {v:.6g}" for k, v in r.parameters.items())
+    tuned = r.scenario.replace(
+        name=name, description=f"{sc.name} ({sc.coupling.type}) tuned for IAE by "
+        f"fuzzycoupling tune: {values}; IAE {r.iae:.6g} rad·s (given: "
+        f"{r.initial_iae:.6g}).")
     try:
+        path.parent.mkdir(parents=True, exist_ok=True)
         write_scenario(path, tuned)
     except OSError as exc:
         fail(f"cannot write {str(path)!r}: {exc.strerror or exc}", 1)
