@@ -24,7 +24,9 @@ An interrupted sweep restarted on the same ``OUT`` reuses only the chunks that
 validate against the manifest (footer, checksum, columns, row count, indices, every
 value parses) and recomputes the others (missing, emptied, cut short, half-written,
 edited).  Then ``OUT/results.csv`` (one tidy row per point, values written with
-``repr`` so they read back exactly) and maps of the first two parameters: stability
+``repr`` so they read back exactly; a metric that does not exist, such as the
+settling time of a run that never settles (``not settled``), is an empty cell, read
+back as nan) and maps of the first two parameters: stability
 ``OUT/map_<x>__<y>.png`` and IAE ``OUT/map_iae_<x>__<y>.png``.
 
 Budget, checked when the file is read, before anything is allocated: at most
@@ -310,8 +312,18 @@ def _csv_text(columns: list[str], rows: list[Row]) -> str:
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(columns)
     for r in rows:
-        w.writerow([repr(r[c]) if isinstance(r[c], float) else r[c] for c in columns])
+        w.writerow([_cell(c, r[c]) for c in columns])
     return buf.getvalue()
+
+
+def _cell(column: str, value: object) -> object:
+    """A value as its CSV cell: a float by ``repr``; a metric that does not exist
+    (nan) empty."""
+    if not isinstance(value, float):
+        return value
+    if column in sim.SUMMARY_METRICS and math.isnan(value):
+        return ""
+    return repr(value)
 
 
 _FOOTER = re.compile(r"# chunk (\d+) of sweep ([0-9a-f]{16}): (\d+) rows, sha256 "
@@ -353,6 +365,8 @@ def _parse_rows(text: str, name: str, columns: list[str] | None = None) -> list[
                     if v not in STATUSES:
                         raise ValueError(v)
                     row[k] = v
+                elif v == "" and k in sim.SUMMARY_METRICS:
+                    row[k] = math.nan  # a metric that does not exist (_cell)
                 else:
                     row[k] = float(v)
             except (KeyError, ValueError):

@@ -221,7 +221,7 @@ def tune(
         "(an existing one, or a path ending in /) for NAME_tuned.toml; default "
         "NAME_tuned.toml in the current folder.")] = None,
     starts: Annotated[int, typer.Option(
-        "--starts", min=0, help="Local searches from the best stable points of the "
+        "--starts", help="Local searches from the best stable points of the "
         "screen, beside the two from the scenario's own gains and the Ziegler–Nichols "
         "point (0: those two only).")] = 3,
     seed: Annotated[int, typer.Option("--seed", help="Seed of the screen.")] = 0,

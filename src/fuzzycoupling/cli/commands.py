@@ -40,18 +40,12 @@ def run(
 ) -> None:
     """Simulate a scenario; write DIR/trace.csv and DIR/metrics.json (each atomically;
     a metric that does not exist, e.g. the settling time of a run that never settles,
-    is ``null``)."""
+    is ``null``, with ``"settling_time_note": "not settled"`` beside it)."""
     from rich.console import Console
-    from rich.table import Table
 
+    from fuzzycoupling.cli.metrics import metrics_table
     from fuzzycoupling.files import write_json
-    from fuzzycoupling.sim import (
-        SUMMARY_METRICS,
-        ScenarioError,
-        compute_metrics,
-        load_scenario,
-        simulate,
-    )
+    from fuzzycoupling.sim import ScenarioError, compute_metrics, load_scenario, simulate
 
     try:
         sc = load_scenario(scenario)
@@ -65,15 +59,11 @@ def run(
         trace = simulate(sc)
         metrics = compute_metrics(trace)
         trace.to_csv(out / "trace.csv")
-        write_json(out / "metrics.json", metrics.as_dict())
+        write_json(out / "metrics.json", metrics.as_json())
     except (ArithmeticError, MemoryError, ValueError, OSError) as exc:
         fail(f"run of {sc.name!r} failed: {type(exc).__name__}: {exc}", 1)
-    table = Table(title=f"{sc.name}: {sc.coupling.type} coupling, {sc.sim.duration:g} s")
-    table.add_column("metric")
-    table.add_column("value", justify="right")
-    for key in SUMMARY_METRICS:
-        table.add_row(key, f"{getattr(metrics, key):.6g}")
-    Console().print(table)
+    Console().print(metrics_table(metrics, sc.name, f"{sc.coupling.type} coupling, "
+                                                    f"{sc.sim.duration:g} s"))
     typer.echo(f"wrote {out / 'trace.csv'} and {out / 'metrics.json'}")
 
 

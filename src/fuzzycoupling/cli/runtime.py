@@ -160,9 +160,11 @@ def servo(
     file without a [safety] table runs with the default limits (0.25 s start ramp,
     30 rad/s velocity limit, 10-period watchdog), which `run` does not simulate: for a
     servo run equal to `run`, state the [safety] table. Prints "running" on stdout
-    when tick 0 starts; before it, times a few hundred ticks of the controller and
-    warns on stderr when this machine cannot hold --rate. After the run, a note on
-    stderr names the [safety] key or option that relaxes a fault that latched.
+    when tick 0 starts.
+
+    Before tick 0 it times a few hundred ticks of the controller and warns on stderr
+    when this machine cannot hold --rate. After the run, a note on stderr names the
+    [safety] key or option that relaxes a fault that latched.
     """
     sigs = servo_signals()  # already installed by main(), before the slow imports
     from rich.console import Console
@@ -313,11 +315,11 @@ def replay(
 ) -> None:
     """Plot a recording and compute the metrics of ``fuzzycoupling run``."""
     from rich.console import Console
-    from rich.table import Table
 
+    from fuzzycoupling.cli.metrics import metrics_table
     from fuzzycoupling.files import write_json
     from fuzzycoupling.runtime import plot_recording, read_recording, recording_to_trace
-    from fuzzycoupling.sim import SUMMARY_METRICS, ScenarioError, compute_metrics
+    from fuzzycoupling.sim import ScenarioError, compute_metrics
 
     try:
         rec = read_recording(recording)
@@ -328,16 +330,12 @@ def replay(
     try:
         metrics = compute_metrics(trace)
         png = plot_recording(rec, out if out is not None else recording.with_suffix(".png"))
-        write_json(metrics_path, metrics.as_dict())
+        write_json(metrics_path, metrics.as_json())
     except (ArithmeticError, MemoryError, ValueError, OSError) as exc:
         fail(f"replay failed: {type(exc).__name__}: {exc}", 1)
-    table = Table(title=f"{trace.scenario.name}: replay of {recording.name} "
-                        f"({len(rec)} ticks, {filled} filled)")
-    table.add_column("metric")
-    table.add_column("value", justify="right")
-    for key in SUMMARY_METRICS:
-        table.add_row(key, f"{getattr(metrics, key):.6g}")
-    Console().print(table)
+    Console().print(metrics_table(metrics, f"replay of {recording.name}",
+                                  f"{trace.scenario.name}, {len(rec)} ticks, "
+                                  f"{filled} filled"))
     if not rec.complete:
         typer.echo("note: the recording has no footer (the run did not end cleanly)")
     typer.echo(f"wrote {png} and {metrics_path}")

@@ -54,6 +54,7 @@ from fuzzycoupling.sim import (
     compute_metrics,
     designed_gains,
     load_scenario,
+    metric_notes,
     simulate_batch,
 )
 
@@ -151,7 +152,8 @@ class BaselineRun:
             out[k] = {"iae": num(m.iae), "overshoot": num(m.overshoot),
                       "settling_time": num(m.settling_time), "peak_force": num(m.peak_force),
                       "display_energy_J": num(self.energy[k]), "coupling_type": c.type,
-                      "parameters": params, "source": SOURCES[k]}
+                      "parameters": params, "source": SOURCES[k],
+                      **metric_notes({"settling_time": m.settling_time})}
         return out
 
 

@@ -14,6 +14,7 @@ from fuzzycoupling.experiments.names import (
     experiment_label,
 )
 from fuzzycoupling.experiments.protocol import FIXED, PAPER_TABLE2, Calibration, experiment
+from fuzzycoupling.sim import NOT_SETTLED
 
 if TYPE_CHECKING:
     from fuzzycoupling.experiments.runs import ExperimentRun
@@ -25,7 +26,7 @@ def _f(v: float | None, fmt: str = ".3f") -> str:
 
 
 def _settle(v: float | None) -> str:
-    return "not settled" if v is None or not math.isfinite(v) else f"{v:.2f} s"
+    return NOT_SETTLED if v is None or not math.isfinite(v) else f"{v:.2f} s"
 
 
 def table2_markdown(runs: tuple[ExperimentRun, ...], doc: dict[str, Any]) -> str:
@@ -283,7 +284,7 @@ def _caveats_md(pl: dict[str, Any]) -> list[str]:
         "- The constant couplings never settle into the ±2 % band: Coulomb friction "
         "stops them outside it (experiment 1 about 3 % short; experiment 2 inside a "
         f"±{pl['exp2_stiction_band_rad']:.2f} rad stiction band), hence "
-        "'not settled'.",
+        f"'{NOT_SETTLED}'.",
         "",
     ]
 

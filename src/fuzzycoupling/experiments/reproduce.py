@@ -22,7 +22,7 @@ from fuzzycoupling.experiments.report import report_markdown, table2_markdown
 from fuzzycoupling.experiments.robustness import claim_robustness, plot_robustness
 from fuzzycoupling.experiments.runs import ExperimentRun, run_experiment
 from fuzzycoupling.files import write_json, write_text
-from fuzzycoupling.sim import Metrics
+from fuzzycoupling.sim import Metrics, metric_notes
 
 __all__ = ["Reproduction", "reproduce", "targets"]
 
@@ -49,11 +49,14 @@ def _num(v: float) -> float | None:
     return float(v) if math.isfinite(v) else None
 
 
-def _metrics_entry(m: Metrics) -> dict[str, float | None]:
-    return {"iae": _num(m.iae), "overshoot": _num(m.overshoot),
-            "settling_time": _num(m.settling_time), "rise_time": _num(m.rise_time),
-            "steady_state_error": _num(m.steady_state_error),
-            "peak_force": _num(m.peak_force), "ise": _num(m.ise), "itae": _num(m.itae)}
+def _metrics_entry(m: Metrics) -> dict[str, float | str | None]:
+    d: dict[str, float | str | None] = {
+        "iae": _num(m.iae), "overshoot": _num(m.overshoot),
+        "settling_time": _num(m.settling_time), "rise_time": _num(m.rise_time),
+        "steady_state_error": _num(m.steady_state_error),
+        "peak_force": _num(m.peak_force), "ise": _num(m.ise), "itae": _num(m.itae)}
+    d.update(metric_notes(m.as_dict()))
+    return d
 
 
 def targets(runs: tuple[ExperimentRun, ...]) -> dict[str, dict[str, Any]]:
@@ -105,7 +108,8 @@ def table2(runs: tuple[ExperimentRun, ...], cal: Calibration) -> dict[str, Any]:
     doc["iae_window_s"] = [0.0, float(t.t[-1])]
     doc["units"] = {"iae": "rad·s", "overshoot": "fraction of the "
                     f"{FIXED['environment.amplitude'].value} rad step",
-                    "settling_time": "s, last entry into the ±2 % band (null: never)",
+                    "settling_time": "s, last entry into the ±2 % band (null: never, "
+                                     "with settling_time_note)",
                     "rise_time": "s, 10-90 %", "peak_force": "N·m"}
     doc["targets"] = targets(runs)
     doc["calibration"] = {"protocol_version": cal.record.get("protocol_version"),

@@ -5,12 +5,17 @@ path (``build_coupling``), ``simulate``, traces, metrics; scenario files read
 from fuzzycoupling.sim.budget import memory_budget, run_bytes
 from fuzzycoupling.sim.controller import build_coupling, build_safety, paper_engines
 from fuzzycoupling.sim.metrics import (
+    METRIC_LABELS,
+    METRIC_UNITS,
+    NOT_SETTLED,
     SUMMARY_METRICS,
     Metrics,
     compute_metrics,
     iae,
     ise,
     itae,
+    metric_notes,
+    metric_text,
 )
 from fuzzycoupling.sim.scenario import (
     COUPLING_TYPES,
@@ -42,6 +47,9 @@ from fuzzycoupling.sim.trace import Trace
 __all__ = [
     "COUPLING_TYPES",
     "DESIGN_RULES",
+    "METRIC_LABELS",
+    "METRIC_UNITS",
+    "NOT_SETTLED",
     "PASSIVITY_WRAPS",
     "SUMMARY_METRICS",
     "CouplingSpec",
@@ -63,6 +71,8 @@ __all__ = [
     "load_scenario",
     "load_simulator",
     "memory_budget",
+    "metric_notes",
+    "metric_text",
     "paper_engines",
     "parse_scenario",
     "read_scenario_text",

@@ -11,6 +11,8 @@ the shipped scenarios use 5 s).
 
 from __future__ import annotations
 
+import math
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -19,13 +21,49 @@ from numpy.typing import NDArray
 from fuzzycoupling.sim.trace import Trace
 from fuzzycoupling.validate import invalid
 
-__all__ = ["SUMMARY_METRICS", "Metrics", "compute_metrics", "iae", "ise", "itae"]
+__all__ = ["METRIC_LABELS", "METRIC_UNITS", "NOT_SETTLED", "SUMMARY_METRICS", "Metrics",
+           "compute_metrics", "iae", "ise", "itae", "metric_notes", "metric_text"]
 
 Array = NDArray[np.float64]
 
 #: the summary figures of a run, in order: what ``run`` and ``replay`` print, the
 #: studio's table and a sweep's metric columns (names of :class:`Metrics` fields)
-SUMMARY_METRICS = ("iae", "ise", "itae", "overshoot", "settling_time", "peak_force")
+SUMMARY_METRICS = ("iae", "ise", "itae", "overshoot", "rise_time", "settling_time",
+                   "steady_state_error", "peak_force")
+#: the unit of every :class:`Metrics` field, as printed beside it
+METRIC_UNITS = {"iae": "rad·s", "ise": "rad²·s", "itae": "rad·s²", "overshoot": "fraction",
+                "rise_time": "s", "settling_time": "s", "steady_state_error": "rad",
+                "peak_force": "N·m", "energy_operator": "J", "energy_actuator": "J",
+                "energy_environment": "J"}
+#: how a person reads the name of every :class:`Metrics` field
+METRIC_LABELS = {"iae": "IAE", "ise": "ISE", "itae": "ITAE", "overshoot": "overshoot",
+                 "rise_time": "rise time", "settling_time": "settling time",
+                 "steady_state_error": "steady-state error", "peak_force": "peak force",
+                 "energy_operator": "operator energy", "energy_actuator": "actuator energy",
+                 "energy_environment": "environment energy"}
+#: what a settling time that does not exist (nan: the run never stays in the band)
+#: reads as, wherever a person reads it: console, studio, report.md, and the
+#: ``settling_time_note`` beside a JSON ``null``
+NOT_SETTLED = "not settled"
+#: metric -> what its nan means (the others print ``nan``)
+_MISSING = {"settling_time": NOT_SETTLED}
+
+
+def metric_text(key: str, value: float | None, spec: str = ".6g") -> str:
+    """``value`` of metric ``key`` as a person reads it: ``format(value, spec)``, or
+    for one that does not exist (nan or None) what that means (:data:`NOT_SETTLED`
+    for ``settling_time``; ``nan`` for the others)."""
+    if value is None or math.isnan(value):
+        return _MISSING.get(key, "nan")
+    return format(value, spec)
+
+
+def metric_notes(values: Mapping[str, float | None]) -> dict[str, str]:
+    """``{"settling_time_note": "not settled"}`` and the like: one ``KEY_note`` for
+    each metric of ``values`` that does not exist (nan or None) and has a meaning,
+    to stand beside its JSON ``null``."""
+    return {f"{k}_note": _MISSING[k] for k, v in values.items()
+            if k in _MISSING and (v is None or math.isnan(v))}
 
 
 def _window(trace: Trace, window: tuple[float, float] | None) -> tuple[Array, Array]:
@@ -85,8 +123,16 @@ class Metrics:
 
     def as_dict(self) -> dict[str, float]:
         """A plain dict; NaN stays NaN here, and :func:`fuzzycoupling.files.json_text`
-        writes it as ``null`` (``metrics.json``)."""
+        writes it as ``null``."""
         return asdict(self)
+
+    def as_json(self) -> dict[str, float | str]:
+        """:meth:`as_dict` and, beside a metric that does not exist, why
+        (:func:`metric_notes`: ``"settling_time_note": "not settled"``): what
+        ``metrics.json`` holds."""
+        d: dict[str, float | str] = dict(self.as_dict())
+        d.update(metric_notes(self.as_dict()))
+        return d
 
 
 def compute_metrics(trace: Trace, *, band: float = 0.02,

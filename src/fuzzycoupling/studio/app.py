@@ -24,10 +24,13 @@ from dash import Input, Output, State, dcc, html
 
 from fuzzycoupling.files import decode_utf8, max_input_bytes, parse_toml
 from fuzzycoupling.sim import (
+    METRIC_LABELS,
+    METRIC_UNITS,
     SUMMARY_METRICS,
     Scenario,
     ScenarioError,
     dumps_scenario,
+    metric_text,
     parse_scenario,
     scenario_names,
 )
@@ -39,9 +42,7 @@ __all__ = ["create_app"]
 _ASSETS = str(Path(__file__).with_name("assets"))
 _KEYS = [p.key for p in m.PARAMETERS]
 _FIELD_INPUTS = [Input(f"param-{k}", "value") for k in _KEYS]
-_METRIC_LABELS = {"iae": "IAE (rad·s)", "ise": "ISE (rad²·s)", "itae": "ITAE (rad·s²)",
-                  "overshoot": "overshoot (fraction)", "settling_time": "settling time (s)",
-                  "peak_force": "peak force (N·m)"}
+_METRIC_LABELS = {k: f"{METRIC_LABELS[k]} ({METRIC_UNITS[k]})" for k in SUMMARY_METRICS}
 _FIELD_MARKS = [o for k in _KEYS for o in (Output(f"param-box-{k}", "className"),
                                             Output(f"param-error-{k}", "children"))]
 _JOINT_OUTPUTS = [Output(f"joint-{k}", "children") for k in m.JOINT_UNITS]
@@ -55,9 +56,10 @@ def _scenario(text: str) -> Scenario:
     return parse_scenario(data, name=str(data.get("name", "scenario")))
 
 
-def _fmt(v: float) -> str:
-    """As ``fuzzycoupling run`` prints it."""
-    return f"{v:.6g}"
+def _fmt(key: str, v: float) -> str:
+    """As ``fuzzycoupling run`` prints it (``not settled`` for a settling time that
+    does not exist)."""
+    return metric_text(key, v)
 
 
 def _error_view(errors: dict[str, str]) -> list[Any]:
@@ -107,8 +109,10 @@ def _metrics_table(run: m.StudioRun) -> html.Table:
         c = float(getattr(run.constant_metrics, key))
         rows.append(html.Tr([
             html.Td(_METRIC_LABELS[key]),
-            html.Td(_fmt(a), id=f"metric-{key}-adaptive", title=repr(a), className="num"),
-            html.Td(_fmt(c), id=f"metric-{key}-constant", title=repr(c), className="num"),
+            html.Td(_fmt(key, a), id=f"metric-{key}-adaptive", title=repr(a),
+                    className="num"),
+            html.Td(_fmt(key, c), id=f"metric-{key}-constant", title=repr(c),
+                    className="num"),
         ]))
     return html.Table(rows, className="metrics")
 
