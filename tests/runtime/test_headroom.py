@@ -35,6 +35,8 @@ def test_a_slow_tick_warns_with_the_rate_it_holds() -> None:
     assert "--rate 1000 will miss deadlines; try --rate 500" in text
     assert "[safety] watchdog_periods (now 10)" in text
     assert rate_warning(SLOW, 600.0, LIMITS) is None
+    fast = TickCost(work_p50=100e-6, work_p99=145e-6, sleep_overshoot=0.0, spin=250e-6)
+    assert "holds about 1720 Hz" in (rate_warning(fast, 8000.0, LIMITS) or "")
 
 
 def test_a_sleep_that_overshoots_the_spin_counts() -> None:

@@ -68,7 +68,8 @@ def rate_warning(cost: TickCost, rate: float, limits: SafetyLimits) -> str | Non
     holds = cost.holdable_rate()
     if rate <= holds:
         return None
-    return (f"warning: this machine holds about {holds:.3g} Hz of this tick (work p99 "
+    about = float(f"{holds:.3g}")  # three figures, never an exponent (1720, not 1.72e+03)
+    return (f"warning: this machine holds about {about:g} Hz of this tick (work p99 "
             f"{cost.work_p99 * 1e6:.0f} µs, sleep overshoot "
             f"{cost.sleep_overshoot * 1e6:.0f} µs); --rate {rate:g} will miss deadlines; "
             f"try --rate {_round_down(holds):g} or relax [safety] watchdog_periods (now "
