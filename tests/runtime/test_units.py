@@ -26,7 +26,7 @@ from fuzzycoupling.sim import load_scenario, simulate
 def test_all_lists_public_names() -> None:
     assert sorted(rt.__all__) == sorted(n for n in dir(rt) if not n.startswith("_")
                                         and n not in {"config", "device", "packet",
-                                                      "physics", "recording",
+                                                      "headroom", "physics", "recording",
                                                       "replay", "safety", "scheduler", "link",
                                                       "server", "servo"})
 
