@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 from fuzzycoupling.cli.errors import fail
+from fuzzycoupling.cli.progress import compiles
 
 if TYPE_CHECKING:
     from fuzzycoupling.sim import Scenario
@@ -319,6 +320,6 @@ def _check_workers(workers: int | None, scheduler: str | None) -> None:
 def register(app: typer.Typer) -> None:
     """Add ``stability``, ``zwidth``, ``tune`` and ``sweep`` to ``app``."""
     app.add_typer(stability_app, name="stability")
-    app.command("zwidth")(zwidth)
-    app.command("tune")(tune)
-    app.command("sweep")(sweep)
+    app.command("zwidth")(compiles()(zwidth))
+    app.command("tune")(compiles()(tune))
+    app.command("sweep")(compiles()(sweep))

@@ -10,6 +10,7 @@ from typing import Annotated
 import typer
 
 from fuzzycoupling.cli.errors import fail
+from fuzzycoupling.cli.progress import compiles
 
 __all__ = ["register"]
 
@@ -123,5 +124,5 @@ def _calibrate(
 
 def register(app: typer.Typer) -> None:
     """Add ``reproduce`` and ``calibrate`` to the ``fuzzycoupling`` application."""
-    app.command("reproduce")(_reproduce)
-    app.command("calibrate")(_calibrate)
+    app.command("reproduce")(compiles()(_reproduce))
+    app.command("calibrate")(compiles()(_calibrate))

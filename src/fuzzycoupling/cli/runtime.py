@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 import typer
 
 from fuzzycoupling.cli.errors import echo_error, fail
+from fuzzycoupling.cli.progress import compiles
 from fuzzycoupling.cli.signals import RunSignals, servo_signals
 
 if TYPE_CHECKING:
@@ -344,7 +345,7 @@ def replay(
 def register(app: typer.Typer) -> None:
     """Add ``device serve``, ``servo`` and ``replay`` to ``app``."""
     device_app = typer.Typer(help="The simulated haptic device.", no_args_is_help=True)
-    device_app.command("serve")(serve)
+    device_app.command("serve")(compiles("the device simulation")(serve))
     app.add_typer(device_app, name="device")
-    app.command("servo")(servo)
-    app.command("replay")(replay)
+    app.command("servo")(compiles("the coupling")(servo))
+    app.command("replay")(compiles()(replay))

@@ -10,6 +10,7 @@ from typing import Annotated
 import typer
 
 from fuzzycoupling.cli.errors import fail
+from fuzzycoupling.cli.progress import compiles
 
 __all__ = ["register"]
 
@@ -70,4 +71,4 @@ def studio(
 
 def register(app: typer.Typer) -> None:
     """Add ``studio`` to ``app``."""
-    app.command("studio")(studio)
+    app.command("studio")(compiles()(studio))
