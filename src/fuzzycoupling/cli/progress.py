@@ -95,6 +95,7 @@ def compiles(what: str = "the simulator") -> Callable[[F], F]:
             with compile_notice(what):
                 return command(*args, **kwargs)
 
+        setattr(run, "compile_notice", what)  # noqa: B010  # a mark the tests read
         return cast(F, run)  # functools.wraps keeps the signature typer reads
 
     return wrap
