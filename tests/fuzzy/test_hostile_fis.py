@@ -125,7 +125,7 @@ def test_oversized_and_binary_files_are_refused(tmp_path: Path) -> None:
         fh.write(b"%")
     with pytest.raises(FisFormatError, match="larger than"):
         read_fis(big)
-    with pytest.raises(FisFormatError, match="not found"):
+    with pytest.raises(FisFormatError, match="no such file: "):
         read_fis(tmp_path / "missing.fis")
     nul = tmp_path / "nul.fll"
     nul.write_bytes(b"Engine: x\x00\n")

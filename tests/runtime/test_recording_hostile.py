@@ -67,7 +67,7 @@ def test_size_cap_and_missing(tmp_path: Path, good: bytes) -> None:
     with pytest.raises(RecordingError, match=rf"{len(good)} bytes, more than the 100-byte"):
         read_recording(p, max_bytes=100)
     assert len(read_recording(p, max_bytes=len(good))) == 50
-    with pytest.raises(RecordingError, match=r"not found"):
+    with pytest.raises(RecordingError, match=r"^no such file: .*nope.csv$"):
         read_recording(tmp_path / "nope.csv")
 
 

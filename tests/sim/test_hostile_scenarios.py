@@ -134,10 +134,10 @@ def test_size_cap_on_scenario_files(tmp_path: Path, monkeypatch: pytest.MonkeyPa
 
 
 def test_missing_file_and_directory(tmp_path: Path) -> None:
-    with pytest.raises(ScenarioError, match=r"not found"):
+    with pytest.raises(ScenarioError, match=r"^no such file: .*nope.toml$"):
         load_scenario(tmp_path / "nope.toml")
     (tmp_path / "d.toml").mkdir()
-    with pytest.raises(ScenarioError, match=r"cannot read"):
+    with pytest.raises(ScenarioError, match=r"^cannot read .*d.toml: Is a directory$"):
         load_scenario(tmp_path / "d.toml")
 
 

@@ -62,12 +62,15 @@ def test_bad_scenarios_name_key_value_and_allowed(text: str, pattern: str) -> No
 
 
 def test_missing_file_and_unknown_name() -> None:
-    with pytest.raises(ScenarioError, match="not found"):
+    with pytest.raises(ScenarioError, match=r"^no such file: nowhere/none.toml$"):
         load_scenario("nowhere/none.toml")
     with pytest.raises(ScenarioError, match=r"^scenario = 'paper_exp9': must be a file or a "
-                                            r"shipped scenario, "
-                       r"one of paper_exp1_fuzzy, "):
+                                            r"shipped scenario; did you mean 'paper_exp"):
         load_scenario("paper_exp9")
+    with pytest.raises(ScenarioError, match=r"^scenario = 'zzz': must be a file or a "
+                                            r"shipped scenario; the shipped ones: "
+                                            r"paper_exp1_fuzzy, "):
+        load_scenario("zzz")
 
 
 def test_cli_run_writes_trace_and_metrics(tmp_path: Path) -> None:

@@ -79,11 +79,14 @@ def run(
 
 @scenarios_app.command("list")
 def scenarios_list() -> None:
-    """List the shipped scenarios."""
-    from fuzzycoupling.sim import load_scenario, scenario_names
+    """List the shipped scenarios, each marked [calibrated] (its test bed, gains and
+    fuzzy scalings from the calibration protocol: the ones that reproduce Table 2) or
+    [sketch] (an uncalibrated sketch of the paper's set-up, actuator gain 1)."""
+    from fuzzycoupling.sim import shipped_scenarios
 
-    for name in scenario_names():
-        typer.echo(f"{name}: {load_scenario(name).description}")
+    for s in shipped_scenarios():
+        mark = "[calibrated]" if s.calibrated else "[sketch]"
+        typer.echo(f"{s.name} {mark}: {s.description}")
 
 
 @scenarios_app.command("show")

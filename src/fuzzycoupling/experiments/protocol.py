@@ -275,10 +275,12 @@ def calibrated_scenario_text(exp: Experiment, coupling: CouplingKind,
 def generated_scenario_text(s: Scenario, cal: Calibration,
                             generator: str = "fuzzycoupling calibrate") -> str:
     """The TOML text of a scenario built on the calibrated test bed, with a header
-    naming its generator and the calibration protocol version.  The VE's keys at the
+    naming its generator and the calibration protocol version, marked ``calibrated =
+    true`` (:mod:`fuzzycoupling.sim.scenario`).  The VE's keys at the
     schema's defaults besides its amplitude (the step's start and causality, which
     the protocol never sets) are left out, as they always were."""
-    table = scenario_table(s)
+    table = {"name": s.name, "description": s.description, "calibrated": True,
+             **scenario_table(s)}  # calibrated: the mark `scenarios list` shows
     defaults = scenario_table(Scenario())["environment"]
     table["environment"] = {k: v for k, v in table["environment"].items()
                             if k in ("type", "amplitude") or defaults.get(k) != v}

@@ -5,6 +5,9 @@ The bottom layer every package may use (it imports nothing of fuzzycoupling):
 * :func:`read_bytes` reads a file's bytes up to a size cap, and :func:`read_text`
   decodes them as UTF-8; every failure (missing file, too large, not UTF-8) becomes
   the caller's own error type, naming the file (and the line, for a decoding error).
+  A file that cannot be opened reads ``no such file: PATH`` or ``cannot read PATH:
+  <reason>`` (:func:`unreadable`), for every reader: :func:`open_input` is the one
+  place a file is opened for reading.
 * :func:`atomic_write` / :func:`write_text` / :func:`write_json` write to a temporary
   name in the same folder, ``fsync`` it and rename it over the target: a killed run
   leaves the old file or none, never a partial one.  The file gets the mode the
@@ -28,11 +31,11 @@ import tomllib
 from collections.abc import Iterator, Mapping
 from os import PathLike
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, Any, BinaryIO
 
 __all__ = ["MAX_INPUT_BYTES", "atomic_write", "decode_utf8", "finite_or_none", "fsync_path",
-           "json_text", "max_input_bytes", "parse_toml", "read_bytes", "read_text",
-           "read_toml", "write_json", "write_text"]
+           "json_text", "max_input_bytes", "open_input", "parse_toml", "read_bytes",
+           "read_text", "read_toml", "unreadable", "write_json", "write_text"]
 
 #: Default cap on the size of an input file (scenario, sweep, recording), in bytes.
 MAX_INPUT_BYTES = 64 * 1024 * 1024
@@ -54,6 +57,24 @@ def max_input_bytes() -> int:
     return value
 
 
+def unreadable(path: str | PathLike[str], exc: OSError) -> str:
+    """The message for a file that cannot be opened or read: ``no such file: PATH``,
+    or ``cannot read PATH: <reason>`` (the reason as the system words it)."""
+    if isinstance(exc, FileNotFoundError):
+        return f"no such file: {path}"
+    return f"cannot read {path}: {exc.strerror or exc}"
+
+
+def open_input(path: str | PathLike[str], error: type[Exception]) -> BinaryIO:
+    """``path`` opened for reading bytes, or ``error`` with :func:`unreadable`'s
+    message (never a bare ``[Errno 2] ...``); for a reader that streams its file
+    rather than :func:`read_bytes` it whole."""
+    try:
+        return Path(path).open("rb")
+    except OSError as exc:
+        raise error(unreadable(path, exc)) from None
+
+
 def read_bytes(path: str | PathLike[str], error: type[Exception], *, what: str = "file",
                max_bytes: int | None = None) -> bytes:
     """The bytes of ``path``, at most ``max_bytes`` of them.
@@ -72,13 +93,11 @@ def read_bytes(path: str | PathLike[str], error: type[Exception], *, what: str =
     """
     cap = max_input_bytes() if max_bytes is None else max_bytes
     p = Path(path)
-    try:
-        with p.open("rb") as fh:
+    with open_input(p, error) as fh:
+        try:
             data = fh.read(cap + 1)
-    except FileNotFoundError:
-        raise error(f"{what} {str(p)!r} not found") from None
-    except OSError as exc:
-        raise error(f"{what} {str(p)!r}: cannot read: {exc.strerror or exc}") from None
+        except OSError as exc:  # a folder on some platforms, an I/O error
+            raise error(unreadable(p, exc)) from None
     if len(data) > cap:
         raise error(f"{what} {str(p)!r} is larger than the {cap}-byte limit for input "
                     f"files (set {_CAP_ENV} to raise it)")

@@ -20,12 +20,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from fuzzycoupling.coupling import SafetyLimits
-from fuzzycoupling.files import parse_toml
 from fuzzycoupling.sim import (
     Scenario,
     ScenarioError,
     build_safety,
-    parse_scenario,
+    parse_scenario_text,
     read_scenario_text,
 )
 
@@ -55,8 +54,7 @@ def load_servo_scenario(source: str | Path) -> ServoScenario:
 def parse_servo_scenario(text: str, *, name: str = "scenario",
                          source: str = "<text>") -> ServoScenario:
     """:func:`load_servo_scenario` of TOML ``text``."""
-    data = parse_toml(text, source, ScenarioError)
-    scenario = parse_scenario(data, name=name)
+    scenario = parse_scenario_text(text, source=source, name=name)
     limits = build_safety(scenario, SERVO_DEFAULT_SAFETY)
     if limits is None:  # unreachable: a default is given
         raise ScenarioError("no safety limits")

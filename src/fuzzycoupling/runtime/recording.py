@@ -38,6 +38,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzycoupling import __version__
+from fuzzycoupling.files import open_input
 from fuzzycoupling.validate import invalid
 
 __all__ = ["COLUMNS", "RECORDING_MAX_BYTES", "Recorder", "Recording", "RecordingError",
@@ -265,14 +266,7 @@ def read_recording(path: str | Path, *, max_bytes: int = RECORDING_MAX_BYTES) ->
     :class:`RecordingError` naming the file and line if it is not UTF-8, malformed, or
     its ticks are not whole numbers >= 0 in increasing order."""
     p = Path(path)
-    try:
-        fh = p.open("rb")
-    except FileNotFoundError:
-        raise RecordingError(f"recording {str(p)!r} not found") from None
-    except OSError as exc:
-        raise RecordingError(f"recording {str(p)!r}: cannot read: "
-                             f"{exc.strerror or exc}") from None
-    with fh:
+    with open_input(p, RecordingError) as fh:
         size = os.fstat(fh.fileno()).st_size
         if size > max_bytes:
             raise RecordingError(f"recording {str(p)!r} has {size} bytes, more than the "

@@ -1,8 +1,10 @@
 """Scenario files: TOML, validated on load into frozen dataclasses.
 
-Schema (every section and key optional; defaults are the paper's test bed)::
+Schema (a file must have a ``[coupling]`` table; every other section and key is
+optional, its default the paper's test bed)::
 
     name = "..."          description = "..."
+    calibrated = true | false   (metadata: the file is calibrated to Table 2, see below)
     [sim]         period (s, > 0), duration (s, > 0, whole periods), seed (int >= 0)
     [device]      inertia, gear_ratio, torque_constant, amplifier_gain, rotor_inertia,
                   viscous_friction, coulomb_friction, torque_limit (inf allowed),
@@ -26,10 +28,19 @@ Schema (every section and key optional; defaults are the paper's test bed)::
                   simulation has no safety layer; with it, the layer the servo runs
                   is simulated, see :mod:`fuzzycoupling.coupling.safety`)
 
-A bad file raises :class:`ScenarioError` naming the section and key, the value,
-and what is allowed; so does a file that is not UTF-8 TOML (with its line), one
-larger than the input-file cap (:mod:`fuzzycoupling.files`), and a run that would
-exceed the memory budget or overflow (:mod:`fuzzycoupling.sim.budget`).
+A bad file raises :class:`ScenarioError` starting with the file's path (or the
+shipped name), then naming the section and key, the value, and what is allowed (an
+unknown key, section or shipped name with the close names,
+:func:`fuzzycoupling.validate.did_you_mean`); so does a file without a ``[coupling]``
+table, one that is not UTF-8 TOML (with its line), one larger than the input-file cap
+or missing (:mod:`fuzzycoupling.files`), and a run that would exceed the memory budget
+or overflow (:mod:`fuzzycoupling.sim.budget`).
+
+``calibrated = true`` marks a file whose test bed, gains and fuzzy scalings come from
+the calibration protocol (``fuzzycoupling calibrate`` writes the shipped
+``reproduce_*`` files so); the ``paper_*`` files are uncalibrated sketches of the
+paper's set-up (actuator gain 1).  It describes the file, not the physics: it is not
+part of :class:`Scenario`, and :func:`shipped_scenarios` reads it.
 """
 
 from __future__ import annotations
@@ -67,7 +78,7 @@ from fuzzycoupling.models import (
     delay_samples,
 )
 from fuzzycoupling.sim.budget import RunShape, check_run
-from fuzzycoupling.validate import check_choice, check_int, check_real, invalid
+from fuzzycoupling.validate import check_choice, check_int, check_real, did_you_mean, invalid
 
 __all__ = [
     "COUPLING_TYPES",
@@ -76,15 +87,18 @@ __all__ = [
     "CouplingSpec",
     "Scenario",
     "ScenarioError",
+    "ShippedScenario",
     "SimSettings",
     "coupling_keys",
     "designed_gains",
     "load_scenario",
     "parse_scenario",
+    "parse_scenario_text",
     "read_scenario_text",
     "scenario_names",
     "scenario_source",
     "shipped_scenario_text",
+    "shipped_scenarios",
 ]
 
 COUPLING_TYPES = ("none", "pid", "fuzzy", "spring_damper", "adams_hannaford", "passivity")
@@ -253,13 +267,27 @@ def _fields(cls: type[Any]) -> tuple[str, ...]:
     return tuple(f.name for f in dataclasses.fields(cls) if f.init)
 
 
+def _unknown_key(section: str, key: str, value: object,
+                 allowed: tuple[str, ...]) -> Exception:
+    """The error for ``key`` of ``[section]`` that the schema does not have: a table
+    is named as a table (``[operator.forse]``), never printed as a dict; the close
+    allowed names are suggested."""
+    listed = f"allowed keys: {', '.join(allowed)}" if allowed else "the table takes no keys"
+    if isinstance(value, Mapping):
+        hint = did_you_mean(key, allowed, show=f"[{section}.{{}}]".format)
+        return ScenarioError(f"unknown section [{section}.{key}]"
+                             + (f"; {hint}" if hint else "") + f" ({listed})")
+    hint = did_you_mean(key, allowed)
+    return invalid(f"[{section}] unknown key {key!r}", value,
+                   "left out" + (f"; {hint}" if hint else "") + f" ({listed})",
+                   ScenarioError)
+
+
 def _build(section: str, cls: type[Any], table: Mapping[str, Any],
            allowed: tuple[str, ...], skip: tuple[str, ...] = ()) -> Any:
     unknown = [k for k in table if k not in allowed and k not in skip]
     if unknown:
-        k = unknown[0]
-        raise invalid(f"[{section}] unknown key {k!r}", table[k],
-                      f"left out; allowed keys: {', '.join(allowed)}", ScenarioError)
+        raise _unknown_key(section, unknown[0], table[unknown[0]], allowed)
     kwargs = {k: v for k, v in table.items() if k in allowed}
     try:
         return cls(**kwargs)
@@ -282,17 +310,38 @@ def _typed(section: str, table: Mapping[str, Any], registry: Mapping[str, type[A
     return kind, registry[kind]
 
 
-def parse_scenario(data: Mapping[str, Any], *, name: str = "scenario") -> Scenario:
-    """Validate a scenario table (as ``tomllib`` returns it) into a :class:`Scenario`."""
-    top = ("name", "description", "sim", "device", "sensors", "operator", "environment",
-           "coupling", "delay", "safety")
-    for k in data:
-        if k not in top:
-            raise invalid(f"unknown top-level key {k!r}", data[k],
-                          f"left out; allowed: {', '.join(top)}", ScenarioError)
+#: the tables of a scenario file, and its top-level values
+_SECTIONS = ("sim", "device", "sensors", "operator", "environment", "coupling", "delay",
+            "safety")
+_TOP_VALUES = ("name", "description", "calibrated")
+
+
+def _check_top_level(data: Mapping[str, Any]) -> None:
+    """Unknown top-level names (a misspelt section named as a section, with the close
+    section names), and the types of ``name``, ``description`` and ``calibrated``."""
+    for k, v in data.items():
+        if k in _SECTIONS or k in _TOP_VALUES:
+            continue
+        if isinstance(v, Mapping):
+            hint = did_you_mean(k, _SECTIONS, show="[{}]".format)
+            raise ScenarioError(f"unknown section [{k}]" + (f"; {hint}" if hint else "")
+                                + f" (sections: {', '.join(f'[{n}]' for n in _SECTIONS)})")
+        hint = did_you_mean(k, _TOP_VALUES + _SECTIONS)
+        raise invalid(f"unknown top-level key {k!r}", v, "left out"
+                      + (f"; {hint}" if hint else "")
+                      + f" (allowed: {', '.join(_TOP_VALUES + _SECTIONS)})", ScenarioError)
     for k in ("name", "description"):
         if k in data and not isinstance(data[k], str):
             raise invalid(k, data[k], "a string", ScenarioError)
+    if "calibrated" in data and not isinstance(data["calibrated"], bool):
+        raise invalid("calibrated", data["calibrated"], "true or false", ScenarioError)
+
+
+def parse_scenario(data: Mapping[str, Any], *, name: str = "scenario") -> Scenario:
+    """Validate a scenario table (as ``tomllib`` returns it) into a :class:`Scenario`;
+    a missing section takes its defaults (a file must have ``[coupling]``:
+    :func:`parse_scenario_text`)."""
+    _check_top_level(data)
     sim = _build("sim", SimSettings, _table(data, "sim"), _fields(SimSettings))
     device = _build("device", Device, _table(data, "device"), _fields(Device))
     sens_fields = tuple(f for f in _fields(Sensors) if f != "gear_ratio")
@@ -410,12 +459,37 @@ def scenario_names() -> list[str]:
 
 
 def shipped_scenario_text(name: str) -> str:
-    """The TOML text of the scenario shipped as ``name``, as the file holds it."""
+    """The TOML text of the scenario shipped as ``name``, as the file holds it; an
+    unknown name is refused with the close shipped names (all of them when none is
+    close)."""
     files = _packaged()
     if name not in files:
-        raise invalid("scenario", name, f"a file or a shipped scenario, one of "
-                      f"{', '.join(sorted(files))}", ScenarioError)
+        hint = did_you_mean(name, files)
+        raise invalid("scenario", name, "a file or a shipped scenario; " + (
+            hint or f"the shipped ones: {', '.join(sorted(files))}"), ScenarioError)
     return read_text(Path(str(files[name])), ScenarioError, what="shipped scenario")
+
+
+@dataclass(frozen=True)
+class ShippedScenario:
+    """A shipped scenario as ``fuzzycoupling scenarios list`` shows it: its name, its
+    description, and whether it is calibrated to Table 2 (the file's ``calibrated``
+    key) or an uncalibrated sketch."""
+
+    name: str
+    description: str
+    calibrated: bool
+
+
+def shipped_scenarios() -> list[ShippedScenario]:
+    """Every shipped scenario, by name, with its description and ``calibrated`` mark
+    (read from its TOML without building the scenario)."""
+    out = []
+    for name in scenario_names():
+        data = parse_toml(shipped_scenario_text(name), name, ScenarioError)
+        out.append(ShippedScenario(name, str(data.get("description", "")),
+                                   data.get("calibrated") is True))
+    return out
 
 
 def scenario_source(source: str | Path, *, base_dir: Path | None = None) -> Path | str:
@@ -439,8 +513,27 @@ def read_scenario_text(source: str | Path) -> tuple[str, str]:
     return shipped_scenario_text(where), where
 
 
+def parse_scenario_text(text: str, *, source: str = "<text>",
+                        name: str = "scenario") -> Scenario:
+    """The scenario of a file's TOML ``text``: :func:`parse_scenario`, and the file must
+    have a ``[coupling]`` table.  Every error starts with ``source`` (the file's path,
+    or the shipped name), e.g. ``my.toml: [coupling] K = -1.0: must be >= 0``."""
+    data = parse_toml(text, source, ScenarioError)
+    try:
+        scenario = parse_scenario(data, name=name)
+    except ScenarioError as exc:
+        raise ScenarioError(f"{source}: {exc}") from None
+    if "coupling" not in data:
+        what = "an empty file" if not data else "no [coupling] table"
+        raise ScenarioError(
+            f"{source}: {what}: a scenario must say which coupling it runs ([coupling] "
+            f"type = {' | '.join(repr(t).replace(chr(39), chr(34)) for t in COUPLING_TYPES)}"
+            ", with its gains)")
+    return scenario
+
+
 def load_scenario(source: str | Path) -> Scenario:
-    """Load a scenario from a TOML file path or a shipped scenario's name."""
+    """Load a scenario from a TOML file path or a shipped scenario's name
+    (:func:`parse_scenario_text`)."""
     text, default_name = read_scenario_text(source)
-    data = parse_toml(text, str(source), ScenarioError)
-    return parse_scenario(data, name=default_name)
+    return parse_scenario_text(text, source=str(source), name=default_name)

@@ -16,6 +16,8 @@ from __future__ import annotations
 import math
 from collections.abc import Collection
 
+from fuzzycoupling.validate._names import did_you_mean
+
 __all__ = ["check_choice", "check_int", "check_limits", "check_real", "invalid", "must_be"]
 
 
@@ -87,9 +89,12 @@ def check_int(name: str, value: object, *, nonnegative: bool = False) -> int:
 
 
 def check_choice(name: str, value: object, allowed: Collection[str]) -> str:
-    """``value`` as one of ``allowed`` (listed sorted in the message)."""
+    """``value`` as one of ``allowed`` (listed sorted in the message, with the close
+    names of :func:`~fuzzycoupling.validate.did_you_mean`)."""
     if not isinstance(value, str) or value not in allowed:
-        raise ValueError(f"{name} = {value!r}: must be one of {sorted(allowed)}")
+        hint = did_you_mean(value, allowed) if isinstance(value, str) else ""
+        raise ValueError(f"{name} = {value!r}: must be one of {sorted(allowed)}"
+                         + (f"; {hint}" if hint else ""))
     return value
 
 
