@@ -125,7 +125,7 @@ def test_damaged_scenario_files(tmp_path: Path, data: bytes, match: str) -> None
 
 def test_size_cap_on_scenario_files(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     p = tmp_path / "s.toml"
-    p.write_text("# padding\n" * 200 + "[sim]\nduration = 1.0\n", encoding="utf-8")
+    p.write_text("# padding\n" * 200 + "[sim]\nduration = 1.0\n[coupling]\n", encoding="utf-8")
     monkeypatch.setenv("FUZZYCOUPLING_MAX_INPUT_BYTES", "1000")
     with pytest.raises(ScenarioError, match=r"larger than the 1000-byte limit"):
         load_scenario(p)

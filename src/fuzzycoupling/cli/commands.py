@@ -7,7 +7,7 @@ from __future__ import annotations
 import inspect
 import re
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -121,12 +121,47 @@ def _help_text(doc: str | None) -> str | None:
     return re.sub(r"(?<!\\)\[(?=[a-zA-Z#/@])", r"\\[", text)
 
 
+def _show_flags_as_flags(command: typer.core.TyperCommand | typer.core.TyperGroup,
+                         ctx: Any) -> None:
+    """Give every flag of ``command`` (``--json``, ``--progress/--no-progress``,
+    ``--help``) an empty metavar, so that the help shows the flag alone: typer's rich
+    help prints the type of every option, a flag's as ``<bool>``, as if it took a
+    value.  Parsing never reads a flag's metavar.  (``ctx`` and the formatter are
+    typer's own click classes, which it does not export: hence ``Any``.)"""
+    for param in command.get_params(ctx):
+        if (isinstance(param, typer.core.TyperOption) and param.is_flag
+                and param.metavar is None):
+            param.metavar = ""
+
+
+class _Command(typer.core.TyperCommand):
+    """A command whose ``--help`` shows flags as flags (:func:`_show_flags_as_flags`)."""
+
+    def format_help(self, ctx: Any, formatter: Any) -> None:
+        _show_flags_as_flags(self, ctx)
+        super().format_help(ctx, formatter)
+
+
+class _Group(typer.core.TyperGroup):
+    """A group whose ``--help`` shows flags as flags (:func:`_show_flags_as_flags`)."""
+
+    def format_help(self, ctx: Any, formatter: Any) -> None:
+        _show_flags_as_flags(self, ctx)
+        super().format_help(ctx, formatter)
+
+
 def _tidy_help(typer_app: typer.Typer) -> None:
-    """Apply :func:`_help_text` to every command and group under ``typer_app``."""
+    """Apply :func:`_help_text` to every command and group under ``typer_app``, and
+    make each one a :class:`_Command` or :class:`_Group` (flags shown as flags)."""
     if isinstance(typer_app.info.help, str):
         typer_app.info.help = _help_text(typer_app.info.help)
+    if typer_app.info.cls in (None, typer.core.TyperGroup) or not isinstance(
+            typer_app.info.cls, type):  # typer's default (a placeholder)
+        typer_app.info.cls = _Group
     for info in typer_app.registered_commands:
         info.help = _help_text(info.help or inspect.getdoc(info.callback))
+        if info.cls in (None, typer.core.TyperCommand):  # typer's default
+            info.cls = _Command
     for group in typer_app.registered_groups:
         if isinstance(group.help, str):
             group.help = _help_text(group.help)

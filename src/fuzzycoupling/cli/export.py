@@ -16,10 +16,34 @@ export_app = typer.Typer(help="Export a tuned controller or a fuzzy system.",
                          no_args_is_help=True)
 
 
+def _source(source: str) -> str:
+    """``source`` as :func:`~fuzzycoupling.export.export_c` reads it: a file of that
+    name wins; else a shipped fuzzy system's name becomes its ``.fis`` file; else it
+    is a scenario file or name.  A bare name that is none of them exits 2 with the
+    close shipped names."""
+    from fuzzycoupling.fuzzy.examples import EXAMPLES, example_path
+    from fuzzycoupling.sim import scenario_names
+    from fuzzycoupling.validate import did_you_mean
+
+    path = Path(source)
+    if path.exists():
+        return source
+    for ex in EXAMPLES.values():
+        if source in (ex.name, ex.file):
+            return str(example_path(ex.name))
+    if path.suffix or path.parent != Path() or source in scenario_names():
+        return source  # a path (reading it says "no such file") or a shipped scenario
+    hint = did_you_mean(source, [*scenario_names(), *EXAMPLES])
+    fail(f"no such file, shipped scenario or shipped fuzzy system: {source}; "
+         + (hint or "`fuzzycoupling scenarios list` and `fuzzycoupling fis examples` "
+                    "list them"))
+
+
 @export_app.command("c")
 def export_c_command(
     source: Annotated[str, typer.Argument(
-        metavar="SOURCE", help="Scenario TOML file or shipped name, or a MATLAB .fis file.")],
+        metavar="SOURCE", help="Scenario TOML file or shipped name, or a MATLAB .fis file "
+                               "or shipped fuzzy system (`fuzzycoupling fis examples`).")],
     out: Annotated[Path, typer.Option("--out", help="Directory for NAME.h, NAME.c, "
                                                     "README.md.")],
     prefix: Annotated[str, typer.Option("--prefix", help="C name prefix NAME.")] = "fc",
@@ -30,6 +54,7 @@ def export_c_command(
     from fuzzycoupling.runtime.config import SERVO_DEFAULT_SAFETY
     from fuzzycoupling.sim import ScenarioError
 
+    source = _source(source)
     try:
         paths = export_c(source, out, prefix=prefix, default_safety=SERVO_DEFAULT_SAFETY)
     except (ExportError, ScenarioError, ValueError) as exc:

@@ -1,8 +1,13 @@
 """Fuzzy inference: membership functions, variables, rules, an exact Mamdani/Sugeno/
 Tsukamoto/hybrid engine, MATLAB ``.fis``, fuzzylite ``.fll`` and IEC 61131-7 ``.fcl``
-files, and the paper's rule base (Fig. 3, Fig. 4)."""
+files, the paper's rule base (Fig. 3, Fig. 4), and example systems shipped as ``.fis``
+files (:mod:`.examples`; :func:`load_system` reads a file or a shipped example by
+name)."""
 
 from fuzzycoupling.fuzzy.engine import Engine
+
+# last: the examples are built from the modules above
+from fuzzycoupling.fuzzy.examples import load_system, system_path
 from fuzzycoupling.fuzzy.fcl import dumps_fcl, loads_fcl, read_fcl, write_fcl
 from fuzzycoupling.fuzzy.fis import (
     FisFormatError,
@@ -84,6 +89,7 @@ __all__ = [
     "dumps_fis",
     "dumps_fld",
     "dumps_fll",
+    "load_system",
     "loads_fcl",
     "loads_fis",
     "loads_fll",
@@ -93,6 +99,7 @@ __all__ = [
     "read_fll",
     "read_system",
     "rule_table",
+    "system_path",
     "write_fcl",
     "write_fis",
     "write_fll",
