@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import os
+import re
 import stat
 from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
 
-from fuzzycoupling.files import atomic_write, read_bytes, read_text, write_text
+from fuzzycoupling.files import atomic_write, open_input, read_bytes, read_text, write_text
 
 
 @pytest.fixture
@@ -60,3 +61,15 @@ def test_size_cap_comes_from_the_environment(tmp_path: Path,
     with pytest.raises(ValueError, match="larger than the 10-byte limit"):
         read_text(f, ValueError)
     assert read_bytes(f, ValueError, max_bytes=11) == b"x" * 11
+
+
+def test_missing_and_unreadable_files_say_so(tmp_path: Path) -> None:
+    """``no such file: PATH`` / ``cannot read PATH: <reason>``, never ``[Errno 2] ...``,
+    for every reader that goes through the files layer."""
+    missing = tmp_path / "none.toml"
+    for read in (read_bytes, read_text, open_input):
+        with pytest.raises(ValueError, match=rf"^no such file: {re.escape(str(missing))}$"):
+            read(missing, ValueError)
+        with pytest.raises(ValueError, match=rf"^cannot read {re.escape(str(tmp_path))}: "
+                                             r"Is a directory$"):
+            read(tmp_path, ValueError)

@@ -48,3 +48,24 @@ def test_check_int_choice_limits() -> None:
     assert check_limits("L", (-math.inf, 1.0)) == (-math.inf, 1.0)
     with pytest.raises(ValueError, match=r"^L = \(2\.0, 2\.0\): must be a pair"):
         check_limits("L", (2.0, 2.0))
+
+
+def test_did_you_mean_suggests_close_names_or_nothing() -> None:
+    from fuzzycoupling.validate import close_names, did_you_mean
+
+    keys = ("K", "B", "Ki", "dead_zone", "error_scale")
+    assert did_you_mean("dead_zon", keys) == "did you mean 'dead_zone'?"
+    assert did_you_mean("couplng", ("sim", "coupling"), show="[{}]".format) == (
+        "did you mean [coupling]?")
+    assert did_you_mean("zzz", keys) == ""
+    # a name a word begins comes first; at most three, the last joined by "or"
+    names = ["paper_positive", "paper_negative", "tipper"]
+    assert close_names("paper", names) == ["paper_negative", "paper_positive", "tipper"]
+    assert did_you_mean("paper", names) == (
+        "did you mean 'paper_negative', 'paper_positive' or 'tipper'?")
+
+
+def test_check_choice_suggests_the_close_choice() -> None:
+    with pytest.raises(ValueError, match=r"^type = 'fuzy': must be one of \['fuzzy', 'pid'\]; "
+                                         r"did you mean 'fuzzy'\?$"):
+        check_choice("type", "fuzy", ("pid", "fuzzy"))

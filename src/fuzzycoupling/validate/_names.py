@@ -21,9 +21,14 @@ _CUTOFF = 0.6
 
 
 def close_names(word: str, choices: Iterable[str], n: int = 3) -> list[str]:
-    """The (at most ``n``) names of ``choices`` closest to ``word``, best first
-    (:func:`difflib.get_close_matches`, ratio >= 0.6); empty when none is close."""
-    return difflib.get_close_matches(word, list(choices), n=n, cutoff=_CUTOFF)
+    """The (at most ``n``) names of ``choices`` closest to ``word``: those it begins
+    (``paper`` of ``paper_positive``, for a word of 3 or more characters), sorted,
+    then the rest by :func:`difflib.get_close_matches` (ratio >= 0.6), best first;
+    empty when none is close."""
+    names = list(choices)
+    starts = sorted(c for c in names if len(word) >= 3 and c.startswith(word) and c != word)
+    similar = difflib.get_close_matches(word, names, n=n, cutoff=_CUTOFF)
+    return list(dict.fromkeys(starts + similar))[:n]
 
 
 def did_you_mean(word: str, choices: Iterable[str], *,

@@ -136,8 +136,7 @@ def system_path(source: str | PathLike[str]) -> Path:
     found = _by_file(str(source))
     if found is not None:
         return example_path(found)
-    looks_like_path = bool(path.suffix) or path.parent != Path()
-    if looks_like_path and not _hint(str(source)):
+    if path.parent != Path() or (path.suffix and not _hint(str(source))):
         return path
     raise _unknown(str(source))
 
