@@ -66,3 +66,27 @@ def test_servo_help_names_the_safety_table() -> None:
     assert "Scenario TOML (with an optional [safety] table) or shipped name." in out
     assert "a file without a [safety] table runs with the default limits" in out.replace(
         "A file", "a file")
+
+
+@pytest.mark.parametrize(("path", "cmd"), COMMANDS, ids=IDS)
+def test_help_shows_flags_as_flags(path: tuple[str, ...], cmd: Any) -> None:
+    """A flag takes no value, so its help shows no type: ``--json``, not ``--json
+    <bool>`` (typer's rich help prints one for every option)."""
+    code, out = invoke(*path, "--help", env=WIDE)
+    assert code == 0, out
+    assert "<bool>" not in out, out
+    flags = [p for p in cmd.params if getattr(p, "is_flag", False)]
+    for flag in flags:  # each flag is still listed, with its negative form if it has one
+        for opt in (*flag.opts, *flag.secondary_opts):
+            assert opt in out, (opt, out)
+
+
+def test_flags_keep_their_documented_forms(tmp_path: Any) -> None:
+    wall = ["stability", "wall", "--stiffness", "1", "--damping", "0.1", "--period", "0.001",
+            "--device-damping", "0.1"]
+    code, out = invoke(*wall, "--json")
+    assert code == 0 and out.lstrip().startswith("{"), out
+    code, out = invoke(*wall, "--json=true")
+    assert code != 0  # a flag takes no value, as before
+    code, out = invoke(*wall)
+    assert code == 0 and not out.lstrip().startswith("{"), out

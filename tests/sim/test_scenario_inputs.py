@@ -11,7 +11,6 @@ import pytest
 from typer.testing import CliRunner
 
 from fuzzycoupling.cli import app
-
 from fuzzycoupling.runtime import load_servo_scenario
 from fuzzycoupling.sim import (
     ScenarioError,
@@ -51,7 +50,7 @@ def test_a_file_without_coupling_is_refused(tmp_path: Path, text: str, what: str
     with pytest.raises(ScenarioError) as info:
         load_scenario(p)
     assert str(info.value).startswith(f"{p}: {what}: {NO_COUPLING}")
-    with pytest.raises(ScenarioError, match="no \\[coupling\\] table|an empty file"):
+    with pytest.raises(ScenarioError, match=r"no \[coupling\] table|an empty file"):
         load_servo_scenario(p)
     code, out = invoke("run", p, "--out", tmp_path / "o")
     assert code == 2 and f"error: {p}: {what}: " in out, out
