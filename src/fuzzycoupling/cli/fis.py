@@ -63,7 +63,7 @@ def _match_columns(path: Path, header: list[str], names: list[str]) -> list[str]
 
 
 @dataclass(frozen=True)
-class Points:
+class _Points:
     """A points CSV read: its header (as input names), one list of floats per data row
     (a missing value NaN), and the rows with missing values: ``(line, columns)``, the
     line of the CSV file (the header is line 1) and the columns whose cell is empty or
@@ -74,7 +74,7 @@ class Points:
     missing: list[tuple[int, list[str]]]
 
 
-def missing_cells(path: Path, missing: list[tuple[int, list[str]]], *,
+def _missing_cells(path: Path, missing: list[tuple[int, list[str]]], *,
                   most: int = 10) -> str:
     """``PATH: N rows with an empty or non-numeric cell: line 3 (column 'food'), ...``
     (the first ``most`` rows named)."""
@@ -87,10 +87,10 @@ def missing_cells(path: Path, missing: list[tuple[int, list[str]]], *,
             + ", ".join(parts))
 
 
-def _read_points(path: Path, names: list[str]) -> Points:
+def _read_points(path: Path, names: list[str]) -> _Points:
     """The points of a CSV of inputs; raises :class:`PointsError` naming the file and
     line for anything it cannot read (a missing value is not such a thing: it is
-    listed in :attr:`Points.missing`)."""
+    listed in :attr:`_Points.missing`)."""
     from fuzzycoupling.files import decode_utf8, read_bytes
 
     data = read_bytes(path, PointsError, what="points file", max_bytes=MAX_POINTS_BYTES)
@@ -123,7 +123,7 @@ def _read_points(path: Path, names: list[str]) -> Points:
         rows.append(values)
         if bad:
             missing.append((line_no, bad))
-    return Points(header, rows, missing)
+    return _Points(header, rows, missing)
 
 
 @fis_app.command("eval")
@@ -168,10 +168,10 @@ def fis_eval(
         fail(exc)
     if pts.missing:
         if strict:
-            fail(missing_cells(points, pts.missing) + " (--strict)")
+            fail(_missing_cells(points, pts.missing) + " (--strict)")
         what = ("evaluated as NaN inputs" if compat != "exact"
                 else "their outputs are NaN")
-        typer.echo(f"warning: {missing_cells(points, pts.missing)}; {what}", err=True)
+        typer.echo(f"warning: {_missing_cells(points, pts.missing)}; {what}", err=True)
     try:
         if compat == "exact":  # NaN is not an input of the exact engine: skip those rows
             good = ~np.isnan(X).any(axis=1)

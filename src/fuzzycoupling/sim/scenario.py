@@ -312,7 +312,7 @@ def _typed(section: str, table: Mapping[str, Any], registry: Mapping[str, type[A
 
 #: the tables of a scenario file, and its top-level values
 _SECTIONS = ("sim", "device", "sensors", "operator", "environment", "coupling", "delay",
-            "safety")
+             "safety")
 _TOP_VALUES = ("name", "description", "calibrated")
 
 
