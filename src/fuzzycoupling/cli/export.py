@@ -19,8 +19,9 @@ export_app = typer.Typer(help="Export a tuned controller or a fuzzy system.",
 def _source(source: str) -> str:
     """``source`` as :func:`~fuzzycoupling.export.export_c` reads it: a file of that
     name wins; else a shipped fuzzy system's name becomes its ``.fis`` file; else it
-    is a scenario file or name.  A bare name that is none of them exits 2 with the
-    close shipped names."""
+    is a scenario file or name (the scenario lookup refuses an unknown one with the
+    close scenario names).  A bare name close to a shipped fuzzy system's exits 2
+    with the close names of both."""
     from fuzzycoupling.fuzzy.examples import EXAMPLES, example_path
     from fuzzycoupling.sim import scenario_names
     from fuzzycoupling.validate import did_you_mean
@@ -31,12 +32,11 @@ def _source(source: str) -> str:
     for ex in EXAMPLES.values():
         if source in (ex.name, ex.file):
             return str(example_path(ex.name))
-    if path.suffix or path.parent != Path() or source in scenario_names():
-        return source  # a path (reading it says "no such file") or a shipped scenario
-    hint = did_you_mean(source, [*scenario_names(), *EXAMPLES])
+    if (path.suffix or path.parent != Path() or source in scenario_names()
+            or not did_you_mean(source, EXAMPLES)):
+        return source  # a path, a shipped scenario, or a name the scenario lookup refuses
     fail(f"no such file, shipped scenario or shipped fuzzy system: {source}; "
-         + (hint or "`fuzzycoupling scenarios list` and `fuzzycoupling fis examples` "
-                    "list them"))
+         + did_you_mean(source, [*scenario_names(), *EXAMPLES]))
 
 
 @export_app.command("c")
