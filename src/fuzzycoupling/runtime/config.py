@@ -20,10 +20,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from fuzzycoupling.coupling import SafetyLimits
+from fuzzycoupling.files import parse_toml
 from fuzzycoupling.sim import (
     Scenario,
     ScenarioError,
     build_safety,
+    parse_scenario,
     parse_scenario_text,
     read_scenario_text,
 )
@@ -46,15 +48,22 @@ class ServoScenario:
 
 
 def load_servo_scenario(source: str | Path) -> ServoScenario:
-    """Load a scenario file (or shipped name) with an optional ``[safety]`` table."""
+    """Load a scenario file (or shipped name) with an optional ``[safety]`` table; the
+    file must have a ``[coupling]`` table (:func:`fuzzycoupling.sim.parse_scenario_text`)."""
     text, name = read_scenario_text(source)
-    return parse_servo_scenario(text, name=name, source=str(source))
+    return _servo_scenario(parse_scenario_text(text, source=str(source), name=name), text)
 
 
 def parse_servo_scenario(text: str, *, name: str = "scenario",
                          source: str = "<text>") -> ServoScenario:
-    """:func:`load_servo_scenario` of TOML ``text``."""
-    scenario = parse_scenario_text(text, source=source, name=name)
+    """:func:`load_servo_scenario` of TOML ``text`` as the servo ran it (a
+    recording's): its sections as the file gave them, a missing one at its defaults."""
+    data = parse_toml(text, source, ScenarioError)
+    return _servo_scenario(parse_scenario(data, name=name), text)
+
+
+def _servo_scenario(scenario: Scenario, text: str) -> ServoScenario:
+    """``scenario`` with the limits the servo runs (its ``[safety]`` or the default)."""
     limits = build_safety(scenario, SERVO_DEFAULT_SAFETY)
     if limits is None:  # unreachable: a default is given
         raise ScenarioError("no safety limits")
