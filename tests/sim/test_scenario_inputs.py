@@ -64,8 +64,9 @@ def test_every_shipped_scenario_states_its_coupling_and_loads() -> None:
 
 @pytest.mark.parametrize(("text", "message"), [
     ('[coupling]\ntype = "fuzzy"\ndead_zon = 0.2\n',
-     "my.toml: [coupling] unknown key 'dead_zon' = 0.2: must be left out; did you mean "
-     "'dead_zone'? (allowed keys: K, B, Ki, dead_zone, "),
+     "my.toml: [coupling] unknown key 'dead_zon' = 0.2: must be left out; allowed keys: "
+     "K, B, Ki, dead_zone, error_scale, rate_scale, weight_gain; did you mean "
+     "'dead_zone'?"),
     ('[couplng]\ntype = "pid"\n',
      "my.toml: unknown section [couplng]; did you mean [coupling]? (sections: [sim], "),
     ('[coupling]\n[devise]\ninertia = 1.0\n',
@@ -73,8 +74,8 @@ def test_every_shipped_scenario_states_its_coupling_and_loads() -> None:
     ('[coupling]\n[operator]\ntype = "hand"\n[operator.forse]\nshape = "step"\n',
      "my.toml: unknown section [operator.forse]; did you mean [operator.force]?"),
     ('descripton = "x"\n[coupling]\n',
-     "my.toml: unknown top-level key 'descripton' = 'x': must be left out; did you mean "
-     "'description'?"),
+     "my.toml: unknown top-level key 'descripton' = 'x': must be left out; allowed: name, "
+     "description, calibrated, sim, "),
     ('[coupling]\ntype = "fuzy"\n',
      "my.toml: [coupling] type = 'fuzy': must be one of"),
     ("[coupling]\nK = -1\n", "my.toml: [coupling] K = -1: must be >= 0"),
@@ -86,6 +87,8 @@ def test_errors_start_with_the_path_and_suggest(tmp_path: Path, text: str,
     with pytest.raises(ScenarioError) as info:
         load_scenario(p)
     assert str(info.value).startswith(str(tmp_path / message)), str(info.value)
+    if "unknown key" in message or "unknown top-level" in message:
+        assert str(info.value).endswith("?")  # the suggestion closes the message
     assert "{" not in str(info.value)  # a table is named, never printed as a dict
     code, out = invoke("run", p, "--out", tmp_path / "o")
     assert code == 2 and out.startswith(f"error: {tmp_path / message}"), out

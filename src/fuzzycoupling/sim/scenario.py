@@ -279,8 +279,7 @@ def _unknown_key(section: str, key: str, value: object,
                              + (f"; {hint}" if hint else "") + f" ({listed})")
     hint = did_you_mean(key, allowed)
     return invalid(f"[{section}] unknown key {key!r}", value,
-                   "left out" + (f"; {hint}" if hint else "") + f" ({listed})",
-                   ScenarioError)
+                   f"left out; {listed}" + (f"; {hint}" if hint else ""), ScenarioError)
 
 
 def _build(section: str, cls: type[Any], table: Mapping[str, Any],
@@ -327,9 +326,9 @@ def _check_top_level(data: Mapping[str, Any]) -> None:
             raise ScenarioError(f"unknown section [{k}]" + (f"; {hint}" if hint else "")
                                 + f" (sections: {', '.join(f'[{n}]' for n in _SECTIONS)})")
         hint = did_you_mean(k, _TOP_VALUES + _SECTIONS)
-        raise invalid(f"unknown top-level key {k!r}", v, "left out"
-                      + (f"; {hint}" if hint else "")
-                      + f" (allowed: {', '.join(_TOP_VALUES + _SECTIONS)})", ScenarioError)
+        raise invalid(f"unknown top-level key {k!r}", v,
+                      f"left out; allowed: {', '.join(_TOP_VALUES + _SECTIONS)}"
+                      + (f"; {hint}" if hint else ""), ScenarioError)
     for k in ("name", "description"):
         if k in data and not isinstance(data[k], str):
             raise invalid(k, data[k], "a string", ScenarioError)
