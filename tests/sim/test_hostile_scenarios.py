@@ -125,7 +125,7 @@ def test_damaged_scenario_files(tmp_path: Path, data: bytes, match: str) -> None
 
 def test_size_cap_on_scenario_files(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     p = tmp_path / "s.toml"
-    p.write_text("# padding\n" * 200 + "[sim]\nduration = 1.0\n", encoding="utf-8")
+    p.write_text("# padding\n" * 200 + "[sim]\nduration = 1.0\n[coupling]\n", encoding="utf-8")
     monkeypatch.setenv("FUZZYCOUPLING_MAX_INPUT_BYTES", "1000")
     with pytest.raises(ScenarioError, match=r"larger than the 1000-byte limit"):
         load_scenario(p)
@@ -134,10 +134,10 @@ def test_size_cap_on_scenario_files(tmp_path: Path, monkeypatch: pytest.MonkeyPa
 
 
 def test_missing_file_and_directory(tmp_path: Path) -> None:
-    with pytest.raises(ScenarioError, match=r"not found"):
+    with pytest.raises(ScenarioError, match=r"^no such file: .*nope.toml$"):
         load_scenario(tmp_path / "nope.toml")
     (tmp_path / "d.toml").mkdir()
-    with pytest.raises(ScenarioError, match=r"cannot read"):
+    with pytest.raises(ScenarioError, match=r"^cannot read .*d.toml: Is a directory$"):
         load_scenario(tmp_path / "d.toml")
 
 
