@@ -21,10 +21,11 @@ _BASE = {"validate", "files"}
 ALLOWED = {
     "validate": set(),
     "files": set(),
+    "scenarios": _BASE,
     "fuzzy": _BASE,
     "models": _BASE,
     "coupling": _BASE | {"fuzzy"},
-    "sim": _BASE | {"fuzzy", "models", "coupling"},
+    "sim": _BASE | {"scenarios", "fuzzy", "models", "coupling"},
     "analysis": _BASE | {"fuzzy", "models", "coupling", "sim"},
     "runtime": _BASE | {"fuzzy", "models", "coupling", "sim"},
     "experiments": _BASE | {"fuzzy", "models", "coupling", "sim", "analysis"},
@@ -46,7 +47,7 @@ def _imported_packages(package: str) -> set[str]:
 
 def test_every_package_has_a_layer() -> None:
     on_disk = {p.name for p in SRC.iterdir() if (p / "__init__.py").is_file()}
-    assert on_disk - {"scenarios", "cli"} == set(PACKAGES)
+    assert on_disk - {"cli"} == set(PACKAGES)
 
 
 @pytest.mark.parametrize("package", PACKAGES)

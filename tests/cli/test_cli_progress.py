@@ -46,7 +46,8 @@ def test_nested_compilations_give_one_notice(capsys: pytest.CaptureFixture[str])
 
 @pytest.mark.parametrize("path", [("run",), ("reproduce",), ("calibrate",), ("servo",),
                                   ("replay",), ("zwidth",), ("tune",), ("sweep",),
-                                  ("studio",), ("device", "serve")])
+                                  ("studio",), ("device", "serve"), ("fis", "eval"),
+                                  ("export", "c")])
 def test_compiling_commands_carry_the_notice(path: tuple[str, ...]) -> None:
     from typer.main import get_command
 

@@ -12,12 +12,12 @@ from typer.testing import CliRunner
 
 from fuzzycoupling.cli import app
 from fuzzycoupling.runtime import load_servo_scenario
+from fuzzycoupling.scenarios import catalogue
 from fuzzycoupling.sim import (
     ScenarioError,
     load_scenario,
     scenario_names,
     shipped_scenario_text,
-    shipped_scenarios,
 )
 
 NO_COUPLING = "a scenario must say which coupling it runs ([coupling] type = \"none\" | " \
@@ -114,10 +114,10 @@ def test_a_missing_file_is_no_such_file(tmp_path: Path) -> None:
 
 
 def test_calibrated_marks() -> None:
-    marks = {s.name: s.calibrated for s in shipped_scenarios()}
+    marks = {s.name: s.calibrated for s in catalogue()}
     assert set(marks) == set(scenario_names())
     assert all(marks[n] is n.startswith("reproduce_") for n in marks), marks
-    assert shipped_scenarios()[0].description == load_scenario("paper_exp1_fuzzy").description
+    assert catalogue()[0].description == load_scenario(catalogue()[0].name).description
     code, out = invoke("scenarios", "list")
     assert code == 0
     lines = dict(line.split(" ", 1) for line in out.splitlines())

@@ -74,9 +74,9 @@ def scenarios_list() -> None:
     """List the shipped scenarios, each marked [calibrated] (its test bed, gains and
     fuzzy scalings from the calibration protocol: the ones that reproduce Table 2) or
     [sketch] (an uncalibrated sketch of the paper's set-up, actuator gain 1)."""
-    from fuzzycoupling.sim import shipped_scenarios
+    from fuzzycoupling.scenarios import catalogue
 
-    for s in shipped_scenarios():
+    for s in catalogue():
         mark = "[calibrated]" if s.calibrated else "[sketch]"
         typer.echo(f"{s.name} {mark}: {s.description}")
 
@@ -84,11 +84,11 @@ def scenarios_list() -> None:
 @scenarios_app.command("show")
 def scenarios_show(name: Annotated[str, typer.Argument(help="A shipped scenario.")]) -> None:
     """Print a shipped scenario's TOML."""
-    from fuzzycoupling.sim import ScenarioError, shipped_scenario_text
+    from fuzzycoupling.scenarios import shipped_text
 
     try:
-        typer.echo(shipped_scenario_text(name))
-    except ScenarioError as exc:
+        typer.echo(shipped_text(name))
+    except ValueError as exc:
         fail(exc)
 
 

@@ -9,6 +9,7 @@ from typing import Annotated
 import typer
 
 from fuzzycoupling.cli.errors import fail
+from fuzzycoupling.cli.progress import compiles
 
 __all__ = ["register"]
 
@@ -40,6 +41,7 @@ def _source(source: str) -> str:
 
 
 @export_app.command("c")
+@compiles("the controller")
 def export_c_command(
     source: Annotated[str, typer.Argument(
         metavar="SOURCE", help="Scenario TOML file or shipped name, or a MATLAB .fis file "

@@ -18,6 +18,7 @@ from typing import Annotated
 import typer
 
 from fuzzycoupling.cli.errors import fail
+from fuzzycoupling.cli.progress import compiles
 
 __all__ = ["PointsError", "register"]
 
@@ -127,6 +128,7 @@ def _read_points(path: Path, names: list[str]) -> _Points:
 
 
 @fis_app.command("eval")
+@compiles("the fuzzy engine")
 def fis_eval(
     fis_file: Annotated[str, typer.Argument(
         metavar="FILE", help="A .fis, .fll or .fcl fuzzy system, or the name of a shipped "

@@ -24,7 +24,6 @@ from fuzzycoupling.sim.scenario import (
     CouplingSpec,
     Scenario,
     ScenarioError,
-    ShippedScenario,
     SimSettings,
     coupling_keys,
     designed_gains,
@@ -35,7 +34,6 @@ from fuzzycoupling.sim.scenario import (
     scenario_names,
     scenario_source,
     shipped_scenario_text,
-    shipped_scenarios,
 )
 from fuzzycoupling.sim.scenario_writer import dumps_scenario, scenario_table, write_scenario
 from fuzzycoupling.sim.simulate import (
@@ -59,7 +57,6 @@ __all__ = [
     "Metrics",
     "Scenario",
     "ScenarioError",
-    "ShippedScenario",
     "SignalBatch",
     "SimSettings",
     "Trace",
@@ -86,7 +83,6 @@ __all__ = [
     "scenario_source",
     "scenario_table",
     "shipped_scenario_text",
-    "shipped_scenarios",
     "simulate",
     "simulate_batch",
     "simulate_signals",

@@ -49,7 +49,6 @@ import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -77,6 +76,7 @@ from fuzzycoupling.models import (
     Wall,
     delay_samples,
 )
+from fuzzycoupling.scenarios import shipped_files, shipped_text
 from fuzzycoupling.sim.budget import RunShape, check_run
 from fuzzycoupling.validate import check_choice, check_int, check_real, did_you_mean, invalid
 
@@ -87,7 +87,6 @@ __all__ = [
     "CouplingSpec",
     "Scenario",
     "ScenarioError",
-    "ShippedScenario",
     "SimSettings",
     "coupling_keys",
     "designed_gains",
@@ -98,7 +97,6 @@ __all__ = [
     "scenario_names",
     "scenario_source",
     "shipped_scenario_text",
-    "shipped_scenarios",
 ]
 
 COUPLING_TYPES = ("none", "pid", "fuzzy", "spring_damper", "adams_hannaford", "passivity")
@@ -447,48 +445,16 @@ def designed_gains(rule: str, device: Device, operator: Operator, period: float
 
 
 # --------------------------------------------------------------------------- files
-def _packaged() -> dict[str, Any]:
-    root = resources.files("fuzzycoupling.scenarios")
-    return {p.name[:-5]: p for p in root.iterdir() if p.name.endswith(".toml")}
-
-
 def scenario_names() -> list[str]:
     """Names of the scenarios shipped in the package, sorted."""
-    return sorted(_packaged())
+    return sorted(shipped_files())
 
 
 def shipped_scenario_text(name: str) -> str:
     """The TOML text of the scenario shipped as ``name``, as the file holds it; an
     unknown name is refused with the close shipped names (all of them when none is
     close)."""
-    files = _packaged()
-    if name not in files:
-        hint = did_you_mean(name, files)
-        raise invalid("scenario", name, "a file or a shipped scenario; " + (
-            hint or f"the shipped ones: {', '.join(sorted(files))}"), ScenarioError)
-    return read_text(Path(str(files[name])), ScenarioError, what="shipped scenario")
-
-
-@dataclass(frozen=True)
-class ShippedScenario:
-    """A shipped scenario as ``fuzzycoupling scenarios list`` shows it: its name, its
-    description, and whether it is calibrated to Table 2 (the file's ``calibrated``
-    key) or an uncalibrated sketch."""
-
-    name: str
-    description: str
-    calibrated: bool
-
-
-def shipped_scenarios() -> list[ShippedScenario]:
-    """Every shipped scenario, by name, with its description and ``calibrated`` mark
-    (read from its TOML without building the scenario)."""
-    out = []
-    for name in scenario_names():
-        data = parse_toml(shipped_scenario_text(name), name, ScenarioError)
-        out.append(ShippedScenario(name, str(data.get("description", "")),
-                                   data.get("calibrated") is True))
-    return out
+    return shipped_text(name, ScenarioError)
 
 
 def scenario_source(source: str | Path, *, base_dir: Path | None = None) -> Path | str:

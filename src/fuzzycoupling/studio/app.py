@@ -32,6 +32,7 @@ from fuzzycoupling.sim import (
     dumps_scenario,
     metric_text,
     parse_scenario,
+    parse_scenario_text,
     scenario_names,
 )
 from fuzzycoupling.studio import export, figures
@@ -244,8 +245,8 @@ def _register_scenario(app: dash.Dash) -> None:
         try:
             if dash.ctx.triggered_id == "upload" and contents:
                 text = _upload_text(contents, filename)
-                data = parse_toml(text, str(filename), ScenarioError)
-                s = parse_scenario(data, name=Path(filename or "upload").stem)
+                s = parse_scenario_text(text, source=str(filename or "upload"),
+                                        name=Path(filename or "upload").stem)
             elif name is not None:
                 from fuzzycoupling.sim import load_scenario
 
