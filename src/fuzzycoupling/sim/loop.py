@@ -368,7 +368,8 @@ def _record(o: np.ndarray, sel: np.ndarray, k: int, values: tuple[float, ...]) -
 def _run_scenario(n_steps: int, T: float, D: np.ndarray, S: np.ndarray, V: np.ndarray,
                   cfg: np.ndarray, control: tuple[Any, ...], engine: tuple[Any, ...],
                   rings: tuple[Any, ...], rng: np.ndarray, o: np.ndarray,
-                  sel: np.ndarray, all_paths: bool | None) -> None:
+                  sel: np.ndarray, all_paths: bool | None,
+                  safety_layer: bool | None) -> None:
     """One scenario, tick by tick (see the module docstring for the order).
 
     The coupling's dispatch and the stores are written in the loop rather than in
@@ -420,7 +421,9 @@ def _run_scenario(n_steps: int, T: float, D: np.ndarray, S: np.ndarray, V: np.nd
         # --- the coupling, through the safety layer where the scenario has one
         comp_p = comp_i = comp_d = 0.0
         delta = 1.0
-        if safety and not safety_check(sparams, sstate, k, x_fb, f_h, True, T, -1):
+        # (safety_layer None: no scenario of the batch has one, and none is compiled)
+        if safety_layer is not None and safety and not safety_check(sparams, sstate, k, x_fb,
+                                                                    f_h, True, T, -1):
             u = safety_hold(sparams, sstate)
             f_i = sstate[_SAFETY_OUT]
         else:
@@ -442,7 +445,8 @@ def _run_scenario(n_steps: int, T: float, D: np.ndarray, S: np.ndarray, V: np.nd
             if passivity:
                 f_i = passivity_step(pcparams, pcstate, f_i, xr, x_fb)
                 c_fault = c_fault or pcstate[PassivityState.FAULT] != 0.0
-            u = safety_output(sparams, sstate, k, t, f_i, c_fault) if safety else f_i
+            u = (safety_output(sparams, sstate, k, t, f_i, c_fault)
+                 if safety_layer is not None and safety else f_i)
         # --- the computation delay and the motor's saturation
         tau = ring_push(ring_c, pos_c, u)
         if tau > limit:
@@ -483,7 +487,8 @@ def _estimate(k: int, T: float, vpole: float, x_meas: float, x_meas_prev: float,
 @nb.njit(cache=True, nogil=True, error_model="numpy")
 def run_batch(n_steps: int, rows: tuple[Any, ...], control: tuple[Any, ...],
               engines: tuple[Any, ...], scratch: tuple[Any, ...], out: np.ndarray,
-              sel: np.ndarray, all_paths: bool | None = True) -> None:
+              sel: np.ndarray, all_paths: bool | None = True,
+              safety_layer: bool | None = True) -> None:
     """Simulate scenario j = 0..N-1 for ``n_steps`` periods into ``out[j]``
     (n_recorded, n_steps + 1).
 
@@ -509,6 +514,9 @@ def run_batch(n_steps: int, rows: tuple[Any, ...], control: tuple[Any, ...],
         ``None`` when every engine row runs on the grid and Ruspini paths alone
         (:func:`~fuzzycoupling.fuzzy.kernel.ruspini_grid`): only those paths are
         compiled.  ``True`` compiles them all.
+    safety_layer
+        ``None`` when no scenario of the batch runs through a safety layer: the layer
+        is not compiled.  ``True`` compiles it.
     """
     T, DEV, SEN, ENV, CFG = rows
     CP, CS, PCP, PCS, SFP, SFS = control
@@ -529,4 +537,5 @@ def run_batch(n_steps: int, rows: tuple[Any, ...], control: tuple[Any, ...],
                  borrowed(ring[j, 1, :cfg[LoopConfig.COMPUTATION_DELAY]]),
                  borrowed(ring[j, 2, :cfg[LoopConfig.ENVIRONMENT_DELAY]]), pos)
         _run_scenario(n_steps, T[j], borrowed(DEV[j]), borrowed(SEN[j]), borrowed(ENV[j]),
-                      cfg, ctl, engine, rings, rng, borrowed(out[j]), sel, all_paths)
+                      cfg, ctl, engine, rings, rng, borrowed(out[j]), sel, all_paths,
+                      safety_layer)

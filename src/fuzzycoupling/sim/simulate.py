@@ -199,7 +199,8 @@ def _pack(scenarios: Sequence[Scenario], signals: Sequence[str]
                np.zeros(1, dtype=np.uint64))
     out = np.empty((N, len(signals), n_steps + 1))
     return (n_steps, (T, DEV, SEN, ENV, CFG), (CP, CS, PCP, PCS, SFP, SFS), engines.pack(),
-            scratch, out, _selection(signals), engines.all_paths()), out
+            scratch, out, _selection(signals), engines.all_paths(),
+            True if CFG[:, LoopConfig.SAFETY].any() else None), out
 
 
 def simulate_batch(scenarios: Sequence[Scenario]) -> list[Trace]:
