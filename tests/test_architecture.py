@@ -197,3 +197,21 @@ def test_the_engine_does_not_import_its_file_formats() -> None:
     """The formats import the engine, never the reverse (they register its text)."""
     formats = {f"fuzzycoupling.fuzzy.{m}" for m in ("fis", "fll", "fcl", "formats")}
     assert not _module_graph()["fuzzycoupling.fuzzy.engine"] & formats
+
+
+def test_rooms_stay_small() -> None:
+    """No module of ``src`` over 800 lines, no function over 80 lines outside the
+    simulator's per-scenario loop (inlined by design)."""
+    long_modules, long_functions = [], []
+    for path in SRC.rglob("*.py"):
+        text = path.read_text(encoding="utf-8")
+        if len(text.splitlines()) > 800:
+            long_modules.append(str(path.relative_to(SRC)))
+        for node in ast.walk(ast.parse(text)):
+            if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+                n = (node.end_lineno or node.lineno) - node.lineno + 1
+                where = f"{path.relative_to(SRC)}:{node.name}"
+                if n > 80 and where != "sim/loop.py:_run_scenario":
+                    long_functions.append(f"{where} ({n} lines)")
+    assert not long_modules, long_modules
+    assert not long_functions, long_functions

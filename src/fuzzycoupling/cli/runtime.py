@@ -172,7 +172,6 @@ def servo(
 
     from fuzzycoupling.coupling import SafetyError
     from fuzzycoupling.runtime import (
-        Recorder,
         ServoStatus,
         check_timing,
         device_opener,
@@ -187,14 +186,7 @@ def servo(
         connect = device_opener(device, cfg.scenario, period=1.0 / eff_rate)
     except (ScenarioError, SafetyError, ValueError, OSError) as exc:
         fail(exc)
-    recorder = None
-    if record is not None:
-        try:
-            recorder = Recorder(record, {"scenario": cfg.scenario.name, "rate": eff_rate,
-                                         "device": device, "safety": cfg.safety.as_dict(),
-                                         "scenario_toml": cfg.text})
-        except OSError as exc:
-            fail(f"--record {str(record)!r}: cannot write: {exc.strerror or exc}", 1)
+    recorder = None if record is None else _open_recorder(record, cfg, eff_rate, device)
     console = Console(stderr=True)
     status = ServoStatus()
     live_stop = threading.Event()
@@ -220,6 +212,19 @@ def servo(
         if live_thread is not None:
             live_thread.join(1.0)
     _finish(console, cfg, result, sigs.seen, recorder, record, json_out)
+
+
+def _open_recorder(record: Path, cfg: Any, rate: float, device: str) -> Any:
+    """The ``--record`` file's recorder, its header naming the run; exit 1 when it
+    cannot be written."""
+    from fuzzycoupling.runtime import Recorder
+
+    try:
+        return Recorder(record, {"scenario": cfg.scenario.name, "rate": rate,
+                                 "device": device, "safety": cfg.safety.as_dict(),
+                                 "scenario_toml": cfg.text})
+    except OSError as exc:
+        fail(f"--record {str(record)!r}: cannot write: {exc.strerror or exc}", 1)
 
 
 def _finish(console: Any, cfg: Any, result: Any, seen: list[int], recorder: Any,
