@@ -35,6 +35,7 @@ import math
 from collections import Counter
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
+from types import ModuleType
 from typing import Any, Literal, cast
 
 import numpy as np
@@ -99,6 +100,21 @@ class CompiledSpec:
 
     fspec: NDArray[np.float64]
     ispec: NDArray[np.int64]
+
+
+_KERNEL: ModuleType | None = None
+
+
+def _kernel() -> ModuleType:
+    """The compiled kernel, imported on first use: reading, writing or converting a
+    system compiles nothing.  Kept in :data:`_KERNEL`, so that a hot call pays no
+    import statement."""
+    global _KERNEL
+    if _KERNEL is None:
+        from fuzzycoupling.fuzzy import kernel
+
+        _KERNEL = kernel
+    return _KERNEL
 
 
 @dataclass(frozen=True)
@@ -312,8 +328,7 @@ class Engine:
         methods = (_AND[self.and_method], _OR[self.or_method], _IMP[self.implication],
                    _AGG[self.aggregation], _DEFUZZ[self.defuzzifier], _TYPES[self.type])
         matlab = self.compat == "matlab"
-        from fuzzycoupling.fuzzy import kernel as k
-
+        k = _kernel()
         fspec, ispec = k.pack(var_f, var_nterm, kinds, pars, rule_idx, rule_w, rule_or, n_in,
                               n_out, methods, matlab, self.num_samples, not matlab, kmax)
         fspec.setflags(write=False)
@@ -336,8 +351,7 @@ class Engine:
         copy whose compiled spec never takes the one-pass or the Ruspini centroid (see
         :func:`~fuzzycoupling.fuzzy.kernel.general_path_spec`).  The same results as the
         one-pass path; within a few ulps of the Ruspini path."""
-        from fuzzycoupling.fuzzy import kernel as k
-
+        k = _kernel()
         new = replace(self)
         spec = self._packed()
         if spec is not None:
@@ -371,8 +385,7 @@ class Engine:
         self._check_inputs(X)
         spec = self._packed()
         if spec is not None:
-            from fuzzycoupling.fuzzy import kernel as k
-
+            k = _KERNEL or _kernel()
             Y = np.empty((X.shape[0], len(self.outputs)))
             k.evaluate_into(X, Y, spec.fspec, spec.ispec)
         else:
@@ -423,7 +436,7 @@ class Engine:
                                       f"in its range [{var.range[0]!r}, {var.range[1]!r}]")
             spec = self._spec if self._spec is not None else self._packed()
             if spec is not None:
-                from fuzzycoupling.fuzzy import kernel as k
+                k = _KERNEL or _kernel()
             if self._scalar_kernel and spec is not None:
                 xs += [0.0] * (4 - n_in)
                 return float(k.evaluate_scalars(xs[0], xs[1], xs[2], xs[3], spec.fspec,

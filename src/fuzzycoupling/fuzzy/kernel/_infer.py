@@ -131,28 +131,23 @@ def infer_row(X: np.ndarray, Y: np.ndarray, n: int, fspec: np.ndarray, ispec: np
     n_in = ispec[L.H_NIN]
     n_out = ispec[L.H_NOUT]
     o_var = ispec[L.H_VAR]
-    if all_paths is None:
-        if ispec[L.H_GRID] == 0 or ispec[L.H_TYPE] != L.TYPE_MAMDANI:
-            for o in range(n_out):
-                Y[n, o] = math.nan
-            return
-        nfired = _fire_grid(X, n, fspec, ispec, fw, iw)
+    if all_paths is None and (ispec[L.H_GRID] == 0 or ispec[L.H_TYPE] != L.TYPE_MAMDANI):
         for o in range(n_out):
-            if nfired < 0:  # a NaN input, as below
-                vf = o_var + 3 * (n_in + o)
-                Y[n, o] = 0.5 * (fspec[vf] + fspec[vf + 1]) if ispec[L.H_MATLAB] != 0 \
-                    else fspec[vf + 2]
-            else:
-                nset = _implied_sets(n_in + o, nfired, fspec, ispec, fw, iw)
-                Y[n, o] = _mamdani_output(o, nset, fspec, ispec, fw, iw, None)
+            Y[n, o] = math.nan
         return
     nfired = _fire_grid(X, n, fspec, ispec, fw, iw) if ispec[L.H_GRID] != 0 else 0
-    if nfired < 0 or (ispec[L.H_GRID] == 0 and not _read_inputs(X, n, fspec, ispec, fw)):
+    if nfired < 0 or (all_paths is not None and ispec[L.H_GRID] == 0
+                      and not _read_inputs(X, n, fspec, ispec, fw)):
         # a NaN input (MATLAB mode; exact mode refuses it before): every output mid-range
         for o in range(n_out):
             vf = o_var + 3 * (n_in + o)
             Y[n, o] = 0.5 * (fspec[vf] + fspec[vf + 1]) if ispec[L.H_MATLAB] != 0 \
                 else fspec[vf + 2]
+        return
+    if all_paths is None:  # grid and Ruspini alone: no rule loop, no Sugeno
+        for o in range(n_out):
+            nset = _implied_sets(n_in + o, nfired, fspec, ispec, fw, iw)
+            Y[n, o] = _mamdani_output(o, nset, fspec, ispec, fw, iw, None)
         return
     if ispec[L.H_GRID] == 0:
         nfired = _fire_rules(fspec, ispec, fw, iw)
